@@ -1,0 +1,99 @@
+//! The one error type of the shared crate. Every variant names the file, key or column
+//! involved, so a message printed on one line tells the user what to fix and where.
+
+use std::path::PathBuf;
+
+/// Errors from loading scenes and reading or writing tables.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read, created, synced or renamed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file involved.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The scene file is not valid TOML or does not match the scene's structure.
+    #[error("{path}:{line}:{column}: {message}")]
+    SceneSyntax {
+        /// The scene file (or `<embedded>`).
+        path: String,
+        /// 1-based line of the offending text.
+        line: usize,
+        /// 1-based column of the offending text.
+        column: usize,
+        /// What is wrong, naming the key.
+        message: String,
+    },
+    /// A scene value is outside its allowed range.
+    #[error("scene key `{key}` = {value}: {limit}")]
+    Invalid {
+        /// Dotted key, e.g. `fluid.tau`.
+        key: String,
+        /// The offending value, as written.
+        value: String,
+        /// The limit it breaks.
+        limit: String,
+    },
+    /// A table file lacks a required column.
+    #[error("{path}: table `{table}` has no column `{column}`")]
+    MissingColumn {
+        /// The file read.
+        path: PathBuf,
+        /// The table kind expected.
+        table: &'static str,
+        /// The missing column.
+        column: String,
+    },
+    /// A table column has the wrong Arrow type or holds nulls where none are allowed.
+    #[error("{path}: column `{column}` of table `{table}` {problem}")]
+    BadColumn {
+        /// The file read.
+        path: PathBuf,
+        /// The table kind expected.
+        table: &'static str,
+        /// The offending column.
+        column: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// A table's contents are inconsistent (e.g. columns of different lengths).
+    #[error("{path}: table `{table}`: {message}")]
+    BadTable {
+        /// The file involved.
+        path: PathBuf,
+        /// The table kind.
+        table: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+    /// The Parquet or Arrow library reported an error.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file involved.
+        path: PathBuf,
+        /// The library's message.
+        message: String,
+    },
+}
+
+impl Error {
+    /// An [`Error::Io`] for `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+
+    /// An [`Error::Invalid`] for a scene key.
+    pub fn invalid(key: impl Into<String>, value: impl ToString, limit: impl Into<String>) -> Self {
+        Error::Invalid { key: key.into(), value: value.to_string(), limit: limit.into() }
+    }
+
+    /// An [`Error::Format`] for `path`.
+    pub fn format(path: impl Into<PathBuf>, message: impl ToString) -> Self {
+        Error::Format { path: path.into(), message: message.to_string() }
+    }
+}
+
+/// Result with the shared crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,31 @@
+//! The shared crate of activeforce: the scene config, every table's Arrow schema, atomic
+//! Parquet IO, provenance, and the import of external trajectories.
+//!
+//! Every stage depends on this crate and on nothing heavier: it carries no numerics and
+//! no machine-learning stack, so editing it rebuilds only what reads tables.
+//!
+//! * [`Scene`] — the TOML scene (DESIGN §2), validated, with errors naming the key.
+//! * [`tables`] — the tables of DESIGN §4 as struct-of-arrays with Arrow conversion.
+//! * [`io`] — atomic writes (temporary file, fsync, rename) and schema-checked reads.
+//! * [`provenance`] — the `activeforce.provenance` footer JSON.
+//! * [`stage`] — run-directory layout, stage provenance and the up-to-date check.
+//! * [`import`] — external trajectories (`step, id, x, y, theta`) into `particles`.
+//!
+//! arrow and parquet are the Apache reference implementations in Rust, so every table
+//! opens unchanged in pandas, polars and DuckDB; serde + toml give the scene its
+//! `deny_unknown_fields` checking for free.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod import;
+pub mod io;
+pub mod provenance;
+pub mod scene;
+pub mod stage;
+pub mod tables;
+
+pub use error::{Error, Result};
+pub use provenance::Provenance;
+pub use scene::Scene;
+pub use tables::Table;
