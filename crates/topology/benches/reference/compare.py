@@ -1,0 +1,97 @@
+"""Compare topology's diagrams with GUDHI (exact, double) and giotto-ph (float32) on a
+graph written by `cargo run --release -p topology --example export`, and time both on one
+thread (CPU seconds).
+
+Superlevel filtration in p = w  <->  sublevel filtration in d = 1 - w: vertices at d = 0,
+edge at 1 - w, triangles at their largest d. A bar (b, d) of topology is (1 - b, 1 - d)
+there, essential bars have death inf.
+
+usage: python compare.py DIR [--no-gudhi] [--repeat K]
+"""
+import json
+import sys
+import time
+
+import numpy as np
+
+
+def load(dirname):
+    g = np.loadtxt(f"{dirname}/graph.csv", delimiter=",", skiprows=1)
+    i, j, w, n = g[:, 0].astype(int), g[:, 1].astype(int), g[:, 2], int(g[0, 3])
+    d = np.loadtxt(f"{dirname}/diagram.csv", delimiter=",", skiprows=1, ndmin=2)
+    return n, i, j, w, d
+
+
+def ours(d, dim, min_len):
+    sel = d[d[:, 0] == dim]
+    births = 1.0 - sel[:, 1]
+    deaths = np.where(sel[:, 3] == 1, np.inf, 1.0 - sel[:, 2])
+    return clean(zip(births, deaths), min_len)
+
+
+def clean(pairs, min_len):
+    """Bars longer than min_len (rounding of 1 - w, or float32, can turn a bar of
+    length ~1e-17 or ~1e-8 into zero and back)."""
+    return sorted((float(b), float(e)) for b, e in pairs if abs(e - b) > min_len)
+
+
+def same(a, b, tol):
+    if len(a) != len(b):
+        return False, f"{len(a)} vs {len(b)} bars"
+    worst = 0.0
+    for (x, y), (u, v) in zip(a, b):
+        if np.isinf(y) != np.isinf(v):
+            return False, "essential mismatch"
+        worst = max(worst, abs(x - u), 0.0 if np.isinf(y) else abs(y - v))
+    return worst <= tol, f"max |diff| {worst:.3g}"
+
+
+def run_gph(n, i, j, w, repeat):
+    from scipy.sparse import coo_matrix
+    from gph import ripser_parallel
+
+    dist = 1.0 - w
+    rows = np.concatenate([i, np.arange(n)])
+    cols = np.concatenate([j, np.arange(n)])
+    vals = np.concatenate([dist, np.zeros(n)])
+    mat = coo_matrix((vals, (rows, cols)), shape=(n, n))
+    best = np.inf
+    for _ in range(repeat):
+        t = time.process_time()
+        res = ripser_parallel(mat, metric="precomputed", maxdim=1, n_threads=1, collapse_edges=False)
+        best = min(best, time.process_time() - t)
+    return [clean(res["dgms"][k], 1e-6) for k in (0, 1)], best
+
+
+def run_gudhi(n, i, j, w):
+    import gudhi
+
+    t = time.process_time()
+    st = gudhi.SimplexTree()
+    for v in range(n):
+        st.insert([v], filtration=0.0)
+    for a, b, x in zip(i, j, w):
+        st.insert([int(a), int(b)], filtration=1.0 - x)
+    st.expansion(2)
+    st.compute_persistence(homology_coeff_field=2, persistence_dim_max=False)
+    dg = [clean(st.persistence_intervals_in_dimension(k), 1e-12) for k in (0, 1)]
+    return dg, time.process_time() - t
+
+
+def main():
+    dirname = sys.argv[1]
+    repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
+    n, i, j, w, d = load(dirname)
+    out = {"n": n, "edges": len(w)}
+    dg, secs = run_gph(n, i, j, w, repeat)
+    out["giotto_ph_seconds"] = secs
+    out["giotto_ph_same"] = [same(ours(d, k, 1e-6), dg[k], 2e-7) for k in (0, 1)]
+    if "--no-gudhi" not in sys.argv:
+        dg, secs = run_gudhi(n, i, j, w)
+        out["gudhi_seconds"] = secs
+        out["gudhi_same"] = [same(ours(d, k, 1e-12), dg[k], 1e-12) for k in (0, 1)]
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

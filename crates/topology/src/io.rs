@@ -1,0 +1,169 @@
+//! Edge lists in (CSV or Parquet) and the `persistence` table out.
+//!
+//! An edge list has columns `i, j, w` (integers, integers, numbers), optionally `step`
+//! (integer; absent means one graph at step 0) and `nodes` (the node count, constant
+//! within a step). Extra columns are ignored. Edge ids are rows within a step, in file
+//! order. Without a `nodes` column or an explicit count, a step has max(i, j) + 1 nodes.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::Path;
+use std::sync::Arc;
+
+use arrow::array::{Array, ArrayRef, Float64Array, UInt64Array};
+use arrow::compute::cast;
+use arrow::datatypes::DataType;
+use arrow::record_batch::RecordBatch;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use shared::tables::PersistenceTable;
+
+use crate::error::{Error, Result};
+use crate::persistence::{Diagram, GraphRef};
+
+/// The edges of one step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StepGraph {
+    /// Step number.
+    pub step: u64,
+    /// Node count.
+    pub nodes: usize,
+    /// First ends.
+    pub i: Vec<u32>,
+    /// Second ends.
+    pub j: Vec<u32>,
+    /// Weights.
+    pub w: Vec<f64>,
+}
+
+impl StepGraph {
+    /// The step's graph as a [`GraphRef`].
+    pub fn as_ref(&self) -> GraphRef<'_> {
+        GraphRef::new(self.nodes, &self.i, &self.j, &self.w)
+    }
+}
+
+/// Reads an edge list (`.parquet`/`.pq` as Parquet, anything else as CSV with a header)
+/// into graphs by increasing step. `nodes` overrides the node count of every step.
+pub fn read_edge_list(path: &Path, nodes: Option<usize>) -> Result<Vec<StepGraph>> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let batches = if ext == "parquet" || ext == "pq" { read_parquet(path)? } else { read_csv(path)? };
+    let mut steps: BTreeMap<u64, (StepGraph, Option<u64>)> = BTreeMap::new();
+    for batch in &batches {
+        let i = column_u64(batch, "i", path)?.ok_or_else(|| missing(path, "i"))?;
+        let j = column_u64(batch, "j", path)?.ok_or_else(|| missing(path, "j"))?;
+        let w = column_f64(batch, "w", path)?;
+        let step = column_u64(batch, "step", path)?;
+        let count = column_u64(batch, "nodes", path)?;
+        for k in 0..batch.num_rows() {
+            let s = step.as_ref().map_or(0, |c| c.value(k));
+            let (g, n) = steps.entry(s).or_insert_with(|| (StepGraph { step: s, ..Default::default() }, None));
+            for (col, v) in [("i", i.value(k)), ("j", j.value(k))] {
+                if v >= u32::MAX as u64 {
+                    return Err(bad(path, col, format!("node id {v} at step {s} exceeds {}", u32::MAX - 1)));
+                }
+            }
+            if let Some(c) = &count {
+                let c = c.value(k);
+                match *n {
+                    Some(prev) if prev != c => {
+                        return Err(bad(path, "nodes", format!("step {s} has node counts {prev} and {c}")));
+                    }
+                    _ => *n = Some(c),
+                }
+            }
+            g.i.push(i.value(k) as u32);
+            g.j.push(j.value(k) as u32);
+            g.w.push(w.value(k));
+        }
+    }
+    if steps.is_empty() {
+        return Err(Error::Input {
+            path: path.into(),
+            column: "i".into(),
+            problem: "the edge list has no rows".into(),
+        });
+    }
+    Ok(steps
+        .into_values()
+        .map(|(mut g, n)| {
+            let max_id = g.i.iter().chain(&g.j).copied().max().map_or(0, |m| m as usize + 1);
+            g.nodes = nodes.or(n.map(|n| n as usize)).unwrap_or(max_id);
+            g
+        })
+        .collect())
+}
+
+/// Appends the bars of `diagram` at `step` to `table` under run label `run`.
+pub fn push_bars(table: &mut PersistenceTable, run: &str, step: u64, diagram: &Diagram) {
+    for bar in &diagram.bars {
+        table.run.push(run.to_string());
+        table.step.push(step);
+        table.dim.push(bar.dim);
+        table.birth.push(bar.birth);
+        table.death.push(bar.death);
+        table.essential.push(bar.essential);
+        table.birth_edge.push(bar.birth_edge.map_or(-1, i64::from));
+        table.death_edge.push(bar.death_edge.map_or(-1, i64::from));
+    }
+}
+
+fn missing(path: &Path, column: &str) -> Error {
+    Error::Input { path: path.into(), column: column.into(), problem: "is missing".into() }
+}
+
+fn bad(path: &Path, column: &str, problem: String) -> Error {
+    Error::Input { path: path.into(), column: column.into(), problem }
+}
+
+fn find(batch: &RecordBatch, name: &str) -> Option<ArrayRef> {
+    batch.schema().index_of(name).ok().map(|idx| batch.column(idx).clone())
+}
+
+fn column_u64(batch: &RecordBatch, name: &str, path: &Path) -> Result<Option<UInt64Array>> {
+    let Some(col) = find(batch, name) else { return Ok(None) };
+    if !col.data_type().is_integer() {
+        return Err(bad(path, name, format!("has type {}, expected an integer", col.data_type())));
+    }
+    if col.null_count() > 0 {
+        return Err(bad(path, name, "holds empty values".into()));
+    }
+    let casted = cast(&col, &DataType::UInt64).map_err(|e| bad(path, name, e.to_string()))?;
+    if casted.null_count() > 0 {
+        return Err(bad(path, name, "holds negative values".into()));
+    }
+    Ok(Some(casted.as_any().downcast_ref::<UInt64Array>().expect("cast to UInt64").clone()))
+}
+
+fn column_f64(batch: &RecordBatch, name: &str, path: &Path) -> Result<Float64Array> {
+    let col = find(batch, name).ok_or_else(|| missing(path, name))?;
+    if !col.data_type().is_numeric() {
+        return Err(bad(path, name, format!("has type {}, expected a number", col.data_type())));
+    }
+    let casted = cast(&col, &DataType::Float64).map_err(|e| bad(path, name, e.to_string()))?;
+    if casted.null_count() > 0 {
+        return Err(bad(path, name, "holds empty values".into()));
+    }
+    Ok(casted.as_any().downcast_ref::<Float64Array>().expect("cast to Float64").clone())
+}
+
+fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>> {
+    let file = File::open(path).map_err(|e| shared::Error::io(path, e))?;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+        .and_then(|b| b.build())
+        .map_err(|e| shared::Error::format(path, e))?;
+    Ok(reader.map(|b| b.map_err(|e| shared::Error::format(path, e))).collect::<Result<_, _>>()?)
+}
+
+fn read_csv(path: &Path) -> Result<Vec<RecordBatch>> {
+    use arrow::csv::ReaderBuilder;
+    use arrow::csv::reader::Format;
+    let format = Format::default().with_header(true);
+    let mut file = File::open(path).map_err(|e| shared::Error::io(path, e))?;
+    let (schema, _) = format.infer_schema(&mut file, None).map_err(|e| shared::Error::format(path, e))?;
+    let file = File::open(path).map_err(|e| shared::Error::io(path, e))?;
+    let reader = ReaderBuilder::new(Arc::new(schema))
+        .with_format(format)
+        .build(file)
+        .map_err(|e| shared::Error::format(path, e))?;
+    Ok(reader.map(|b| b.map_err(|e| shared::Error::format(path, e))).collect::<Result<_, _>>()?)
+}
