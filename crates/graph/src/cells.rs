@@ -157,14 +157,12 @@ impl CellList {
                     let above = self.start[c + n - 1] as usize..self.start[c + n + 2] as usize;
                     let k = own.len();
                     seg.reserve(k * (run_end - own.start) + k * above.len());
-                    for a in own {
-                        let (pa, ia) = (self.spos[a], self.sid[a]);
-                        for b in a + 1..run_end {
-                            self.offer(seg, pa, ia, b);
-                        }
-                        for b in above.clone() {
-                            self.offer(seg, pa, ia, b);
-                        }
+                    if n >= 5 {
+                        // Candidates are at most two cell widths (≤ 0.4 L) apart, so
+                        // the minimum image is the plain difference: skip the test.
+                        self.scan_interior::<false>(own, run_end, above, seg);
+                    } else {
+                        self.scan_interior::<true>(own, run_end, above, seg);
                     }
                 } else {
                     let (nb, m) = self.forward_neighbours(cx, cy);
@@ -177,15 +175,36 @@ impl CellList {
                     for a in own.clone() {
                         let (pa, ia) = (self.spos[a], self.sid[a]);
                         for b in a + 1..own.end {
-                            self.offer(seg, pa, ia, b);
+                            self.offer::<true>(seg, pa, ia, b);
                         }
                         for &d in &nb[..m] {
                             for b in self.range(d) {
-                                self.offer(seg, pa, ia, b);
+                                self.offer::<true>(seg, pa, ia, b);
                             }
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// The pairs of an interior cell `own`: with the rest of its own run up to
+    /// `run_end` and with the run `above`.
+    #[inline(always)]
+    fn scan_interior<const WRAP: bool>(
+        &self,
+        own: Range<usize>,
+        run_end: usize,
+        above: Range<usize>,
+        seg: &mut Segment,
+    ) {
+        for a in own {
+            let (pa, ia) = (self.spos[a], self.sid[a]);
+            for b in a + 1..run_end {
+                self.offer::<WRAP>(seg, pa, ia, b);
+            }
+            for b in above.clone() {
+                self.offer::<WRAP>(seg, pa, ia, b);
             }
         }
     }
@@ -212,12 +231,17 @@ impl CellList {
 
     /// Tests particle at sorted slot `b` against (pa, ia) and keeps the pair if closer
     /// than the cutoff. The displacement is always computed as r_a − r_b and negated for
-    /// the (min, max) orientation, which equals r_min − r_max bit for bit.
+    /// the (min, max) orientation, which equals r_min − r_max bit for bit. `WRAP = false`
+    /// only where the minimum image is known to be the plain difference (it would return
+    /// the same bits).
     #[inline(always)]
-    fn offer(&self, seg: &mut Segment, pa: [f64; 2], ia: u32, b: usize) {
+    fn offer<const WRAP: bool>(&self, seg: &mut Segment, pa: [f64; 2], ia: u32, b: usize) {
         let pb = self.spos[b];
-        let dx = self.periodic.min_image_near(pa[0] - pb[0]);
-        let dy = self.periodic.min_image_near(pa[1] - pb[1]);
+        let (mut dx, mut dy) = (pa[0] - pb[0], pa[1] - pb[1]);
+        if WRAP {
+            dx = self.periodic.min_image_near(dx);
+            dy = self.periodic.min_image_near(dy);
+        }
         let r2 = dx * dx + dy * dy;
         let ib = self.sid[b];
         let pair =

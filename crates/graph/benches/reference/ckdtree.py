@@ -2,8 +2,8 @@
 at mean degree 28 (density 28/(pi r_c^2), r_c = 3), as the Rust bench `search`.
 
 Run: /work/venv-graph/bin/python crates/graph/benches/reference/ckdtree.py [max_n]
-Prints the median wall time of build + query (one thread: cKDTree queries are serial)
-and the pair count, per N.
+Prints the median wall time and the mean CPU time (process_time) of build + query (one
+thread: cKDTree builds and queries serially) and the pair count, per N.
 """
 import sys
 import time
@@ -27,13 +27,17 @@ def main():
         rng = np.random.default_rng(7)
         pts = rng.random((n, 2)) * side
         reps = 3 if n >= 1_000_000 else 10 if n >= 100_000 else 30
-        times = []
+        times, cpu = [], []
         for _ in range(reps):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             tree = cKDTree(pts, boxsize=side)
             pairs = tree.query_pairs(CUTOFF, output_type="ndarray")
             times.append(time.perf_counter() - t0)
-        print(f"N={n}: median {np.median(times) * 1e3:.3f} ms over {reps}, {len(pairs)} pairs")
+            cpu.append(time.process_time() - c0)
+        print(
+            f"N={n}: wall median {np.median(times) * 1e3:.3f} ms, CPU mean {np.mean(cpu) * 1e3:.3f} ms "
+            f"over {reps}, {len(pairs)} pairs"
+        )
 
 
 if __name__ == "__main__":

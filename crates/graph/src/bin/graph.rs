@@ -40,7 +40,15 @@ struct Args {
 
 fn main() {
     if let Err(e) = run(Args::parse()) {
-        eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+        // One line: each cause once (a shared::Error already prints its source).
+        let mut line = String::new();
+        for cause in e.chain().map(|c| c.to_string()) {
+            if !line.contains(&cause) {
+                line += if line.is_empty() { "" } else { ": " };
+                line += &cause;
+            }
+        }
+        eprintln!("error: {}", line.replace('\n', " "));
         std::process::exit(1);
     }
 }
