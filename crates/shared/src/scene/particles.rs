@@ -16,13 +16,16 @@ pub struct ParticlesConfig {
     /// particle at F/γ_t.
     pub friction: f64,
     /// Minimum centre distance allowed in the random initial placement, in units of the
-    /// steric diameter. Default 0.9: no initial overlaps deep in the WCA core.
+    /// steric diameter. Default 1.13, just beyond the WCA range 2^(1/6) ≈ 1.1225: the
+    /// initial state has no steric force at all, so the first steps are as well resolved
+    /// as the rest (at 0.9 diameters the core pushes with 277 ε/a, which moves a particle
+    /// by half a diameter in one default step and trips `time.max_displacement`).
     pub init_min_distance: f64,
 }
 
 impl Default for ParticlesConfig {
     fn default() -> Self {
-        Self { count: 100, v0: 1.0, friction: 1.0, init_min_distance: 0.9 }
+        Self { count: 100, v0: 1.0, friction: 1.0, init_min_distance: 1.13 }
     }
 }
 
