@@ -62,7 +62,8 @@ pub fn random_geometric(n: usize, seed: u64) -> Graph {
 }
 
 fn bench(c: &mut Criterion) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    // Single thread, as the comparison asks (one global pool for the process).
+    let _ = rayon::ThreadPoolBuilder::new().num_threads(1).build_global();
     let mut sizes = vec![1_000usize, 5_000];
     if std::env::var_os("ANALYSIS_BENCH_LARGE").is_some() {
         sizes.push(20_000);
@@ -73,7 +74,7 @@ fn bench(c: &mut Criterion) {
         let g = random_geometric(n, 42);
         let cfg = AnalysisConfig::default();
         let comps = analysis::paths::components(&g, false);
-        pool.install(|| {
+        {
             group.bench_with_input(BenchmarkId::new("full", n), &g, |b, g| {
                 b.iter(|| analyse(black_box(g), None, None, &cfg).unwrap())
             });
@@ -101,7 +102,7 @@ fn bench(c: &mut Criterion) {
                     (analysis::centrality::eigenvector(g), analysis::centrality::katz(g, l))
                 })
             });
-        });
+        }
     }
     group.finish();
 }

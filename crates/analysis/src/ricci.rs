@@ -1,8 +1,10 @@
 //! Ollivier–Ricci curvature of every edge (Ollivier 2009; with idleness α as in Lin,
 //! Lu & Yau 2011):
 //!
-//!     κ(x, y) = 1 − W₁(μ_x, μ_y) / d(x, y),
-//!     μ_x = α δ_x + (1 − α) Σ_{z ~ x} (w_xz / Σ_{z' ~ x} w_xz') δ_z,
+//! ```text
+//! κ(x, y) = 1 − W₁(μ_x, μ_y) / d(x, y),
+//! μ_x = α δ_x + (1 − α) Σ_{z ~ x} (w_xz / Σ_{z' ~ x} w_xz') δ_z,
+//! ```
 //!
 //! with α = 0.5, neighbour weights w = ‖f_ij‖ (any positive rescaling of the weights,
 //! such as dividing by the snapshot's largest force, leaves μ unchanged), the hop

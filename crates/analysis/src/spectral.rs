@@ -156,10 +156,7 @@ fn largest_sparse(op: &GraphOp<'_>, scale: f64, what: &'static str) -> Result<f6
     let mut v0 = start_vector(n);
     op.project(&mut v0);
     let v0 = faer::Col::<f64>::from_fn(n, |i| v0[i]);
-    let mut params = PartialEigenParams::default();
-    params.min_dim = 32;
-    params.max_dim = 80;
-    params.max_restarts = MAX_RESTARTS;
+    let params = PartialEigenParams { min_dim: 32, max_dim: 80, max_restarts: MAX_RESTARTS, ..Default::default() };
     let par = Par::Seq;
     let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(op, 1, par, params));
     let mut vecs = Mat::<f64>::zeros(n, 1);
