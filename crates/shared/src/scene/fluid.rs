@@ -192,10 +192,7 @@ impl FluidConfig {
         if !(self.magic.is_finite() && self.magic > 0.0) {
             return Err(Error::invalid("fluid.magic", self.magic, "must be finite and > 0"));
         }
-        for (key, v) in [
-            ("fluid.dipole_strength", self.dipole_strength),
-            ("fluid.traction", self.traction),
-        ] {
+        for (key, v) in [("fluid.dipole_strength", self.dipole_strength), ("fluid.traction", self.traction)] {
             if !v.is_finite() {
                 return Err(Error::invalid(key, v, "must be finite"));
             }

@@ -1,0 +1,341 @@
+//! Collision operators on shifted populations g_i = f_i − w_i, with Guo forcing.
+//!
+//! All three operators share the macroscopic moments ρ = 1 + Σ g_i,
+//! ρu = Σ g_i c_i + F/2 (Guo, Zheng & Shi, Phys. Rev. E 65, 046308, 2002) and the
+//! second-order equilibrium. Storing g instead of f keeps the stored numbers of the order
+//! of u and δρ, so f32 rounding is relative to the perturbation rather than to w_i
+//! (measured in the issue: plain f32 floors the Taylor–Green error near 3e-4).
+//!
+//! * [`Operator::Bgk`]: g' = g − ω (g − g^eq) + (1 − ω/2) S, ω = 1/τ.
+//! * [`Operator::Trt`]: the symmetric and antisymmetric parts relax with ω⁺ = 1/τ and ω⁻
+//!   chosen so that Λ = (1/ω⁺ − ½)(1/ω⁻ − ½) is the magic parameter (Ginzburg 2008);
+//!   the forcing splits the same way.
+//! * [`Operator::Mrt`]: the Lallemand–Luo moment basis (Phys. Rev. E 61, 6546, 2000);
+//!   the two shear moments relax with 1/τ and every other non-conserved moment with 1
+//!   (energy, energy², heat fluxes), forcing as in Guo & Zheng's MRT form
+//!   m' = m − S(m − m^eq) + (I − S/2) M S_F.
+//!
+//! The Guo source is S_i = w_i [3 (c_i − u)·F + 9 (c_i·u)(c_i·F)].
+
+use crate::d2q9::{CX, CY, OPP, W};
+use crate::real::Real;
+
+/// Which collision operator the lattice uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Operator {
+    /// Single relaxation time ω = 1/τ.
+    Bgk,
+    /// Two relaxation times with magic parameter Λ (3/16 is the usual choice).
+    Trt {
+        /// Λ = (τ⁺ − ½)(τ⁻ − ½).
+        magic: f64,
+    },
+    /// Multiple relaxation times: shear at 1/τ, all other non-conserved moments at 1.
+    Mrt,
+}
+
+impl Operator {
+    /// Short lowercase name (`bgk`, `trt`, `mrt`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Operator::Bgk => "bgk",
+            Operator::Trt { .. } => "trt",
+            Operator::Mrt => "mrt",
+        }
+    }
+
+    /// The relaxation rate of the bulk (trace) part of the second moment at relaxation time τ.
+    pub fn bulk_rate(&self, tau: f64) -> f64 {
+        match self {
+            Operator::Mrt => 1.0,
+            _ => 1.0 / tau,
+        }
+    }
+}
+
+/// One cell's collision: relaxes the shifted populations `g` in place under force
+/// density `(fx, fy)` (lattice units) and returns (ρ, u²) of the pre-collision state
+/// for the stability guard.
+pub(crate) trait Collide<T: Real>: Sync {
+    fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T);
+}
+
+/// Density deviation δρ = Σ g, density, and physical velocity of shifted populations,
+/// u = (Σ g c + half·F)/ρ.
+#[inline(always)]
+pub(crate) fn macroscopic<T: Real>(g: &[T; 9], fx: T, fy: T, half: T) -> (T, T, T, T) {
+    let (d, rho, jx, jy) = moments(g, fx, fy, half);
+    let inv = T::ONE / rho;
+    (d, rho, jx * inv, jy * inv)
+}
+
+/// The linear equilibrium terms 3 w_i c_i·(ρu): (ρu)·c/3 on the axes, /12 on the
+/// diagonals. They are computed by (correctly rounded) division rather than by
+/// multiplication with rounded weights: in f32, 1/9 and 1/36 are both rounded up by
+/// 7.5e-9, so Σ w c c exceeds 1/3 by that much and the equilibrium's momentum would
+/// exceed ρu by the same factor at every node and step, a systematic growth of u
+/// (2e-5 over 2000 steps) that bends the f32 Taylor–Green convergence order. Division
+/// rounds each value to nearest, so the momentum error no longer accumulates one way.
+#[inline(always)]
+fn linear_terms<T: Real>(jx: T, jy: T) -> [T; 9] {
+    let (three, twelve) = (T::from_f64(3.0), T::from_f64(12.0));
+    let (ax, ay) = (jx / three, jy / three);
+    let (dp, dm) = ((jx + jy) / twelve, (jy - jx) / twelve);
+    [T::ZERO, ax, ay, -ax, -ay, dp, dm, -dp, -dm]
+}
+
+/// δρ, ρ and the momentum ρu = Σ g c + half·F. The equilibria below use ρu directly in
+/// their linear terms, never ρ·(ρu/ρ): in f32, ρ = 1 + δρ carries a rounding error of
+/// up to 6e-8 that would otherwise enter every step through the largest term, w ρ 3c·u.
+#[inline(always)]
+fn moments<T: Real>(g: &[T; 9], fx: T, fy: T, half: T) -> (T, T, T, T) {
+    let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
+    let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
+    let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+    (d, T::ONE + d, jx + half * fx, jy + half * fy)
+}
+
+/// BGK parameters in the kernel's precision.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Bgk<T> {
+    omega: T,
+    force_factor: T,
+}
+
+impl<T: Real> Bgk<T> {
+    pub(crate) fn new(tau: f64) -> Self {
+        let omega = 1.0 / tau;
+        Self { omega: T::from_f64(omega), force_factor: T::from_f64(1.0 - 0.5 * omega) }
+    }
+}
+
+impl<T: Real> Collide<T> for Bgk<T> {
+    #[inline(always)]
+    fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
+        let half = T::from_f64(0.5);
+        let three = T::from_f64(3.0);
+        let (d, rho, jx, jy) = moments(g, fx, fy, half);
+        let inv = T::ONE / rho;
+        let (ux, uy) = (jx * inv, jy * inv);
+        let u2 = ux * ux + uy * uy;
+        let base = T::from_f64(1.5) * u2;
+        let uf = ux * fx + uy * fy;
+        let lin = linear_terms(jx, jy);
+        for i in 0..9 {
+            let w = T::from_f64(W[i]);
+            let (cx, cy) = (T::from_f64(CX[i] as f64), T::from_f64(CY[i] as f64));
+            let cu = cx * ux + cy * uy;
+            let cf = cx * fx + cy * fy;
+            let geq = w * (d + rho * (T::from_f64(4.5) * cu * cu - base)) + lin[i];
+            let s = w * (three * (cf - uf) + T::from_f64(9.0) * cu * cf);
+            g[i] = g[i] - self.omega * (g[i] - geq) + self.force_factor * s;
+        }
+        (rho, u2)
+    }
+}
+
+/// TRT parameters.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Trt<T> {
+    omega_plus: T,
+    omega_minus: T,
+    factor_plus: T,
+    factor_minus: T,
+}
+
+impl<T: Real> Trt<T> {
+    pub(crate) fn new(tau: f64, magic: f64) -> Self {
+        let omega_plus = 1.0 / tau;
+        let omega_minus = 1.0 / (0.5 + magic / (tau - 0.5));
+        Self {
+            omega_plus: T::from_f64(omega_plus),
+            omega_minus: T::from_f64(omega_minus),
+            factor_plus: T::from_f64(1.0 - 0.5 * omega_plus),
+            factor_minus: T::from_f64(1.0 - 0.5 * omega_minus),
+        }
+    }
+}
+
+impl<T: Real> Collide<T> for Trt<T> {
+    #[inline(always)]
+    fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
+        let half = T::from_f64(0.5);
+        let three = T::from_f64(3.0);
+        let (d, rho, jx, jy) = moments(g, fx, fy, half);
+        let inv = T::ONE / rho;
+        let (ux, uy) = (jx * inv, jy * inv);
+        let u2 = ux * ux + uy * uy;
+        let base = T::from_f64(1.5) * u2;
+        let uf = ux * fx + uy * fy;
+        let old = *g;
+        let lin = linear_terms(jx, jy);
+        for i in 0..9 {
+            let w = T::from_f64(W[i]);
+            let (cx, cy) = (T::from_f64(CX[i] as f64), T::from_f64(CY[i] as f64));
+            let cu = cx * ux + cy * uy;
+            let cf = cx * fx + cy * fy;
+            let gp = half * (old[i] + old[OPP[i]]);
+            let gm = half * (old[i] - old[OPP[i]]);
+            let eqp = w * (d + rho * (T::from_f64(4.5) * cu * cu - base));
+            let eqm = lin[i];
+            let sp = w * (T::from_f64(9.0) * cu * cf - three * uf);
+            let sm = w * three * cf;
+            g[i] = old[i] - self.omega_plus * (gp - eqp) - self.omega_minus * (gm - eqm)
+                + self.factor_plus * sp
+                + self.factor_minus * sm;
+        }
+        (rho, u2)
+    }
+}
+
+/// MRT parameters: shear rate 1/τ, other non-conserved rates 1.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Mrt<T> {
+    s_nu: T,
+    factor_nu: T,
+}
+
+impl<T: Real> Mrt<T> {
+    pub(crate) fn new(tau: f64) -> Self {
+        let s = 1.0 / tau;
+        Self { s_nu: T::from_f64(s), factor_nu: T::from_f64(1.0 - 0.5 * s) }
+    }
+}
+
+impl<T: Real> Collide<T> for Mrt<T> {
+    #[inline(always)]
+    fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
+        let c = |v: f64| T::from_f64(v);
+        let half = c(0.5);
+        let (d, rho, rux, ruy) = moments(g, fx, fy, half);
+        let inv = T::ONE / rho;
+        let (ux, uy) = (rux * inv, ruy * inv);
+        let u2 = ux * ux + uy * uy;
+        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
+        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+        // Moments of g that are not relaxed to equilibrium at rate 1.
+        let pxx = g[1] - g[2] + g[3] - g[4];
+        let pxy = g[5] - g[6] + g[7] - g[8];
+        let uf = ux * fx + uy * fy;
+        // Rate-1 moments: m' = m_eq + ½ F_m.
+        let e = c(-2.0) * d + c(3.0) * rho * u2 + c(3.0) * uf;
+        let eps = d - c(3.0) * rho * u2 - c(3.0) * uf;
+        let qx = -rux - half * fx;
+        let qy = -ruy - half * fy;
+        // Conserved momentum gains the full force.
+        let jx = jx + fx;
+        let jy = jy + fy;
+        // Shear moments at rate s_ν.
+        let pxx = pxx - self.s_nu * (pxx - rho * (ux * ux - uy * uy)) + self.factor_nu * c(2.0) * (ux * fx - uy * fy);
+        let pxy = pxy - self.s_nu * (pxy - rho * ux * uy) + self.factor_nu * (ux * fy + uy * fx);
+        // Back to populations with M⁻¹ = Mᵀ D⁻¹, D = diag(9, 36, 36, 6, 12, 6, 12, 4, 4).
+        // Mass and momentum by correctly rounded division (see `linear_terms`).
+        let a = d / c(9.0);
+        let b = e * c(1.0 / 36.0);
+        let h = eps * c(1.0 / 36.0);
+        let jx6 = jx / c(6.0);
+        let jy6 = jy / c(6.0);
+        let qx12 = qx * c(1.0 / 12.0);
+        let qy12 = qy * c(1.0 / 12.0);
+        let pxx4 = pxx * c(0.25);
+        let pxy4 = pxy * c(0.25);
+        let axis = a - b - c(2.0) * h;
+        let diag = a + c(2.0) * b + h;
+        g[0] = a - c(4.0) * b + c(4.0) * h;
+        g[1] = axis + jx6 - c(2.0) * qx12 + pxx4;
+        g[2] = axis + jy6 - c(2.0) * qy12 - pxx4;
+        g[3] = axis - jx6 + c(2.0) * qx12 + pxx4;
+        g[4] = axis - jy6 + c(2.0) * qy12 - pxx4;
+        g[5] = diag + jx6 + qx12 + jy6 + qy12 + pxy4;
+        g[6] = diag - jx6 - qx12 + jy6 + qy12 - pxy4;
+        g[7] = diag - jx6 - qx12 - jy6 - qy12 + pxy4;
+        g[8] = diag + jx6 + qx12 - jy6 - qy12 - pxy4;
+        (rho, u2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::d2q9::{equilibrium, moments};
+
+    fn shifted(f: [f64; 9]) -> [f64; 9] {
+        std::array::from_fn(|i| f[i] - W[i])
+    }
+
+    fn guo_source(ux: f64, uy: f64, fx: f64, fy: f64) -> [f64; 9] {
+        std::array::from_fn(|i| {
+            let (cx, cy) = (CX[i] as f64, CY[i] as f64);
+            let cu = cx * ux + cy * uy;
+            W[i] * (3.0 * ((cx - ux) * fx + (cy - uy) * fy) + 9.0 * cu * (cx * fx + cy * fy))
+        })
+    }
+
+    /// The equilibrium is a fixed point of every operator without force.
+    #[test]
+    fn equilibrium_is_a_fixed_point() {
+        let feq = equilibrium(1.05, 0.04, -0.07);
+        let ops: [Box<dyn Collide<f64>>; 3] =
+            [Box::new(Bgk::new(0.7)), Box::new(Trt::new(0.7, 3.0 / 16.0)), Box::new(Mrt::new(0.7))];
+        for op in &ops {
+            let mut g = shifted(feq);
+            op.collide(&mut g, 0.0, 0.0);
+            for i in 0..9 {
+                assert!((g[i] + W[i] - feq[i]).abs() < 1e-16, "dir {i}");
+            }
+        }
+    }
+
+    /// With τ = 1 and Λ = 1/4 (ω⁻ = 1), all three operators are identical: a check of
+    /// the TRT split, the MRT basis, its inverse and its forcing moments against BGK.
+    #[test]
+    fn operators_agree_at_tau_one() {
+        let mut g0 = shifted(equilibrium(0.98, 0.03, 0.05));
+        for (i, v) in g0.iter_mut().enumerate() {
+            *v += 1e-3 * ((i * 7 % 5) as f64 - 2.0);
+        }
+        let (fx, fy) = (2e-4, -1e-4);
+        let mut a = g0;
+        let mut b = g0;
+        let mut c = g0;
+        Bgk::new(1.0).collide(&mut a, fx, fy);
+        Trt::new(1.0, 0.25).collide(&mut b, fx, fy);
+        Mrt::new(1.0).collide(&mut c, fx, fy);
+        for i in 0..9 {
+            assert!((a[i] - b[i]).abs() < 1e-16, "trt dir {i}");
+            assert!((a[i] - c[i]).abs() < 1e-16, "mrt dir {i}: {} vs {}", a[i], c[i]);
+        }
+    }
+
+    /// Collision conserves mass and changes momentum by exactly F, for every operator.
+    #[test]
+    fn collision_conserves_mass_and_adds_force() {
+        let mut g0 = shifted(equilibrium(1.02, -0.05, 0.02));
+        for (i, v) in g0.iter_mut().enumerate() {
+            *v += 2e-3 * ((i * 3 % 4) as f64 - 1.5);
+        }
+        let (fx, fy) = (3e-4, 5e-4);
+        let ops: [Box<dyn Collide<f64>>; 3] =
+            [Box::new(Bgk::new(0.55)), Box::new(Trt::new(0.55, 3.0 / 16.0)), Box::new(Mrt::new(0.55))];
+        let before = moments(&std::array::from_fn(|i| g0[i] + W[i]));
+        for op in &ops {
+            let mut g = g0;
+            op.collide(&mut g, fx, fy);
+            let after = moments(&std::array::from_fn(|i| g[i] + W[i]));
+            assert!((after[0] - before[0]).abs() < 1e-15);
+            assert!((after[1] - before[1] - fx).abs() < 1e-15);
+            assert!((after[2] - before[2] - fy).abs() < 1e-15);
+        }
+    }
+
+    /// The Guo source's moments are 0, F and (uF + Fu): the basis of the momentum test.
+    #[test]
+    fn guo_source_moments() {
+        let (ux, uy, fx, fy) = (0.03, -0.02, 1e-3, 2e-3);
+        let m = moments(&guo_source(ux, uy, fx, fy));
+        let want = [0.0, fx, fy, 2.0 * ux * fx, ux * fy + uy * fx, 2.0 * uy * fy];
+        for k in 0..6 {
+            assert!((m[k] - want[k]).abs() < 1e-17, "moment {k}");
+        }
+    }
+}
