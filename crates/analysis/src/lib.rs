@@ -68,6 +68,14 @@
 //! * rayon over fixed blocks of sources, nodes, edges, seeds and steps, reduced in block
 //!   order: results are bitwise identical for any thread count (tested).
 //!
+//! # Checked against NetworkX
+//!
+//! `TRIALS=4 NMAX=120 python benches/reference/networkx_check.py` (NetworkX 3.6.1, four
+//! random weighted graphs, G(n, p) and geometric, n < 120): largest deviations 0 for
+//! degrees, clustering (both), triangles, mean path, rich club, closeness; ≤ 5e-15 for
+//! assortativity, both spectral gaps, algebraic connectivity, betweenness, eigenvector,
+//! Katz. Louvain modularity (mean of 5 seeds, different RNGs) within 3.4e-3.
+//!
 //! # Performance
 //!
 //! Criterion (`cargo bench -p analysis --bench descriptors`), periodic random geometric

@@ -22,8 +22,8 @@ def record(name, a, b):
     worst[name] = max(worst.get(name, 0.0), float(np.nanmax(d)) if d.size else 0.0)
 
 rng = np.random.default_rng(7)
-for trial in range(12):
-    n = int(rng.integers(20, 300))
+for trial in range(int(os.environ.get("TRIALS", "12"))):
+    n = int(rng.integers(20, int(os.environ.get("NMAX", "300"))))
     if trial % 3 == 0:
         pos = {i: (rng.random(), rng.random()) for i in range(n)}
         G = nx.random_geometric_graph(n, np.sqrt(8.0 / (np.pi * n)), pos=pos)
