@@ -24,13 +24,18 @@ fn main() -> anyhow::Result<()> {
     }
     let mut ws = Workspace::new();
     let t = Instant::now();
-    let d = ws.compute(g.as_ref(), &PersistenceOptions::default())?;
+    let (d, phases) = ws.compute_timed(g.as_ref(), &PersistenceOptions::default())?;
     let secs = t.elapsed().as_secs_f64();
     let mut f = std::io::BufWriter::new(std::fs::File::create(dir.join("diagram.csv"))?);
     writeln!(f, "dim,birth,death,essential")?;
     for b in &d.bars {
         writeln!(f, "{},{:e},{:e},{}", b.dim, b.birth, b.death, b.essential as u8)?;
     }
-    println!("{{\"n\": {n}, \"edges\": {}, \"seconds\": {secs}, \"bars\": {}}}", g.w.len(), d.bars.len());
+    println!(
+        "{{\"n\": {n}, \"edges\": {}, \"seconds\": {secs}, \"bars\": {}, \"phases\": {phases:?}, \"stats\": \"{:?}\"}}",
+        g.w.len(),
+        d.bars.len(),
+        d.stats
+    );
     Ok(())
 }

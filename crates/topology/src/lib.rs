@@ -32,8 +32,10 @@
 //!   all H1 pairs and need no column at all.
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise a
-//!   heap reduction runs. Coboundaries are recomputed from the adjacency rows whenever a
-//!   column is added; only reduction-matrix columns (edge lists) are stored.
+//!   heap reduction runs. The coboundary of an apparent edge is recomputed from the
+//!   adjacency rows whenever it is added (never stored). The reduced columns of the
+//!   other pivots (1.5 to 10 % of the edges on the benchmark graphs) are stored sorted,
+//!   instead of Ripser's reduction-matrix columns, so adding one is a copy.
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!
@@ -46,6 +48,35 @@
 //!   are paired, and the loss needs the actual birth and death edges.
 //! * Approximate or truncated persistence: the crate is exact; ties are broken by a fixed
 //!   total order (weight, then edge id), so identical input pairs identical edges.
+//!
+//! # Performance
+//!
+//! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box
+//! at density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
+//! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
+//! --example cputime` (median of blocks, on-CPU time of the thread); giotto-ph 0.2.4
+//! (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and GUDHI 3.13:
+//! `benches/reference/compare.py` (`time.process_time()`), same machine and session. The
+//! machine was a shared 2-core box under a load average of about 15 while this was
+//! measured, which inflates wall times about fivefold (criterion's wall-clock medians in
+//! `benches/persistence.rs` were 3.9 ms at N = 120 smooth against 0.72 ms of CPU time),
+//! so CPU time is reported; it too is likely inflated by the contention.
+//!
+//! | N | edges | triangles | smooth: ours | giotto-ph | ratio | uniform: ours | giotto-ph | ratio |
+//! |---|---|---|---|---|---|---|---|---|
+//! | 120 | 1,617 | 8,221 | 0.72 | 3.1 | 4.3× | 1.9 | 9.2 (GUDHI 4.9) | 2.5× |
+//! | 1,000 | 13,861 | 75,942 | 4.0 | 18 | 4.5× | 22 | 116 | 5.3× |
+//! | 20,000 | 279,899 | 1,527,954 | 130 | 394 | 3.0× | 465 | 1,876 | 4.0× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 1,047 | 2,974 | 2.8× | 2,933 | 11,857 | 4.0× |
+//!
+//! The reference timings (fastest of GUDHI, ripser, giotto-ph: 1.6 / 3.7 ms at
+//! N = 120, 0.49 / 2.3 s at 20,000, 3.9 / 16 s at 100,000) put us 2–5.5× ahead: **the 10×
+//! target is not met.** Where the time goes (release, `compute_timed`): at N = 100,000
+//! smooth, sorting and adjacency 0.8 s, the triangle pass 1.7 s, the reduction 1.0 s (wall,
+//! under load); with uniform weights the reduction dominates (7.3 of 9.8 s: 135,000
+//! columns, 1.07 million additions). Next steps, not done: relabel vertices in a
+//! locality-preserving order for the triangle pass, a radix sort of the edges, and
+//! shorter reductions for the essential and long-lived classes.
 //!
 //! # Crates
 //!

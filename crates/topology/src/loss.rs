@@ -224,7 +224,8 @@ pub fn gradient_normalised(terms: &[LossTerm], edges: usize) -> Vec<f64> {
 /// dL/dw (raw) from dL/dw̃ through the min-max normalisation (module docs).
 pub fn chain_normalisation(norm: &Normalisation, weights: &[f64], grad_normalised: &[f64]) -> Vec<f64> {
     let range = norm.range();
-    if !(range > 0.0) {
+    // `range` is never NaN (normalise rejects non-finite weights); 0 means all equal.
+    if range <= 0.0 {
         return vec![0.0; grad_normalised.len()];
     }
     let mut g: Vec<f64> = grad_normalised.iter().map(|&x| x / range).collect();

@@ -29,10 +29,12 @@
 //!    weight). One pass, no reduction.
 //! 4. The other edges' coboundary columns are reduced in cohomology (Ripser's
 //!    anti-transposed reduction), from the latest edge to the earliest. A column whose
-//!    first cofacet is nobody's pivot is an *emergent pair* and needs no heap. Otherwise the
-//!    column is reduced with a binary heap of cofacets; coboundaries are recomputed from the
-//!    adjacency rows whenever a column is added, never stored; only the reduction matrix
-//!    columns (edge lists) of the non-trivial columns are kept.
+//!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
+//!    Otherwise the column is reduced with a binary heap of triangle keys. An apparent
+//!    edge's coboundary is recomputed from the adjacency rows whenever it is added, never
+//!    stored; the reduced columns of the other pivots (a few per cent of the edges) are
+//!    kept, sorted, so adding one is a copy rather than a re-enumeration of a whole
+//!    reduction-matrix column.
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -123,14 +125,18 @@ pub struct Stats {
     pub forest_edges: usize,
     /// Apparent pairs (zero-length edge–triangle pairs found in the triangle pass).
     pub apparent_pairs: usize,
-    /// Columns whose unreduced pivot was free (no heap needed).
+    /// Columns whose unreduced pivot was free (no addition needed).
     pub emergent_pairs: usize,
-    /// Columns reduced with the heap.
+    /// Columns that needed at least one addition.
     pub reduced_columns: usize,
     /// Column additions performed by those reductions.
     pub column_additions: u64,
     /// Essential H1 classes.
     pub essential_h1: usize,
+    /// Triangle keys pushed by those additions.
+    pub merged_entries: u64,
+    /// Additions of an apparent edge's coboundary (recomputed from the rows).
+    pub apparent_additions: u64,
 }
 
 /// The persistence diagram of one graph, dimensions 0 and 1.
@@ -186,13 +192,18 @@ impl Hasher for KeyHasher {
 
 type PivotMap = HashMap<u64, u32, BuildHasherDefault<KeyHasher>>;
 
-/// A reduced column: its edge rank and its reduction-matrix column in `v_data`
-/// (`len == 0` means the trivial column {edge}).
+/// A stored reduced column: a range of `r_data` (sorted triangle keys, pivot first).
 #[derive(Debug, Clone, Copy)]
 struct Column {
-    rank: u32,
     start: u32,
     len: u32,
+}
+
+/// Who owns a pivot: an apparent pair's edge (coboundary recomputed) or a stored column.
+#[derive(Debug, Clone, Copy)]
+enum Owner {
+    Apparent(u32),
+    Stored(Column),
 }
 
 /// Scratch buffers reused across graphs (no allocation per graph once warm).
@@ -211,12 +222,12 @@ pub struct Workspace {
     parent: Vec<u32>,
     forest: Vec<bool>,
     apparent: Vec<u32>,
-    heap: BinaryHeap<Reverse<u64>>,
     cof: Vec<u64>,
+    work: Vec<u64>,
+    heap: BinaryHeap<Reverse<u64>>,
     pivots: PivotMap,
     cols: Vec<Column>,
-    v_data: Vec<u32>,
-    working_v: Vec<u32>,
+    r_data: Vec<u64>,
 }
 
 impl std::fmt::Debug for Workspace {
@@ -268,6 +279,23 @@ impl Workspace {
         self.apparent_pairs(&mut diagram, options);
         self.reduce_h1(&mut diagram, options);
         Ok(diagram)
+    }
+
+    /// Like [`Workspace::compute`], also returning the seconds spent in each step: load
+    /// (validate, sort, adjacency), H0, triangles and apparent pairs, H1 reduction. For
+    /// benchmarks and the design note.
+    pub fn compute_timed(&mut self, graph: GraphRef<'_>, options: &PersistenceOptions) -> Result<(Diagram, [f64; 4])> {
+        let clock = std::time::Instant::now();
+        self.load(graph)?;
+        let t0 = clock.elapsed().as_secs_f64();
+        let mut diagram = Diagram { nodes: graph.nodes, edges: graph.edges(), ..Default::default() };
+        self.reduce_h0(&mut diagram, options);
+        let t1 = clock.elapsed().as_secs_f64();
+        self.apparent_pairs(&mut diagram, options);
+        let t2 = clock.elapsed().as_secs_f64();
+        self.reduce_h1(&mut diagram, options);
+        let t3 = clock.elapsed().as_secs_f64();
+        Ok((diagram, [t0, t1 - t0, t2 - t1, t3 - t2]))
     }
 
     /// Validates the graph, sorts the edges into ranks and builds the adjacency rows.
@@ -506,71 +534,89 @@ impl Workspace {
         }
     }
 
-    /// The column that owns pivot `t`, if any: its reduction-matrix column as a range of
-    /// `v_data`, or the trivial column of one edge.
-    fn owner(&self, t: u64) -> Option<Column> {
+    /// The column that owns pivot `t`, if any.
+    fn owner(&self, t: u64) -> Option<Owner> {
         let (hi, mid) = ((t >> 32) as u32, t as u32);
         if self.apparent[hi as usize] == mid {
-            return Some(Column { rank: hi, start: 0, len: 0 });
+            return Some(Owner::Apparent(hi));
         }
-        self.pivots.get(&t).map(|&c| self.cols[c as usize])
+        self.pivots.get(&t).map(|&c| Owner::Stored(self.cols[c as usize]))
     }
 
-    /// The cohomology reduction of the columns left after clearing and apparent pairs.
+    /// The cohomology reduction of the columns left after clearing and apparent pairs,
+    /// latest edge first. The working column is a binary heap of triangle keys (added
+    /// columns are pushed, equal keys cancel when popped). The coboundary of an apparent
+    /// edge is recomputed from the adjacency rows each time it is added; the reduced
+    /// columns of the few other pivots are kept, sorted.
     fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.pivots.clear();
         self.cols.clear();
-        self.v_data.clear();
+        self.r_data.clear();
         let first_h1 = d.bars.len();
-        let mut cof = std::mem::take(&mut self.cof);
+        let mut work = std::mem::take(&mut self.work);
         let mut heap = std::mem::take(&mut self.heap);
-        let mut working_v = std::mem::take(&mut self.working_v);
+        let mut scratch = std::mem::take(&mut self.cof);
         for r in (0..self.ends.len() as u32).rev() {
             if self.forest[r as usize] || self.apparent[r as usize] != NONE {
                 continue;
             }
-            cof.clear();
-            self.cofacets(r, &mut cof);
-            let first = cof.iter().min().copied();
+            work.clear();
+            self.cofacets(r, &mut work);
+            let first = work.iter().min().copied();
+            let mut additions = 0u64;
             let pivot = match first {
                 None => None,
-                Some(t) if self.owner(t).is_none() => {
-                    d.stats.emergent_pairs += 1;
-                    self.pivots.insert(t, self.cols.len() as u32);
-                    self.cols.push(Column { rank: r, start: 0, len: 0 });
-                    Some(t)
-                }
+                Some(t) if self.owner(t).is_none() => Some(t),
                 Some(_) => {
-                    d.stats.reduced_columns += 1;
                     heap.clear();
-                    heap.extend(cof.iter().map(|&t| Reverse(t)));
-                    working_v.clear();
+                    heap.extend(work.iter().map(|&t| Reverse(t)));
                     loop {
                         let Some(t) = pop_pivot(&mut heap) else { break None };
-                        let Some(col) = self.owner(t) else {
-                            working_v.push(r);
-                            working_v.sort_unstable();
-                            let start = self.v_data.len() as u32;
-                            cancel_pairs(&working_v, &mut self.v_data);
-                            let len = self.v_data.len() as u32 - start;
-                            self.pivots.insert(t, self.cols.len() as u32);
-                            self.cols.push(Column { rank: r, start, len });
+                        let Some(owner) = self.owner(t) else {
+                            // The rest of the heap, sorted with pairs cancelled, is the
+                            // reduced column (its pivot first).
+                            heap.push(Reverse(t));
+                            let mut rest = std::mem::take(&mut heap).into_vec();
+                            rest.sort_unstable();
+                            work.clear();
+                            cancel_pairs(rest.iter().map(|x| x.0), &mut work);
+                            rest.clear();
+                            heap = BinaryHeap::from(rest);
                             break Some(t);
                         };
-                        d.stats.column_additions += 1;
+                        additions += 1;
+                        // Re-inserting t makes the added column's pivot cancel it.
                         heap.push(Reverse(t));
-                        let range = col.start as usize..(col.start + col.len) as usize;
-                        let trivial = [col.rank];
-                        let v: &[u32] = if col.len == 0 { &trivial } else { &self.v_data[range] };
-                        for &e in v {
-                            cof.clear();
-                            self.cofacets(e, &mut cof);
-                            heap.extend(cof.iter().map(|&t| Reverse(t)));
+                        match owner {
+                            Owner::Apparent(hi) => {
+                                d.stats.apparent_additions += 1;
+                                scratch.clear();
+                                self.cofacets(hi, &mut scratch);
+                                d.stats.merged_entries += scratch.len() as u64;
+                                heap.extend(scratch.iter().map(|&t| Reverse(t)));
+                            }
+                            Owner::Stored(c) => {
+                                let col = &self.r_data[c.start as usize..(c.start + c.len) as usize];
+                                d.stats.merged_entries += col.len() as u64;
+                                heap.extend(col.iter().map(|&t| Reverse(t)));
+                            }
                         }
-                        working_v.extend_from_slice(v);
                     }
                 }
             };
+            d.stats.column_additions += additions;
+            if additions > 0 {
+                d.stats.reduced_columns += 1;
+            } else if pivot.is_some() {
+                d.stats.emergent_pairs += 1;
+                work.sort_unstable();
+            }
+            if let Some(t) = pivot {
+                let start = self.r_data.len() as u32;
+                self.r_data.extend_from_slice(&work);
+                self.pivots.insert(t, self.cols.len() as u32);
+                self.cols.push(Column { start, len: work.len() as u32 });
+            }
             let e = self.rank_edge[r as usize];
             let birth = self.wr[r as usize];
             match pivot {
@@ -606,9 +652,9 @@ impl Workspace {
             }
         }
         d.bars[first_h1..].reverse();
-        self.cof = cof;
+        self.work = work;
         self.heap = heap;
-        self.working_v = working_v;
+        self.cof = scratch;
     }
 
     /// The triangle with key `t`, by its node ids.
@@ -658,18 +704,14 @@ fn pop_pivot(heap: &mut BinaryHeap<Reverse<u64>>) -> Option<u64> {
     }
 }
 
-/// Appends the entries of sorted `v` that occur an odd number of times.
-fn cancel_pairs(v: &[u32], out: &mut Vec<u32>) {
-    let mut k = 0;
-    while k < v.len() {
-        let mut n = 1;
-        while k + n < v.len() && v[k + n] == v[k] {
-            n += 1;
+/// Appends the entries of the sorted sequence `v` that occur an odd number of times.
+fn cancel_pairs(v: impl Iterator<Item = u64>, out: &mut Vec<u64>) {
+    for x in v {
+        if out.last() == Some(&x) {
+            out.pop();
+        } else {
+            out.push(x);
         }
-        if n % 2 == 1 {
-            out.push(v[k]);
-        }
-        k += n;
     }
 }
 
@@ -687,7 +729,7 @@ mod tests {
     #[test]
     fn cancel_pairs_keeps_odd_counts() {
         let mut out = Vec::new();
-        cancel_pairs(&[1, 1, 2, 3, 3, 3, 4, 4], &mut out);
+        cancel_pairs([1, 1, 2, 3, 3, 3, 4, 4].into_iter(), &mut out);
         assert_eq!(out, vec![2, 3]);
     }
 

@@ -30,6 +30,9 @@ pub const OUTPUTS: &[&str] = &["persistence"];
 /// Run label of the bars written by this stage.
 pub const RUN: &str = "ground_truth";
 
+/// One step's edge columns: i, j and the raw weight ‖f_ij‖.
+type StepColumns = (Vec<u32>, Vec<u32>, Vec<f64>);
+
 /// Reads `pairs` and `edges` from `dir`, writes `persistence` atomically with provenance,
 /// and returns a one-line summary.
 pub fn run(scene: &Scene, dir: &Path) -> Result<String> {
@@ -42,7 +45,7 @@ pub fn run(scene: &Scene, dir: &Path) -> Result<String> {
     for k in 0..pairs.step.len() {
         force.insert((pairs.step[k], pairs.i[k], pairs.j[k]), pairs.fx[k].hypot(pairs.fy[k]));
     }
-    let mut steps: BTreeMap<u64, (Vec<u32>, Vec<u32>, Vec<f64>)> = BTreeMap::new();
+    let mut steps: BTreeMap<u64, StepColumns> = BTreeMap::new();
     let mut matched = 0usize;
     for k in 0..edges.step.len() {
         let (s, i, j) = (edges.step[k], edges.i[k], edges.j[k]);

@@ -55,8 +55,11 @@ fn single_edge_or_equal_weights_normalise_to_one_with_zero_gradient() {
     assert_eq!(l.value, 0.0);
 }
 
+/// Node count and edge columns.
+type Case = (usize, Vec<u32>, Vec<u32>, Vec<f64>);
+
 /// Raw weights, distinct and well separated, on graphs that have every kind of term.
-fn gradient_cases() -> Vec<(usize, Vec<u32>, Vec<u32>, Vec<f64>)> {
+fn gradient_cases() -> Vec<Case> {
     let mut rng = SplitMix64::new(41);
     let mut cases = Vec::new();
     for c in 0..30 {

@@ -127,7 +127,10 @@ fn periodic_triangular_lattice_is_a_torus() {
     }
 }
 
-fn values(d: &Diagram) -> Vec<(u32, u64, u64, bool, Option<u32>, Option<u32>)> {
+/// (dim, birth bits, death bits, essential, birth edge, death edge).
+type Values = (u32, u64, u64, bool, Option<u32>, Option<u32>);
+
+fn values(d: &Diagram) -> Vec<Values> {
     let mut v: Vec<_> = d
         .bars
         .iter()

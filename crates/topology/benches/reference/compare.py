@@ -36,6 +36,33 @@ def clean(pairs, min_len):
 
 
 def same(a, b, tol):
+    """Essential and finite bars compared separately (float32 rounding may reorder a
+    finite and an essential bar of nearly equal birth)."""
+    ea, eb = [p for p in a if np.isinf(p[1])], [p for p in b if np.isinf(p[1])]
+    fa, fb = [p for p in a if not np.isinf(p[1])], [p for p in b if not np.isinf(p[1])]
+    ok1, m1 = same_sorted(ea, eb, tol)
+    ok2, m2 = same_sorted(fa, fb, tol)
+    return ok1 and ok2, f"essential {m1}; finite {m2}"
+
+
+def same_marginals(a, b, tol):
+    """Sorted births and sorted deaths within tol: robust to float32 reordering bars of
+    nearly equal birth, used for giotto-ph."""
+    if len(a) != len(b):
+        return False, f"{len(a)} vs {len(b)} bars"
+    worst = 0.0
+    for k in (0, 1):
+        x = np.sort([p[k] for p in a])
+        y = np.sort([p[k] for p in b])
+        fin = ~np.isinf(x)
+        if (np.isinf(x) != np.isinf(y)).any():
+            return False, "essential mismatch"
+        if fin.any():
+            worst = max(worst, float(np.max(np.abs(x[fin] - y[fin]))))
+    return worst <= tol, f"max |diff| {worst:.3g}"
+
+
+def same_sorted(a, b, tol):
     if len(a) != len(b):
         return False, f"{len(a)} vs {len(b)} bars"
     worst = 0.0
@@ -83,9 +110,10 @@ def main():
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
     n, i, j, w, d = load(dirname)
     out = {"n": n, "edges": len(w)}
-    dg, secs = run_gph(n, i, j, w, repeat)
-    out["giotto_ph_seconds"] = secs
-    out["giotto_ph_same"] = [same(ours(d, k, 1e-6), dg[k], 2e-7) for k in (0, 1)]
+    dg, secs = run_gph(n, i, j, w, repeat) if "--no-gph" not in sys.argv else (None, None)
+    if dg is not None:
+        out["giotto_ph_seconds"] = secs
+        out["giotto_ph_same"] = [same_marginals(ours(d, k, 1e-6), dg[k], 2e-7) for k in (0, 1)]
     if "--no-gudhi" not in sys.argv:
         dg, secs = run_gudhi(n, i, j, w)
         out["gudhi_seconds"] = secs
