@@ -64,6 +64,54 @@
 //! `u32::MAX` particles. Positions outside the box are wrapped into it and counted
 //! ([`NeighbourSearch::wrapped`]).
 
+//! # Methods, and which crate does what
+//!
+//! * Cell list (this crate): cells of width ≥ r_c, counting sort, half stencil,
+//!   branch-free filtering into reused buffers. O(N) build and query at fixed density.
+//! * k-d tree: [kiddo](https://docs.rs/kiddo) 6 (`ImmutableKdTree`), the maintained Rust
+//!   k-d tree with SIMD leaves and allocation-free visiting queries; periodic images of
+//!   the particles near the edges are added to the tree, as SciPy's cKDTree does with
+//!   `boxsize`. It serves as the independent second method and cross-check.
+//! * Brute force O(N²): the reference the tests compare both against, bit for bit.
+//! * Graphs for analysis: [petgraph](https://docs.rs/petgraph) ([`to_petgraph`]).
+//!
+//! # Performance (measured)
+//!
+//! `cargo bench -p graph --bench search -- --warm-up-time 1 --measurement-time 3`: build
+//! and query of uniform random positions at mean degree 28 (ρ = 28/(π r_c²), r_c = 3), on
+//! the 2-core development machine while other sessions were compiling (load average
+//! 9–15), run under `nice -n -15`. CPU time per rebuild from `/proc/self/stat` (the
+//! bench's `cpu` lines; the measure least disturbed by the load) and criterion's wall
+//! medians. SciPy 1.17.1 cKDTree (`boxsize`, `query_pairs(r, output_type="ndarray")`)
+//! from `benches/reference/ckdtree.py` in the same session (CPU = `process_time`).
+//!
+//! | N | pairs | cells CPU | k-d tree CPU | cKDTree CPU | cells/cKDTree | cells wall 1 thr | cells wall 2 thr | k-d wall 1 / 2 thr |
+//! |---|---|---|---|---|---|---|---|---|
+//! | 10³ | 13,923 | 0.155 ms | 0.885 ms | 0.848 ms | 5.5× faster | 0.405 ms | 0.414 ms | 2.28 / 1.43 ms |
+//! | 10⁴ | 140,115 | 1.60 ms | 10.3 ms | 8.61 ms | 5.4× | 4.19 ms | 2.73 ms | 28.0 / 26.2 ms |
+//! | 10⁵ | 1,398,058 | 20.0 ms | 136 ms | 106 ms | 5.3× | 50.4 ms | 38.8 ms | 284 / 279 ms |
+//! | 10⁶ | 13,991,084 | 200 ms | 2,455 ms | 1,256 ms | 6.3× | 408 ms | 342 ms | 4.84 / 4.55 s |
+//!
+//! Wall times are inflated by the other processes (wall ≈ 2× CPU even at one thread),
+//! so the two-thread speed-up (1.2–1.5× here) is a lower bound; the total CPU time of a
+//! two-thread rebuild equals the one-thread time (e.g. 200 ms at 10⁶), i.e. splitting
+//! the query costs nothing extra. The cell build (counting sort) is serial.
+//!
+//! Memory per particle (cell list, exact capacities): 40.9 B for the structure
+//! (wrapped positions 16, cell index 4, cell-sorted positions 16 and ids 4, cell heads
+//! about 1) plus the pairs, 32 B each: 448 B at mean degree 28, allocated with 25 %
+//! headroom. The k-d tree holds 65 B per particle outside kiddo's tree (points with
+//! images, image map); the process grew by 621 B per particle at 10⁶ (tree and pairs).
+//!
+//! # The `auto` rule
+//!
+//! [`Method::Auto`] is the cell list. Measured (criterion wall medians, one thread,
+//! same loaded session, `regime` group of the bench), cell list vs k-d tree at
+//! N = 20,000: mean degree 0.5: 2.44 vs 9.68 ms; 4: 3.07 vs 17.7 ms; 28: 8.31 vs
+//! 54.9 ms; 200: 50.8 vs 242 ms; and N = 5,000 clustered in 1 % of the box area (most
+//! cells empty): 5.36 vs 12.2 ms. The cell list won every case by 2.3–6.6×; its grid is
+//! capped at about 2N cells so sparse systems do not pay for empty cells.
+
 #![warn(missing_docs)]
 
 mod brute;

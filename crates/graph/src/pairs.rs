@@ -43,12 +43,13 @@ impl Segment {
         self.len = 0;
     }
 
-    /// Makes room for `extra` more pairs (amortised doubling).
+    /// Makes room for `extra` more pairs (geometric growth by 1.25: amortised O(1) per
+    /// pair with less slack than doubling, which matters at 32 bytes a pair).
     #[inline]
     pub(crate) fn reserve(&mut self, extra: usize) {
         let need = self.len + extra;
         if need > self.buf.len() {
-            let grow = need.max(2 * self.buf.len()).max(64);
+            let grow = need.max(self.buf.len() + self.buf.len() / 4).max(64);
             self.buf.resize(grow, Pair::default());
         }
     }

@@ -9,11 +9,13 @@ use crate::error::Result;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum NeighbourMethod {
-    /// Pick the faster method for the scene's size and density (see the graph crate).
+    /// Pick the faster method. The graph crate measured the cell list faster than the
+    /// k-d tree at every size (10³–10⁶), mean degree (0.5–200) and in a clustered system,
+    /// so `auto` is the cell list (see the graph crate's docs for the table).
     Auto,
-    /// Cell list.
+    /// Cell list (cells of width ≥ the cutoff, half stencil).
     Cells,
-    /// k-d tree with periodic images.
+    /// k-d tree (kiddo) with periodic images; the independent cross-check.
     Kdtree,
     /// O(N²) all pairs (for checks).
     Brute,
