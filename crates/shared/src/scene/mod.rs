@@ -186,12 +186,12 @@ fn syntax_error(text: &str, origin: &str, err: &toml::de::Error) -> Error {
     };
     let mut message = err.message().replace('\n', " ").trim().to_string();
     // Name the key on the offending line when the parser's message does not.
-    if let Some(src) = text.lines().nth(line.saturating_sub(1)) {
-        if let Some((key, _)) = src.split_once('=') {
-            let key = key.trim();
-            if !key.is_empty() && !message.contains(key) {
-                message = format!("key `{key}`: {message}");
-            }
+    if let Some(src) = text.lines().nth(line.saturating_sub(1))
+        && let Some((key, _)) = src.split_once('=')
+    {
+        let key = key.trim();
+        if !key.is_empty() && !message.contains(key) {
+            message = format!("key `{key}`: {message}");
         }
     }
     Error::SceneSyntax { path: origin.to_string(), line, column, message }
