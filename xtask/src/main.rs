@@ -1,0 +1,54 @@
+//! `cargo xtask <command>`: the project's automation, one module per command.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "activeforce project automation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run every stage in order on a scene (the embedded paper scene by default),
+    /// skipping stages whose outputs are up to date.
+    Pipeline {
+        /// Scene file; default: the embedded `data/scenes/paper.toml`.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Run directory for the tables. Default `out/<scene name>`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Rerun every stage even when its outputs are up to date.
+        #[arg(long)]
+        force: bool,
+    },
+    /// fmt check, clippy with warnings denied, the tests, the docs, the codegen check.
+    Ci,
+    /// Render generated files (docs/schema.md) from the code.
+    Codegen {
+        /// Fail if a generated file is out of date instead of writing it.
+        #[arg(long)]
+        check: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Pipeline { scene, out, force } => xtask::pipeline::run(scene.as_deref(), out.as_deref(), force),
+        Command::Ci => xtask::ci::run(),
+        Command::Codegen { check } => xtask::codegen::run(check),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! `cargo xtask pipeline`: runs the stages in order on one scene, in-process, each
+//! reading and writing tables in the run directory.
+//!
+//! A stage is skipped when all its outputs exist with provenance matching the current
+//! scene and the current content of its inputs (`shared::stage::is_up_to_date`). The
+//! time of each stage is printed and written to `pipeline.json` in the run directory.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+use shared::Scene;
+use shared::stage::table_path;
+
+/// One stage as the runner sees it.
+#[derive(Debug)]
+pub struct Stage {
+    /// Stage name (also its binary's name).
+    pub name: &'static str,
+    /// Tables it reads from the run directory.
+    pub inputs: &'static [&'static str],
+    /// Tables it writes.
+    pub outputs: &'static [&'static str],
+    /// Runs it; returns a one-line summary.
+    pub run: fn(&Scene, &Path) -> Result<String>,
+}
+
+macro_rules! stage {
+    ($krate:ident) => {
+        Stage {
+            name: $krate::stage::NAME,
+            inputs: $krate::stage::INPUTS,
+            outputs: $krate::stage::OUTPUTS,
+            run: |scene, dir| Ok($krate::stage::run(scene, dir)?),
+        }
+    };
+}
+
+/// The stages that exist, in pipeline order: the simulator writes the ground truth,
+/// the graph stage its interaction graphs, and topology and analysis describe the
+/// ground-truth force networks. (The learning stages join once they are wired in.)
+pub fn stages() -> Vec<Stage> {
+    vec![stage!(particles), stage!(graph), stage!(topology), stage!(analysis)]
+}
+
+/// What happened to one stage.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageOutcome {
+    /// Stage name.
+    pub stage: String,
+    /// `ran` or `skipped`.
+    pub status: String,
+    /// Wall time in seconds (0 when skipped).
+    pub seconds: f64,
+    /// The stage's summary line, or why it was skipped.
+    pub summary: String,
+}
+
+/// Runs the pipeline on `scene` in `dir`; returns the outcome of every stage.
+pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutcome>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::write(dir.join("scene.toml"), scene.to_toml()).with_context(|| format!("writing {}", dir.display()))?;
+    let mut outcomes = Vec::new();
+    for stage in stages() {
+        let inputs: Vec<PathBuf> = stage.inputs.iter().map(|t| table_path(dir, t)).collect();
+        let outputs: Vec<PathBuf> = stage.outputs.iter().map(|t| table_path(dir, t)).collect();
+        for (table, path) in stage.inputs.iter().zip(&inputs) {
+            if !path.exists() {
+                bail!("stage `{}` needs table `{table}` ({}), which no earlier stage wrote", stage.name, path.display());
+            }
+        }
+        let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+        let output_refs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
+        if !force && shared::stage::is_up_to_date(stage.name, scene, &input_refs, &output_refs) {
+            eprintln!("{:<10} skipped (outputs up to date)", stage.name);
+            outcomes.push(StageOutcome {
+                stage: stage.name.into(),
+                status: "skipped".into(),
+                seconds: 0.0,
+                summary: "outputs up to date".into(),
+            });
+            continue;
+        }
+        let started = Instant::now();
+        let summary = (stage.run)(scene, dir).with_context(|| format!("stage `{}`", stage.name))?;
+        let seconds = started.elapsed().as_secs_f64();
+        eprintln!("{:<10} {seconds:>8.2} s  {summary}", stage.name);
+        outcomes.push(StageOutcome { stage: stage.name.into(), status: "ran".into(), seconds, summary });
+    }
+    let json = serde_json::to_string_pretty(&outcomes)?;
+    std::fs::write(dir.join("pipeline.json"), json).with_context(|| format!("writing {}", dir.display()))?;
+    Ok(outcomes)
+}
+
+/// The command: loads the scene (or the embedded default) and runs every stage.
+pub fn run(scene_path: Option<&Path>, out: Option<&Path>, force: bool) -> Result<()> {
+    let scene = match scene_path {
+        Some(p) => Scene::load(p)?,
+        None => Scene::embedded_default(),
+    };
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+    if stages().is_empty() {
+        bail!("no stages are built yet");
+    }
+    let started = Instant::now();
+    let outcomes = run_scene(&scene, &dir, force)?;
+    let ran = outcomes.iter().filter(|o| o.status == "ran").count();
+    eprintln!(
+        "pipeline: {ran} stage(s) ran, {} skipped, {:.2} s in all; tables in {}",
+        outcomes.len() - ran,
+        started.elapsed().as_secs_f64(),
+        dir.display()
+    );
+    Ok(())
+}
