@@ -1,0 +1,86 @@
+//! # egnn — an E(2)-equivariant graph network for the pair forces of active particles
+//!
+//! The `egnn` stage learns the pairwise interaction forces f_ij of a recorded simulation
+//! (tables `particles`, `pairs`, `edges`) with an E(2)-equivariant graph network (Satorras,
+//! Hoogeboom and Welling, ICML 2021; DESIGN §5) and writes `pair_predictions`,
+//! `particle_predictions` and the regression `metrics` of DESIGN §8 on the test split.
+//!
+//! ## Model ([`model`])
+//!
+//! Messages from invariants only, m_ij = φ_m(h_i, h_j, r², c_i, c_j, e_i·e_j) with
+//! c_i = e_i·n, c_j = e_j·n, n = r_ij/|r_ij| (minimum image; 1/r² is added as a further
+//! function of r²); node update h_i ← h_i + φ_h(h_i, Σ_j m_ij / k̄); pair output
+//! f̂_ij = ½(φ_f(m_ij) + φ_f(m_ji)) n_ij, antisymmetric by construction; node output
+//! F̂_i = Σ_j f̂_ij + φ_p(h_i) e_i (a learned propulsion along e_i). 3 layers by default,
+//! width from the scene's `[learning]`. Units are the scene's (forces in its force unit);
+//! outputs are scaled by the RMS training label so the network works with O(1) numbers.
+//!
+//! ## Training ([`train`], [`optim`])
+//!
+//! Loss on pair labels and per-particle labels (Huber for the first `huber_epochs`, then
+//! MSE), AdamW with decoupled weight decay, *global* gradient-norm clipping
+//! ([`optim::clip_global_norm`]; burn's own clips per tensor), cosine annealing with warm
+//! restarts ([`optim::CosineWarmRestarts`], a burn `LrScheduler`) with optional optimizer
+//! resets at each restart, input/output scaling fitted on the training split only
+//! ([`data::Scaling`]), early stopping on the validation loss, checkpoints every epoch
+//! and exact resume. Same seed ⇒ same weights, bit for bit (burn-flex is deterministic;
+//! epoch orders derive from (seed, epoch)).
+//!
+//! ## Which crate and why
+//!
+//! burn 0.22.1 with its pure-Rust `flex` CPU backend (STACK.md): builds offline, autodiff,
+//! deterministic, and ReLU/gather/scatter-add at PyTorch speed on one thread; ReLU rather
+//! than SiLU because flex's transcendental functions are scalar. Gathers are `select`,
+//! scatter-adds are `select_assign(.., Add)` (a `scatter` with an expanded index was ten
+//! times slower).
+//!
+//! ## Public API for the `pinn` crate
+//!
+//! * Data: [`Dataset::load`] / [`Dataset::from_tables`] → [`Snapshot`]s (per-particle
+//!   state incl. velocities and stress, pairs in edge-table order, labels);
+//!   [`Split::by_step`] / [`Split::from_scene`]; [`Scaling::fit`] on the training split;
+//!   [`GraphBatch::new`] → tensors (receivers/senders `[E]` Int, features `[E, 5]`,
+//!   unit vectors `[E, 2]`, orientations `[N, 2]`, labels, node and pair offsets per
+//!   snapshot). Pair k of snapshot s is row `pair_offsets[s] + k` of every pair tensor and
+//!   is edge id k of that step (the id in the `persistence` table).
+//! * Model: [`EgnnConfig::init`] → [`Egnn`]; [`Egnn::forward`] → [`EgnnOutput`] with
+//!   `pair_force [P, 2]`, `pair_magnitude [P, 1]` (gather ‖f̂_ij‖ per edge for the
+//!   topological loss with `select` on it), `edge_force [E, 2]`, `interaction`,
+//!   `propulsion`, `force [N, 2]` and the final node features `[N, W]`.
+//! * Losses and training pieces: [`train::data_loss`] (MSE / 2×Huber on scaled residuals),
+//!   [`train::egnn_loss`], [`TrainingConfig::optimizer`] (AdamW),
+//!   [`TrainingConfig::scheduler`], [`optim::CosineWarmRestarts::restarted`] (reset the
+//!   optimizer when it is true), [`optim::clip_global_norm`], [`train::shuffled`]
+//!   (deterministic epoch order), [`train::Checkpoint`] (load a trained EGNN with
+//!   [`train::Checkpoint::load_best`]), [`train::device`].
+//! * Synthetic data: [`synthetic::snapshot`] (random labelled snapshots with the pair
+//!   law of DESIGN §3, for tests and benches).
+//! * Metrics: [`metrics::RegressionMetrics::compute`] on `[[f64; 2]]` slices (burn-free);
+//!   [`predict::append_metrics_row`] writes one `metrics` row.
+//!
+//! ## Stage
+//!
+//! [`stage::run`] (NAME `egnn`): trains from scratch with the checkpoint in `<run>/egnn/`,
+//! predicts every snapshot, writes the three tables atomically with provenance. The CLI
+//! `egnn train [--resume] [--epochs N]` and `egnn predict` take `--scene` and `--out`.
+//!
+//! ## Performance
+//!
+//! See the crate's `benches/step.rs` and the table below (filled from measured runs).
+
+#![warn(missing_docs)]
+
+pub mod data;
+pub mod error;
+pub mod metrics;
+pub mod model;
+pub mod optim;
+pub mod predict;
+pub mod stage;
+pub mod synthetic;
+pub mod train;
+
+pub use data::{Dataset, GraphBatch, Scaling, Snapshot, Split};
+pub use error::{Error, Result};
+pub use model::{Egnn, EgnnConfig, EgnnOutput};
+pub use train::{TrainedModel, TrainingConfig};
