@@ -99,6 +99,8 @@ pub struct Evaluation {
     pub dr: [Vec<f64>; 2],
     /// Proposed angle increment.
     pub dtheta: Vec<f64>,
+    /// Orientation e_i = (cos θ_i, sin θ_i), computed once per step.
+    pub e: [Vec<f64>; 2],
     /// f_ij of each pair of [`Simulation::pairs`], in the pair list's order.
     pub pair_f: Vec<[f64; 2]>,
     normals: Vec<[f64; 4]>,
@@ -107,6 +109,7 @@ pub struct Evaluation {
 impl Evaluation {
     fn resize(&mut self, n: usize) {
         for v in [
+            &mut self.e,
             &mut self.f_int,
             &mut self.f_prop,
             &mut self.f_hyd,
@@ -124,7 +127,7 @@ impl Evaluation {
     }
 
     /// Bytes held per particle by the evaluation buffers (pairs excluded).
-    pub const BYTES_PER_PARTICLE: usize = (7 * 2 + 2) * 8 + 32;
+    pub const BYTES_PER_PARTICLE: usize = (8 * 2 + 2) * 8 + 32;
 }
 
 /// Wall-clock time spent per component.
@@ -267,13 +270,27 @@ impl Simulation {
         let p = self.params;
         let parallel = n >= 2 * CHUNK;
 
+        // Orientations, once per step (the pair kernel and the totals read them).
+        let t0 = Instant::now();
+        {
+            let [ex, ey] = &mut self.eval.e;
+            let theta = &self.state.theta;
+            let one = |(i, (cx, sy)): (usize, (&mut f64, &mut f64))| (*sy, *cx) = theta[i].sin_cos();
+            if parallel {
+                ex.par_iter_mut().zip(ey.par_iter_mut()).enumerate().for_each(one);
+            } else {
+                ex.iter_mut().zip(ey.iter_mut()).enumerate().for_each(one);
+            }
+        }
+        self.timings.integrate += t0.elapsed();
+
         // Pair forces.
         let t0 = Instant::now();
         let pairs =
             if p.pair.is_zero() { &self.no_pairs } else { self.search.rebuild(&self.state.x, &self.state.y)? };
         let t1 = Instant::now();
         self.timings.neighbours += t1 - t0;
-        compute_pair_forces(&self.state.theta, pairs, &p.pair, &mut self.eval.pair_f, parallel);
+        compute_pair_forces(&self.eval.e, pairs, &p.pair, &mut self.eval.pair_f, parallel);
         let [fx, fy] = &mut self.eval.f_int;
         fx.fill(0.0);
         fy.fill(0.0);
@@ -311,12 +328,10 @@ impl Simulation {
         let sqrt_r = (2.0 * p.d_r * p.dt).sqrt();
         let noise = &self.dynamics_noise;
         let e = &mut self.eval;
-        let theta = &self.state.theta;
         let kernel = |start: usize, out: PerParticleMut<'_>| {
             noise.normals(step, start, out.normals);
             for k in 0..out.normals.len() {
-                let i = start + k;
-                let (s, c) = theta[i].sin_cos();
+                let (c, s) = (out.ex[k], out.ey[k]);
                 let prop = [p.friction * p.v0 * c, p.friction * p.v0 * s];
                 let hyd = traction(kappa, out.sxx[k], out.sxy[k], [c, s]);
                 let f = [out.fix[k] + prop[0] + hyd[0], out.fiy[k] + prop[1] + hyd[1]];
@@ -404,6 +419,8 @@ impl Simulation {
 /// Mutable per-particle slices of one chunk.
 struct PerParticleMut<'a> {
     normals: &'a mut [[f64; 4]],
+    ex: &'a [f64],
+    ey: &'a [f64],
     fix: &'a [f64],
     fiy: &'a [f64],
     sxx: &'a [f64],
@@ -425,7 +442,7 @@ struct PerParticleMut<'a> {
 /// Runs `kernel(start, slices)` over chunks of CHUNK particles, in parallel or not; each
 /// particle's values depend only on its own inputs, so the split does not matter.
 fn for_each_chunk(e: &mut Evaluation, parallel: bool, kernel: impl Fn(usize, PerParticleMut<'_>) + Sync) {
-    let Evaluation { f_int, f_prop, f_hyd, f, u, sigma, omega, dr, dtheta, normals, .. } = e;
+    let Evaluation { e: orientation, f_int, f_prop, f_hyd, f, u, sigma, omega, dr, dtheta, normals, .. } = e;
     let [fpx, fpy] = f_prop;
     let [fhx, fhy] = f_hyd;
     let [fx, fy] = f;
@@ -448,6 +465,8 @@ fn for_each_chunk(e: &mut Evaluation, parallel: bool, kernel: impl Fn(usize, Per
                 r.start,
                 PerParticleMut {
                     normals,
+                    ex: &orientation[0][r.clone()],
+                    ey: &orientation[1][r.clone()],
                     fix: &f_int[0][r.clone()],
                     fiy: &f_int[1][r.clone()],
                     sxx: &sigma[0][r.clone()],
@@ -475,13 +494,13 @@ fn for_each_chunk(e: &mut Evaluation, parallel: bool, kernel: impl Fn(usize, Per
 }
 
 /// f_ij for every pair of `pairs`, in order, into `out`.
-fn compute_pair_forces(theta: &[f64], pairs: &PairList, p: &PairParams, out: &mut Vec<[f64; 2]>, parallel: bool) {
+fn compute_pair_forces(e: &[Vec<f64>; 2], pairs: &PairList, p: &PairParams, out: &mut Vec<[f64; 2]>, parallel: bool) {
     out.clear();
     out.resize(pairs.len(), [0.0; 2]);
+    let [ex, ey] = e;
     let one = |pair: &Pair| {
-        let (si, ci) = theta[pair.i as usize].sin_cos();
-        let (sj, cj) = theta[pair.j as usize].sin_cos();
-        pair_force([pair.dx, pair.dy], [ci, si], [cj, sj], p)
+        let (i, j) = (pair.i as usize, pair.j as usize);
+        pair_force([pair.dx, pair.dy], [ex[i], ey[i]], [ex[j], ey[j]], p)
     };
     let mut rest: &mut [[f64; 2]] = out;
     let mut work = Vec::new();

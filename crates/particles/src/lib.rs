@@ -66,14 +66,38 @@
 //! blake3 (key derivation from the seed), rayon, graph (minimum image and the cell-list
 //! neighbour search), lbm (the fluid), shared (scene, tables, atomic IO).
 //!
+//! ## Output size
+//!
+//! The paper scene (`data/scenes/paper.toml`: 100 particles, 4000 steps, 60 recorded
+//! steps, 40² lattice), `cargo run -p particles --bin simulate -- --scene
+//! data/scenes/paper.toml --out /tmp/paper_out` (dev profile): particles 6 000 rows
+//! (0.75 MB), pairs 82 351 rows (1.24 MB), fields 96 000 rows (3.93 MB); component times
+//! forces 18 %, neighbours 12 %, fluid 59 % (one lattice step per particle step at
+//! `fluid.substeps = 1`), integrate 5 %, io 5 %.
+//!
 //! ## Performance
 //!
-//! See the table in [`perf`](crate#performance-table) below, measured with
-//! `cargo run --release -p particles --example timing`.
+//! `cargo run --release -p particles --example timing -- --quick` (0.5 s per row) on the
+//! shared 2-core build machine at load average ≈ 7.5, so the second thread found no free
+//! core and the 1- vs 2-thread columns measure nothing about scaling. Density 1, r_c = 3
+//! (≈ 14 pairs per particle), fluid at dx = 0.25 with the paper scene's
+//! `fluid.substeps = 1`:
 //!
-//! ### Performance table
+//! | particles | lattice | threads | steps/s | forces | neighbours | fluid | integrate |
+//! |---|---|---|---|---|---|---|---|
+//! | 100 | none | 1 / 2 | 12 269 / 12 024 | 26 % | 53 % | 1 % | 21 % |
+//! | 100 | 40² | 1 / 2 | 5 277 / 5 256 | 11 % | 25 % | 55 % | 9 % |
+//! | 10⁴ | none | 1 / 2 | 113 / 112 | 30 % | 48 % | 0 % | 22 % |
+//! | 10⁴ | 400² | 1 / 2 | 28.6 / 28.6 | 13 % | 12 % | 63 % | 11 % |
+//! | 10⁵ | none | 1 / 2 | 7.5 / 7.4 | 47 % | 36 % | 1 % | 16 % |
+//! | 10⁵ | 1265² | 1 / 2 | 2.8 / 2.6 | 16 % | 12 % | 66 % | 6 % |
 //!
-//! (filled in from measurements; see the crate's README section in the report)
+//! (shares of the 1-thread run). Memory (resident-set growth, same command): 1.53 kB
+//! per particle at 10⁵ particles (the pair list, ~14 × 40 B, dominates; 200 B of state
+//! and evaluation buffers), and 358–367 B per lattice node in f64 (304 B of populations,
+//! force planes and sampled fields, plus the transient field arrays). Raising
+//! `fluid.substeps` divides the fluid share accordingly. Per-step criterion benches:
+//! `benches/simulate.rs`.
 
 #![warn(missing_docs)]
 
