@@ -17,7 +17,7 @@
 //!
 //! The Guo source is S_i = w_i [3 (c_i − u)·F + 9 (c_i·u)(c_i·F)].
 
-use crate::d2q9::{CX, CY, OPP, W};
+use crate::d2q9::{CX, CY, W};
 use crate::real::Real;
 
 /// Which collision operator the lattice uses.
@@ -112,23 +112,30 @@ impl<T: Real> Bgk<T> {
 impl<T: Real> Collide<T> for Bgk<T> {
     #[inline(always)]
     fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
-        let half = T::from_f64(0.5);
-        let three = T::from_f64(3.0);
-        let (d, rho, jx, jy) = moments(g, fx, fy, half);
+        let c = |v: f64| T::from_f64(v);
+        let (d, rho, jx, jy) = moments(g, fx, fy, c(0.5));
         let inv = T::ONE / rho;
         let (ux, uy) = (jx * inv, jy * inv);
         let u2 = ux * ux + uy * uy;
-        let base = T::from_f64(1.5) * u2;
+        let base = c(1.5) * u2;
         let uf = ux * fx + uy * fy;
         let lin = linear_terms(jx, jy);
-        for i in 0..9 {
-            let w = T::from_f64(W[i]);
-            let (cx, cy) = (T::from_f64(CX[i] as f64), T::from_f64(CY[i] as f64));
+        let (om, ff) = (self.omega, self.force_factor);
+        // Rest population: even part only.
+        let w0 = c(W[0]);
+        g[0] = g[0] - om * (g[0] - w0 * (d - rho * base)) - ff * w0 * c(3.0) * uf;
+        // Pairs (i, opposite): the even parts of equilibrium and source are shared,
+        // the odd parts change sign.
+        for (i, j) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)] {
+            let w = c(W[i]);
+            let (cx, cy) = (c(CX[i] as f64), c(CY[i] as f64));
             let cu = cx * ux + cy * uy;
             let cf = cx * fx + cy * fy;
-            let geq = w * (d + rho * (T::from_f64(4.5) * cu * cu - base)) + lin[i];
-            let s = w * (three * (cf - uf) + T::from_f64(9.0) * cu * cf);
-            g[i] = g[i] - self.omega * (g[i] - geq) + self.force_factor * s;
+            let even = w * (d + rho * (c(4.5) * cu * cu - base));
+            let s_even = ff * w * (c(9.0) * cu * cf - c(3.0) * uf);
+            let s_odd = ff * w * c(3.0) * cf;
+            g[i] = g[i] - om * (g[i] - even - lin[i]) + s_even + s_odd;
+            g[j] = g[j] - om * (g[j] - even + lin[i]) + s_even - s_odd;
         }
         (rho, u2)
     }
@@ -159,30 +166,31 @@ impl<T: Real> Trt<T> {
 impl<T: Real> Collide<T> for Trt<T> {
     #[inline(always)]
     fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
-        let half = T::from_f64(0.5);
-        let three = T::from_f64(3.0);
+        let c = |v: f64| T::from_f64(v);
+        let half = c(0.5);
         let (d, rho, jx, jy) = moments(g, fx, fy, half);
         let inv = T::ONE / rho;
         let (ux, uy) = (jx * inv, jy * inv);
         let u2 = ux * ux + uy * uy;
-        let base = T::from_f64(1.5) * u2;
+        let base = c(1.5) * u2;
         let uf = ux * fx + uy * fy;
-        let old = *g;
         let lin = linear_terms(jx, jy);
-        for i in 0..9 {
-            let w = T::from_f64(W[i]);
-            let (cx, cy) = (T::from_f64(CX[i] as f64), T::from_f64(CY[i] as f64));
+        let (op, om) = (self.omega_plus, self.omega_minus);
+        let (fp, fm) = (self.factor_plus, self.factor_minus);
+        let w0 = c(W[0]);
+        g[0] = g[0] - op * (g[0] - w0 * (d - rho * base)) - fp * w0 * c(3.0) * uf;
+        for (i, j) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)] {
+            let w = c(W[i]);
+            let (cx, cy) = (c(CX[i] as f64), c(CY[i] as f64));
             let cu = cx * ux + cy * uy;
             let cf = cx * fx + cy * fy;
-            let gp = half * (old[i] + old[OPP[i]]);
-            let gm = half * (old[i] - old[OPP[i]]);
-            let eqp = w * (d + rho * (T::from_f64(4.5) * cu * cu - base));
-            let eqm = lin[i];
-            let sp = w * (T::from_f64(9.0) * cu * cf - three * uf);
-            let sm = w * three * cf;
-            g[i] = old[i] - self.omega_plus * (gp - eqp) - self.omega_minus * (gm - eqm)
-                + self.factor_plus * sp
-                + self.factor_minus * sm;
+            let eqp = w * (d + rho * (c(4.5) * cu * cu - base));
+            let gp = half * (g[i] + g[j]);
+            let gm = half * (g[i] - g[j]);
+            let even = -op * (gp - eqp) + fp * w * (c(9.0) * cu * cf - c(3.0) * uf);
+            let odd = -om * (gm - lin[i]) + fm * w * c(3.0) * cf;
+            g[i] = g[i] + even + odd;
+            g[j] = g[j] + even - odd;
         }
         (rho, u2)
     }

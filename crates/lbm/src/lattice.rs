@@ -241,6 +241,16 @@ trait ForceField<T>: Sync {
     fn at(&self, y: usize, x: usize) -> (T, T);
 }
 
+/// No force at all: the force terms fold away at compile time.
+struct NoForce;
+
+impl<T: Real> ForceField<T> for NoForce {
+    #[inline(always)]
+    fn at(&self, _: usize, _: usize) -> (T, T) {
+        (T::ZERO, T::ZERO)
+    }
+}
+
 struct Uniform<T>(T, T);
 
 impl<T: Real> ForceField<T> for Uniform<T> {
@@ -507,6 +517,8 @@ impl<T: Real> Lattice<T> {
                 if self.forced {
                     let planes = Planes { fx: &self.force_x, fy: &self.force_y, n, bx, by };
                     run_rows(src, &mut dst, n, $op, &planes, lim)
+                } else if self.body == [0.0; 2] {
+                    run_rows(src, &mut dst, n, $op, &NoForce, lim)
                 } else {
                     run_rows(src, &mut dst, n, $op, &Uniform(bx, by), lim)
                 }
