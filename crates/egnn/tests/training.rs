@@ -6,6 +6,11 @@ use egnn::data::{Snapshot, Split};
 use egnn::predict::predict;
 use egnn::train::{Checkpoint, TrainOptions, TrainingConfig, device, train};
 
+/// burn's flex device RNG is process-global: two trainings seeding it from parallel test
+/// threads interleave their draws. Every test here that trains takes this lock, so each
+/// run sees only its own seed (a real run trains one model per process).
+static DEVICE_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn tiny_scene() -> shared::Scene {
     shared::Scene::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/scenes/tiny.toml")).unwrap()
 }
@@ -26,6 +31,7 @@ fn config(scene: &shared::Scene, epochs: usize) -> TrainingConfig {
 
 #[test]
 fn validation_loss_falls_below_threshold() {
+    let _serial = DEVICE_RNG.lock().unwrap_or_else(|e| e.into_inner());
     let scene = tiny_scene();
     let data = tiny_data(&scene);
     let split = Split::from_scene(&scene, data.len()).unwrap();
@@ -42,6 +48,7 @@ fn validation_loss_falls_below_threshold() {
 
 #[test]
 fn same_seed_same_run_and_resume_equals_uninterrupted() {
+    let _serial = DEVICE_RNG.lock().unwrap_or_else(|e| e.into_inner());
     let scene = tiny_scene();
     let data = tiny_data(&scene);
     let split = Split::from_scene(&scene, data.len()).unwrap();
@@ -71,6 +78,7 @@ fn same_seed_same_run_and_resume_equals_uninterrupted() {
 
 #[test]
 fn checkpoint_round_trip_predicts_identically() {
+    let _serial = DEVICE_RNG.lock().unwrap_or_else(|e| e.into_inner());
     let scene = tiny_scene();
     let data = tiny_data(&scene);
     let split = Split::from_scene(&scene, data.len()).unwrap();
