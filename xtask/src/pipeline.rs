@@ -67,7 +67,11 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
         let outputs: Vec<PathBuf> = stage.outputs.iter().map(|t| table_path(dir, t)).collect();
         for (table, path) in stage.inputs.iter().zip(&inputs) {
             if !path.exists() {
-                bail!("stage `{}` needs table `{table}` ({}), which no earlier stage wrote", stage.name, path.display());
+                bail!(
+                    "stage `{}` needs table `{table}` ({}), which no earlier stage wrote",
+                    stage.name,
+                    path.display()
+                );
             }
         }
         let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();

@@ -79,7 +79,11 @@ pub fn import_trajectory(path: &Path, side: f64) -> Result<(ParticlesTable, Impo
         }
     }
     if table.step.is_empty() {
-        return Err(Error::BadTable { path: path.into(), table: "particles", message: "the trajectory has no rows".into() });
+        return Err(Error::BadTable {
+            path: path.into(),
+            table: "particles",
+            message: "the trajectory has no rows".into(),
+        });
     }
     let steps = table.step.iter().collect::<HashSet<_>>().len();
     let rows = table.step.len();
@@ -93,8 +97,20 @@ fn push_row(t: &mut ParticlesTable, step: u64, id: u32, pos: [f64; 2], theta: f6
     t.y.push(pos[1]);
     t.theta.push(theta);
     for col in [
-        &mut t.vx, &mut t.vy, &mut t.ux, &mut t.uy, &mut t.sxx, &mut t.sxy, &mut t.f_int_x, &mut t.f_int_y,
-        &mut t.f_prop_x, &mut t.f_prop_y, &mut t.f_hyd_x, &mut t.f_hyd_y, &mut t.f_x, &mut t.f_y,
+        &mut t.vx,
+        &mut t.vy,
+        &mut t.ux,
+        &mut t.uy,
+        &mut t.sxx,
+        &mut t.sxy,
+        &mut t.f_int_x,
+        &mut t.f_int_y,
+        &mut t.f_prop_x,
+        &mut t.f_prop_y,
+        &mut t.f_hyd_x,
+        &mut t.f_hyd_y,
+        &mut t.f_x,
+        &mut t.f_y,
     ] {
         col.push(f64::NAN);
     }
@@ -139,9 +155,8 @@ fn column_f64(batch: &RecordBatch, name: &str, path: &Path) -> Result<Float64Arr
 
 fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-        .and_then(|b| b.build())
-        .map_err(|e| Error::format(path, e))?;
+    let reader =
+        ParquetRecordBatchReaderBuilder::try_new(file).and_then(|b| b.build()).map_err(|e| Error::format(path, e))?;
     reader.map(|b| b.map_err(|e| Error::format(path, e))).collect()
 }
 
@@ -152,9 +167,7 @@ fn read_csv(path: &Path) -> Result<Vec<RecordBatch>> {
     let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
     let (schema, _) = format.infer_schema(&mut file, Some(1000)).map_err(|e| Error::format(path, e))?;
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let reader = ReaderBuilder::new(Arc::new(schema))
-        .with_format(format)
-        .build(file)
-        .map_err(|e| Error::format(path, e))?;
+    let reader =
+        ReaderBuilder::new(Arc::new(schema)).with_format(format).build(file).map_err(|e| Error::format(path, e))?;
     reader.map(|b| b.map_err(|e| Error::format(path, e))).collect()
 }

@@ -6,7 +6,8 @@ use shared::import::import_trajectory;
 fn csv_trajectory_is_imported_and_wrapped() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("traj.csv");
-    std::fs::write(&path, "step,id,x,y,theta,extra\n0,0,1.0,2.0,0.5,9\n0,1,-0.5,10.5,1.0,9\n1,0,1.1,2.1,0.6,9\n").unwrap();
+    std::fs::write(&path, "step,id,x,y,theta,extra\n0,0,1.0,2.0,0.5,9\n0,1,-0.5,10.5,1.0,9\n1,0,1.1,2.1,0.6,9\n")
+        .unwrap();
     let (t, report) = import_trajectory(&path, 10.0).unwrap();
     assert_eq!((report.rows, report.steps, report.wrapped), (3, 2, 2));
     assert_eq!(t.x[1], 9.5);

@@ -98,10 +98,7 @@ impl LearningConfig {
                 return Err(Error::invalid(key, v, "must be >= 1"));
             }
         }
-        for (key, v) in [
-            ("learning.learning_rate", self.learning_rate),
-            ("learning.huber_delta", self.huber_delta),
-        ] {
+        for (key, v) in [("learning.learning_rate", self.learning_rate), ("learning.huber_delta", self.huber_delta)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::invalid(key, v, "must be finite and > 0"));
             }

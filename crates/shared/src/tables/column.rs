@@ -5,9 +5,7 @@
 
 use std::sync::Arc;
 
-use arrow::array::{
-    Array, ArrayRef, BooleanArray, Float64Array, Int64Array, StringArray, UInt32Array, UInt64Array,
-};
+use arrow::array::{Array, ArrayRef, BooleanArray, Float64Array, Int64Array, StringArray, UInt32Array, UInt64Array};
 use arrow::datatypes::DataType;
 
 /// A Rust type stored as one Arrow column.
@@ -21,10 +19,7 @@ pub trait ColumnType: Sized + Clone {
 }
 
 fn downcast<'a, A: 'static>(array: &'a dyn Array, expected: &DataType) -> Result<&'a A, String> {
-    array
-        .as_any()
-        .downcast_ref::<A>()
-        .ok_or_else(|| format!("has type {}, expected {expected}", array.data_type()))
+    array.as_any().downcast_ref::<A>().ok_or_else(|| format!("has type {}, expected {expected}", array.data_type()))
 }
 
 fn no_nulls(array: &dyn Array) -> Result<(), String> {
