@@ -4,7 +4,7 @@
 
 use std::hint::black_box;
 
-use burn::module::AutodiffModule as _;
+use burn::module::Module as _;
 use burn::optim::GradientsParams;
 use criterion::{Criterion, criterion_group, criterion_main};
 use egnn::optim::clip_global_norm;

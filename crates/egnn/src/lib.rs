@@ -64,9 +64,49 @@
 //! predicts every snapshot, writes the three tables atomically with provenance. The CLI
 //! `egnn train [--resume] [--epochs N]` and `egnn predict` take `--scene` and `--out`.
 //!
+//! ## Accuracy (measured)
+//!
+//! Paper scene (`data/scenes/paper.toml`: 100 particles, 60 recorded steps, split by step
+//! 36/12/12), trained with the scene's settings (width 64, 3 layers, 200 epochs, batch 4),
+//! held-out test steps; data from `simulate` + `graph` on 2026-12-12, command
+//! `cargo run -p egnn --example fit -- DIR data/scenes/paper.toml` (best epoch 148):
+//!
+//! | quantity | value |
+//! |---|---|
+//! | pair-force R² | 0.99858 |
+//! | per-particle R² (EGNN alone: no fluid stress) | 0.99640 |
+//! | per-particle RMSE / MAE / median AE | 0.0473 / 0.0339 / 0.0259 |
+//! | MAPE (19 of 2400 components below the 1% floor left out) | 13.6 % |
+//! | max error ‖·‖ / x / y | 0.423 / 0.298 / 0.341 |
+//!
+//! Equivariance of an untrained width-32 model on 40 random particles (tests/equivariance.rs):
+//! rotations and reflections 1.0e-7 relative, periodic lattice symmetries, translations and
+//! box-vector shifts 0 (bitwise), node permutations 2.0e-7; f̂_ji = −f̂_ij bitwise;
+//! |Σ f̂| / Σ|f̂| = 2.4e-9.
+//!
 //! ## Performance
 //!
-//! See the crate's `benches/step.rs` and the table below (filled from measured runs).
+//! One training step (forward, backward, global clipping, AdamW), one snapshot, width 64,
+//! 3 layers, mean degree 27.5, release build, one thread (`RAYON_NUM_THREADS=1`), criterion
+//! medians of `cargo bench -p egnn --bench step -- --warm-up-time 1 --measurement-time 3`
+//! and the PyTorch 2.15 reference of the same model (`benches/reference/egnn_step.py`, one
+//! thread) measured in the same session on this 2-core machine (other jobs running, so
+//! ±30%):
+//!
+//! | N | directed edges | burn-flex step | PyTorch step | ratio |
+//! |---|---|---|---|---|
+//! | 100 | 2 718 | 11.8 ms | 12.1–14.7 ms | 0.8–1.0 |
+//! | 1 000 | 27 586 | 126 ms (quiet rerun; 194 ms under load) | 98–105 ms | 1.2–1.3 |
+//! | 10 000 | 274 870 | 2.07 s | 2.05 s | 1.0 |
+//!
+//! Where the time goes at N = 1 000 (`cargo run --release -p egnn --example profile`):
+//! the forward pass costs 31 ms without autodiff but 72 ms on the autodiff device (graph
+//! bookkeeping and saved activations), the backward 27 ms, the AdamW update about 27 ms
+//! (burn's per-parameter dispatch over the 37 parameter tensors: the update itself is
+//! 92 098 numbers); the global clip is under 1 ms. Elementary operations at the step's
+//! shapes: [E, 64]×[64, 64] matmul 3.8 ms, ReLU 0.56 ms, gather 0.62 ms, scatter-add
+//! 0.42 ms. Fusing the per-layer linears into fewer, wider parameter tensors is the next
+//! lever for the optimizer share.
 
 #![warn(missing_docs)]
 

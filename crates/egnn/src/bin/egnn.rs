@@ -95,7 +95,7 @@ fn main() {
     match run() {
         Ok(line) => println!("{line}"),
         Err(e) => {
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("error: {}", e.to_string().replace('\n', " "));
             std::process::exit(1);
         }
     }
