@@ -28,6 +28,7 @@ use shared::Scene;
 use crate::error::{Error, Result};
 use crate::fluid::FluidCoupling;
 use crate::kernel::{PairParams, StericBound, pair_force, steric_time_step, traction};
+use crate::model::{ModelOutput, PairForceModel, ParticleForce, StepInput};
 use crate::noise::NoiseSource;
 use crate::state::{ParticleState, wrap_angle};
 
@@ -191,6 +192,9 @@ pub struct Simulation {
     no_pairs: PairList,
     dynamics_noise: NoiseSource,
     evaluated: bool,
+    searched: bool,
+    flat_pairs: Vec<Pair>,
+    model_out: ModelOutput,
 }
 
 impl Simulation {
@@ -238,14 +242,17 @@ impl Simulation {
             no_pairs: PairList::new(),
             dynamics_noise: NoiseSource::new(scene.seed, "dynamics"),
             evaluated: false,
+            searched: false,
+            flat_pairs: Vec::new(),
+            model_out: ModelOutput::default(),
         })
     }
 
     /// The neighbour pairs of the last evaluation (i < j, r_ij = r_i − r_j), in the
     /// search's order; [`Evaluation::pair_f`] holds their forces. Empty when the pair law
-    /// is identically zero (no search runs).
+    /// is identically zero and no model is in use (no search runs).
     pub fn pairs(&self) -> &PairList {
-        if self.params.pair.is_zero() { &self.no_pairs } else { self.search.pairs() }
+        if self.searched { self.search.pairs() } else { &self.no_pairs }
     }
 
     /// The periodic box.
@@ -259,10 +266,25 @@ impl Simulation {
         self.advance()
     }
 
+    /// One whole step with a pair-force model in place of the ground-truth law.
+    pub fn step_with(&mut self, model: &mut (dyn PairForceModel + '_)) -> Result<()> {
+        self.evaluate_with(Some(&mut *model))?;
+        self.advance_with(Some(model))
+    }
+
     /// Computes every force term, the fluid samples and the proposed displacement at the
     /// current state. Errors with [`Error::TimeStepTooLarge`] (and leaves the state
     /// untouched) when a force would move a particle farther than the limit in one step.
     pub fn evaluate(&mut self) -> Result<()> {
+        self.evaluate_with(None)
+    }
+
+    /// [`Simulation::evaluate`] with the pair forces (and, per
+    /// [`PairForceModel::particle_force`], the per-particle force) from `model`; `None` is
+    /// the ground-truth kernel, exactly as [`Simulation::evaluate`]. With a model the
+    /// neighbour search always runs (even when the scene's own law is zero), the model sees
+    /// the fluid samples of this step, and the steric guard checks the model's forces.
+    pub fn evaluate_with<'m>(&mut self, model: Option<&mut (dyn PairForceModel + 'm)>) -> Result<()> {
         let n = self.state.len();
         let step = self.state.step;
         self.eval.resize(n);
@@ -286,21 +308,13 @@ impl Simulation {
 
         // Pair forces.
         let t0 = Instant::now();
-        let pairs =
-            if p.pair.is_zero() { &self.no_pairs } else { self.search.rebuild(&self.state.x, &self.state.y)? };
+        self.searched = model.is_some() || !p.pair.is_zero();
+        let pairs = if self.searched { self.search.rebuild(&self.state.x, &self.state.y)? } else { &self.no_pairs };
         let t1 = Instant::now();
         self.timings.neighbours += t1 - t0;
-        compute_pair_forces(&self.eval.e, pairs, &p.pair, &mut self.eval.pair_f, parallel);
-        let [fx, fy] = &mut self.eval.f_int;
-        fx.fill(0.0);
-        fy.fill(0.0);
-        // Sequential scatter in pair order: a fixed-order reduction.
-        for (pair, f) in pairs.iter().zip(&self.eval.pair_f) {
-            let (i, j) = (pair.i as usize, pair.j as usize);
-            fx[i] += f[0];
-            fy[i] += f[1];
-            fx[j] -= f[0];
-            fy[j] -= f[1];
+        if model.is_none() {
+            compute_pair_forces(&self.eval.e, pairs, &p.pair, &mut self.eval.pair_f, parallel);
+            scatter(pairs, &self.eval.pair_f, &mut self.eval.f_int);
         }
         let t2 = Instant::now();
         self.timings.forces += t2 - t1;
@@ -320,8 +334,51 @@ impl Simulation {
         }
         let kappa = self.fluid.as_ref().map_or(0.0, |f| f.traction);
         let rotate = self.fluid.as_ref().is_some_and(|f| f.vorticity_rotation);
-        let t3 = Instant::now();
+        let mut t3 = Instant::now();
         self.timings.fluid += t3 - t2;
+
+        // A model's forces, evaluated once for all pairs, after the fluid samples it may read.
+        let mut particle_force = ParticleForce::Analytic;
+        if let Some(m) = model {
+            self.flat_pairs.clear();
+            self.flat_pairs.extend(pairs.iter().copied());
+            self.model_out.reset(self.flat_pairs.len(), n);
+            let e = &self.eval;
+            let input = StepInput {
+                step,
+                side: self.space.side(),
+                x: &self.state.x,
+                y: &self.state.y,
+                theta: &self.state.theta,
+                ex: &e.e[0],
+                ey: &e.e[1],
+                pairs: &self.flat_pairs,
+                sigma: [&e.sigma[0], &e.sigma[1]],
+                u: [&e.u[0], &e.u[1]],
+                omega: &e.omega,
+            };
+            particle_force = m.particle_force();
+            if let Err(e) = m.evaluate(&input, &mut self.model_out) {
+                return Err(Error::Model { model: m.name(), step, message: e.to_string() });
+            }
+            let out = &self.model_out;
+            if out.pair_f.len() != self.flat_pairs.len() || out.particle_f.iter().any(|v| v.len() != n) {
+                let fail = |message: String| Error::Model { model: m.name(), step, message };
+                return Err(fail(format!(
+                    "returned {} pair forces and {}/{} particle forces for {} pairs and {n} particles",
+                    out.pair_f.len(),
+                    out.particle_f[0].len(),
+                    out.particle_f[1].len(),
+                    self.flat_pairs.len()
+                )));
+            }
+            self.eval.pair_f.clear();
+            self.eval.pair_f.extend_from_slice(&out.pair_f);
+            scatter(pairs, &self.eval.pair_f, &mut self.eval.f_int);
+            let t = Instant::now();
+            self.timings.forces += t - t3;
+            t3 = t;
+        }
 
         // Totals and the proposed displacement.
         let sqrt_t = (2.0 * p.d_t * p.dt).sqrt();
@@ -349,6 +406,9 @@ impl Simulation {
             }
         };
         for_each_chunk(e, parallel, kernel);
+        if particle_force != ParticleForce::Analytic {
+            apply_particle_force(e, &self.model_out.particle_f, particle_force, &p, sqrt_t);
+        }
 
         // The steric check: the largest displacement by forces alone, |F| dt / γ_t.
         let (worst, disp) = max_force_displacement(&e.f, p.dt / p.friction);
@@ -373,8 +433,14 @@ impl Simulation {
     /// the swimmers' dipoles at the pre-step positions and orientations, and steps the
     /// lattice every `fluid.substeps` particle steps. Evaluates first if needed.
     pub fn advance(&mut self) -> Result<()> {
+        self.advance_with(None)
+    }
+
+    /// [`Simulation::advance`], evaluating with `model` first if the state is not yet
+    /// evaluated.
+    pub fn advance_with<'m>(&mut self, model: Option<&mut (dyn PairForceModel + 'm)>) -> Result<()> {
         if !self.evaluated || self.eval.step != self.state.step {
-            self.evaluate()?;
+            self.evaluate_with(model)?;
         }
         let t0 = Instant::now();
         if let Some(fluid) = &mut self.fluid {
@@ -490,6 +556,40 @@ fn for_each_chunk(e: &mut Evaluation, parallel: bool, kernel: impl Fn(usize, Per
         chunks.collect::<Vec<_>>().into_par_iter().for_each(|(start, out)| kernel(start, out));
     } else {
         chunks.for_each(|(start, out)| kernel(start, out));
+    }
+}
+
+/// Σ_j f_ij per particle by a sequential scatter in pair order (a fixed-order reduction).
+fn scatter(pairs: &PairList, pair_f: &[[f64; 2]], f_int: &mut [Vec<f64>; 2]) {
+    let [fx, fy] = f_int;
+    fx.fill(0.0);
+    fy.fill(0.0);
+    for (pair, f) in pairs.iter().zip(pair_f) {
+        let (i, j) = (pair.i as usize, pair.j as usize);
+        fx[i] += f[0];
+        fy[i] += f[1];
+        fx[j] -= f[0];
+        fy[j] -= f[1];
+    }
+}
+
+/// Folds a model's per-particle force g into the terms, the total and the displacement
+/// (the table in [`crate::model`]); the step's normals are already in `e.normals`.
+fn apply_particle_force(e: &mut Evaluation, g: &[Vec<f64>; 2], kind: ParticleForce, p: &DynamicsParams, sqrt_t: f64) {
+    for i in 0..e.f[0].len() {
+        let gi = [g[0][i], g[1][i]];
+        for a in 0..2 {
+            match kind {
+                ParticleForce::Analytic => return,
+                ParticleForce::AddToAnalytic => e.f_prop[a][i] += gi[a],
+                ParticleForce::ReplaceAnalytic => {
+                    e.f_prop[a][i] = gi[a];
+                    e.f_hyd[a][i] = 0.0;
+                }
+            }
+            e.f[a][i] = e.f_int[a][i] + e.f_prop[a][i] + e.f_hyd[a][i];
+            e.dr[a][i] = p.dt * (e.f[a][i] / p.friction + e.u[a][i]) + sqrt_t * e.normals[i][a];
+        }
     }
 }
 

@@ -47,6 +47,16 @@ pub enum Error {
         /// γ_t / (2 k*).
         suggested_dt: f64,
     },
+    /// A pair-force model (see [`crate::model`]) failed or returned the wrong number of forces.
+    #[error("pair-force model `{model}` at step {step}: {message}")]
+    Model {
+        /// The model's name.
+        model: String,
+        /// The step being evaluated.
+        step: u64,
+        /// What went wrong.
+        message: String,
+    },
     /// N particles cannot be placed `min_distance` apart in the box.
     #[error(
         "cannot place particles.count = {count} particles {min_distance} apart in a box of side {side} \

@@ -28,6 +28,36 @@
 //! * [`noise`] — counter-based ChaCha8 normals: (seed, step, particle) → ξ, η.
 //! * [`record`], [`run`], [`checkpoint`], [`stage`] — tables, run loop, bit-exact resume,
 //!   the pipeline stage (`NAME = "simulate"`, no inputs, outputs particles/pairs/fields).
+//! * [`model`] — [`PairForceModel`]: a trained network in place of the ground-truth law,
+//!   called once per step with every pair (batched); [`GroundTruth`] is the default law
+//!   behind the same interface. [`run::simulate_with_model`] records the model's forces.
+//! * [`rollout`], [`observables`] — rollouts with unwrapped trajectories that stop at the
+//!   first unstable step (non-finite force, steric guard, force threshold, fluid), MSD(t),
+//!   ⟨e(t)·e(0)⟩, periodic g(r), and the comparison of a model rollout with the ground truth.
+//!
+//! ## Learned-force rollouts
+//!
+//! A model implements [`PairForceModel::evaluate`]: given one step's [`StepInput`]
+//! (positions, angles, orientations, the pairs i < j with minimum-image r_ij = r_i − r_j,
+//! the box, the fluid samples) it writes f_ij per pair into [`ModelOutput::pair_f`] (the
+//! force on i; the simulator applies −f_ij to j) and, if its
+//! [`PairForceModel::particle_force`] says so, a per-particle force that is added to or
+//! replaces the analytic propulsion and traction (table in [`model`]). Noise, fluid and
+//! the steric guard stay the ground truth's, so two rollouts of one scene differ only by
+//! their forces:
+//!
+//! ```
+//! use particles::observables::{CompareOptions, compare};
+//! use particles::rollout::{RolloutOptions, rollout};
+//! let mut scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/tiny.toml"), "tiny").unwrap();
+//! scene.time.steps = 100;
+//! let options = RolloutOptions { every: 20, ..Default::default() };
+//! let truth = rollout(&scene, None, &options).unwrap();
+//! let mut model = particles::model::Scaled { inner: particles::GroundTruth::new(&scene), factor: 1.1 };
+//! let learned = rollout(&scene, Some(&mut model), &options).unwrap();
+//! let c = compare(&truth, &learned, &CompareOptions::for_side(scene.domain.side)).unwrap();
+//! assert!(learned.instability.is_none() && c.rows.len() == 6 && c.last().unwrap().position_rms > 0.0);
+//! ```
 //!
 //! ```
 //! let mut scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/tiny.toml"), "tiny").unwrap();
@@ -106,8 +136,11 @@ pub mod dynamics;
 pub mod error;
 pub mod fluid;
 pub mod kernel;
+pub mod model;
 pub mod noise;
+pub mod observables;
 pub mod record;
+pub mod rollout;
 pub mod run;
 pub mod stage;
 pub mod state;
@@ -115,6 +148,7 @@ pub mod state;
 pub use dynamics::{DynamicsParams, Evaluation, Simulation, Timings};
 pub use error::{Error, Result};
 pub use kernel::{PairParams, pair_force};
+pub use model::{GroundTruth, ModelOutput, PairForceModel, ParticleForce, StepInput};
 pub use record::{Recorder, Tables};
-pub use run::{RunOptions, RunOutput, simulate};
+pub use run::{RunOptions, RunOutput, simulate, simulate_with_model};
 pub use state::ParticleState;

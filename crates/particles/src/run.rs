@@ -15,6 +15,7 @@ use shared::Scene;
 use crate::checkpoint::Checkpoint;
 use crate::dynamics::{Simulation, Timings};
 use crate::error::{Error, Result};
+use crate::model::PairForceModel;
 use crate::record::{Recorder, Tables};
 
 /// Options of a run beyond the scene.
@@ -61,6 +62,28 @@ pub fn is_recorded(scene: &Scene, n: u64) -> bool {
 
 /// Runs `scene`; `progress(done, total)` is called after every step.
 pub fn simulate(scene: &Scene, options: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<RunOutput> {
+    run_loop(scene, options, None, progress)
+}
+
+/// Runs `scene` with `model` in place of the ground-truth pair law (see [`crate::model`]):
+/// the same schedule, recording, checkpoints and guard as [`simulate`]; the tables record
+/// the model's forces. With [`crate::model::GroundTruth`] the tables equal [`simulate`]'s
+/// bit for bit. A model error stops the run with [`Error::Model`].
+pub fn simulate_with_model(
+    scene: &Scene,
+    options: &RunOptions,
+    model: &mut dyn PairForceModel,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunOutput> {
+    run_loop(scene, options, Some(model), progress)
+}
+
+fn run_loop(
+    scene: &Scene,
+    options: &RunOptions,
+    mut model: Option<&mut dyn PairForceModel>,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<RunOutput> {
     let hash = scene.hash();
     let (mut sim, mut recorder) = match (&options.checkpoint, options.resume) {
         (Some(path), true) if path.exists() => {
@@ -103,7 +126,7 @@ pub fn simulate(scene: &Scene, options: &RunOptions, progress: &mut dyn FnMut(u6
         let n = sim.state.step;
         let record = is_recorded(scene, n);
         if n < total || record {
-            if let Err(e) = sim.evaluate() {
+            if let Err(e) = sim.evaluate_with(model.as_deref_mut()) {
                 if matches!(e, Error::TimeStepTooLarge { .. }) {
                     save(&mut sim, &recorder)?;
                 }
@@ -119,7 +142,7 @@ pub fn simulate(scene: &Scene, options: &RunOptions, progress: &mut dyn FnMut(u6
         if n >= total {
             break;
         }
-        sim.advance()?;
+        sim.advance_with(model.as_deref_mut())?;
         let done = sim.state.step;
         progress(done, total);
         if options.stop_after == Some(done) && done < total {
