@@ -64,6 +64,16 @@ pub enum Error {
         /// The length required.
         expected: usize,
     },
+    /// A sample value given to a statistic is NaN or infinite.
+    #[error("{what}[{index}] = {value} is not finite")]
+    NonFiniteSample {
+        /// Which sample (`a`, `b`, `x`).
+        what: &'static str,
+        /// Its position.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
     /// An orientation or net-force value is NaN or infinite.
     #[error("node {node}: {what} = {value} is not finite")]
     BadNodeValue {

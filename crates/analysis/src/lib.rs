@@ -65,6 +65,10 @@
 //! * Ollivier–Ricci with an exact transportation simplex written here ([`transport`]):
 //!   no maintained exact optimal-transport crate in f64 exists, and entropic (Sinkhorn)
 //!   solvers are biased. Its optimality is certified by LP duality in a property test.
+//! * The ablation statistics ([`stats`]: mean ± sd, paired t-test, paired Cohen's d)
+//!   take the Student t distribution from statrs, a maintained crate whose regularised
+//!   incomplete beta function gives scipy's `ttest_rel` p values to 1e-10 (tested);
+//!   writing that special function here would be an unreviewed copy of the same thing.
 //! * rayon over fixed blocks of sources, nodes, edges, seeds and steps, reduced in block
 //!   order: results are bitwise identical for any thread count (tested).
 //!
@@ -112,6 +116,7 @@ pub mod paths;
 pub mod ricci;
 pub mod spectral;
 pub mod stage;
+pub mod stats;
 pub mod summary;
 pub mod transport;
 
