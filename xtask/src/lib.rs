@@ -2,7 +2,10 @@
 
 pub mod ci;
 pub mod codegen;
+pub mod pareto;
+pub mod pareto_chart;
 pub mod pipeline;
+pub mod plan;
 
 use std::path::{Path, PathBuf};
 

@@ -27,6 +27,16 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Speed against accuracy: sweep the fidelity knobs, chart cost against error with the
+    /// Pareto front, and map the particle time step against the steric core.
+    Pareto {
+        /// Scene file; default: the embedded `data/scenes/paper.toml`.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Output folder. Default `out/<scene name>/pareto`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// fmt check, clippy with warnings denied, the tests, the docs, the codegen check.
     Ci,
     /// Render generated files (docs/schema.md) from the code.
@@ -41,6 +51,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pipeline { scene, out, force } => xtask::pipeline::run(scene.as_deref(), out.as_deref(), force),
+        Command::Pareto { scene, out } => xtask::pareto::run(scene.as_deref(), out.as_deref()),
         Command::Ci => xtask::ci::run(),
         Command::Codegen { check } => xtask::codegen::run(check),
     };
