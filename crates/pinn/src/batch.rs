@@ -1,0 +1,86 @@
+//! A training batch: the EGNN's graph tensors plus what the refinement and the physics
+//! loss need (Fourier features, relative velocities, the snapshot of each directed edge).
+
+use burn::prelude::*;
+use egnn::{GraphBatch, Scaling, Snapshot};
+use serde::{Deserialize, Serialize};
+
+use crate::fourier::FourierMap;
+
+/// Scales of the physics loss, fitted on the training split with the EGNN's [`Scaling`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PhysicsScaling {
+    /// RMS component of v_i − u_i over the training split (1 when unknown or zero): the
+    /// dissipation hinge is divided by it times the force scale.
+    #[serde(with = "crate::exact::scalar")]
+    pub relative_velocity: f64,
+}
+
+impl PhysicsScaling {
+    /// Fits on the training snapshots that record velocities.
+    pub fn fit<'a>(train: impl IntoIterator<Item = &'a Snapshot>) -> Self {
+        let (mut sq, mut n) = (0.0, 0usize);
+        for s in train {
+            if let Some(v) = &s.velocity {
+                for (i, vi) in v.iter().enumerate() {
+                    let u = s.fluid_velocity.as_ref().map_or([0.0, 0.0], |u| u[i]);
+                    sq += (vi[0] - u[0]).powi(2) + (vi[1] - u[1]).powi(2);
+                    n += 2;
+                }
+            }
+        }
+        let rms = if n > 0 { (sq / n as f64).sqrt() } else { 0.0 };
+        Self { relative_velocity: if rms > 0.0 && rms.is_finite() { rms } else { 1.0 } }
+    }
+}
+
+/// One batch of snapshots as tensors (see the module docs).
+#[derive(Debug, Clone)]
+pub struct PinnBatch {
+    /// The EGNN's tensors.
+    pub graph: GraphBatch,
+    /// Fourier features `[N, 2m]` (`None` without a refinement).
+    pub features: Option<Tensor<2>>,
+    /// v_i − u_i `[N, 2]` when every snapshot records velocities.
+    pub relative_velocity: Option<Tensor<2>>,
+    /// Snapshot (0..S) of each directed edge `[E]`, for the per-snapshot momentum sum.
+    pub edge_snapshot: Tensor<1, Int>,
+    /// Number of snapshots S.
+    pub snapshots: usize,
+}
+
+impl PinnBatch {
+    /// Builds the batch on `device`.
+    pub fn new(snapshots: &[&Snapshot], scaling: &Scaling, fourier: Option<&FourierMap>, device: &Device) -> Self {
+        let graph = GraphBatch::new(snapshots, scaling, device);
+        let n = graph.num_nodes();
+        let p = graph.num_pairs();
+        let features = fourier.map(|map| {
+            let mut v = Vec::with_capacity(n * map.outputs());
+            for s in snapshots {
+                map.features_into(s, &mut v);
+            }
+            Tensor::<2>::from_data(TensorData::new(v, [n, map.outputs()]), device)
+        });
+        let relative_velocity = snapshots.iter().all(|s| s.velocity.is_some()).then(|| {
+            let mut v = Vec::with_capacity(2 * n);
+            for s in snapshots {
+                for (i, vi) in s.velocity.iter().flatten().enumerate() {
+                    let u = s.fluid_velocity.as_ref().map_or([0.0, 0.0], |u| u[i]);
+                    v.push((vi[0] - u[0]) as f32);
+                    v.push((vi[1] - u[1]) as f32);
+                }
+            }
+            Tensor::<2>::from_data(TensorData::new(v, [n, 2]), device)
+        });
+        let mut edge_snapshot = vec![0i64; 2 * p];
+        for s in 0..snapshots.len() {
+            for k in graph.pair_offsets[s]..graph.pair_offsets[s + 1] {
+                edge_snapshot[k] = s as i64;
+                edge_snapshot[p + k] = s as i64;
+            }
+        }
+        let edge_snapshot = Tensor::<1, Int>::from_data(TensorData::new(edge_snapshot, [2 * p]), device);
+        Self { graph, features, relative_velocity, edge_snapshot, snapshots: snapshots.len() }
+    }
+}

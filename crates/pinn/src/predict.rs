@@ -1,0 +1,297 @@
+//! Inference, prediction tables and the metrics of DESIGN §8 for a trained joint model.
+//!
+//! Regression metrics are [`egnn::metrics::RegressionMetrics`] on the refined per-particle
+//! forces F̃ (MAPE leaves out components below 1% of the RMS target; see that module).
+//! Topology-aware metrics describe the *predicted* force network of each evaluated
+//! snapshot, w_ij = ‖f̂_ij‖ min-max normalised, averaged over the snapshots of the split:
+//!
+//! | column | definition |
+//! |---|---|
+//! | h0_dominant_lifetime | longest finite H0 bar ([`topology::summarise`]) |
+//! | h1_mean_lifetime, h1_median_lifetime | over all H1 bars (essential ones: their birth); 0 when there are none |
+//! | h1_bars_above_eps | H1 bars with length ≥ ε |
+//! | spectral_gap | second-smallest eigenvalue of the normalised Laplacian weighted by w (analysis crate) |
+//! | triangles | triangles of the predicted network (edges with w > 0) |
+
+use burn::prelude::*;
+use egnn::metrics::{RegressionMetrics, r2};
+use egnn::predict::append_metrics_row;
+use egnn::{GraphBatch, Snapshot};
+use shared::tables::{MetricsTable, PairPredictionsTable, ParticlePredictionsTable};
+use topology::{GraphRef, PersistenceOptions};
+
+use crate::batch::PinnBatch;
+use crate::error::Result;
+use crate::train::{Trained, device};
+
+/// Predictions for one snapshot, in force units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapshotPrediction {
+    /// Recorded step.
+    pub step: u64,
+    /// f̂_ij per pair, in the snapshot's pair order.
+    pub pair_force: Vec<[f64; 2]>,
+    /// F̃_i per particle.
+    pub force: Vec<[f64; 2]>,
+    /// ΔF_i per particle (zeros without a refinement).
+    pub correction: Vec<[f64; 2]>,
+}
+
+fn rows(t: Tensor<2>) -> Vec<[f64; 2]> {
+    let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 data");
+    v.chunks_exact(2).map(|c| [c[0] as f64, c[1] as f64]).collect()
+}
+
+/// Runs the model on `snapshots`, `batch_size` at a time.
+pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPrediction> {
+    let device = device();
+    let mut out = Vec::with_capacity(snapshots.len());
+    for chunk in snapshots.chunks(trained.config.batch_size.max(1)) {
+        let batch = PinnBatch::new(chunk, &trained.scaling, trained.fourier.as_ref(), &device);
+        let o = trained.model.forward(&batch.graph, batch.features.as_ref());
+        let pair = rows(o.egnn.pair_force);
+        let force = rows(o.refined);
+        let n = batch.graph.num_nodes();
+        let correction = o.correction.map_or_else(|| vec![[0.0, 0.0]; n], rows);
+        let g: &GraphBatch = &batch.graph;
+        for (s, snap) in chunk.iter().enumerate() {
+            let (n0, n1) = (g.node_offsets[s], g.node_offsets[s + 1]);
+            let (p0, p1) = (g.pair_offsets[s], g.pair_offsets[s + 1]);
+            out.push(SnapshotPrediction {
+                step: snap.step,
+                pair_force: pair[p0..p1].to_vec(),
+                force: force[n0..n1].to_vec(),
+                correction: correction[n0..n1].to_vec(),
+            });
+        }
+    }
+    out
+}
+
+/// The topology-aware metrics of a set of predicted networks (module docs), as means over
+/// snapshots.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TopologyMetrics {
+    /// Mean dominant H0 lifetime.
+    pub h0_dominant_lifetime: f64,
+    /// Mean of the per-snapshot mean H1 lifetime.
+    pub h1_mean_lifetime: f64,
+    /// Mean of the per-snapshot median H1 lifetime.
+    pub h1_median_lifetime: f64,
+    /// Mean number of H1 bars above ε.
+    pub h1_bars_above_eps: f64,
+    /// Mean spectral gap of the weighted normalised Laplacian.
+    pub spectral_gap: f64,
+    /// Mean triangle count.
+    pub triangles: f64,
+}
+
+/// Topology-aware metrics of the predicted networks of `snapshots`.
+pub fn topology_metrics(
+    snapshots: &[&Snapshot],
+    predictions: &[SnapshotPrediction],
+    epsilon: f64,
+) -> Result<Option<TopologyMetrics>> {
+    if snapshots.is_empty() {
+        return Ok(None);
+    }
+    let mut m = TopologyMetrics::default();
+    let mut weights = Vec::new();
+    for (s, p) in snapshots.iter().zip(predictions) {
+        let raw: Vec<f64> = p.pair_force.iter().map(|f| f[0].hypot(f[1])).collect();
+        topology::normalise(&raw, &mut weights)?;
+        let i: Vec<u32> = s.pairs.iter().map(|p| p[0]).collect();
+        let j: Vec<u32> = s.pairs.iter().map(|p| p[1]).collect();
+        let diagram = topology::persistence(
+            GraphRef::new(s.num_particles(), &i, &j, &weights),
+            &PersistenceOptions { keep_zero_length: false },
+        )?;
+        let summary = topology::summarise(&diagram, epsilon, 1);
+        m.h0_dominant_lifetime += summary.dominant_h0.unwrap_or(0.0);
+        m.h1_mean_lifetime += summary.h1_mean.unwrap_or(0.0);
+        m.h1_median_lifetime += summary.h1_median.unwrap_or(0.0);
+        m.h1_bars_above_eps += summary.h1_above_epsilon as f64;
+        let kept: Vec<usize> = (0..raw.len()).filter(|&k| raw[k] > 0.0).collect();
+        let edges: Vec<(u32, u32)> = kept.iter().map(|&k| (s.pairs[k][0], s.pairs[k][1])).collect();
+        let w: Vec<f64> = kept.iter().map(|&k| weights[k].max(f64::MIN_POSITIVE)).collect();
+        let g = analysis::graph::Graph::new(s.num_particles(), &edges, Some(&w))?;
+        m.spectral_gap += analysis::spectral::normalized_gap(&g, true, analysis::spectral::Solver::Auto)?;
+        m.triangles += analysis::clustering::clustering(&g).total_triangles() as f64;
+    }
+    let k = snapshots.len() as f64;
+    for v in [
+        &mut m.h0_dominant_lifetime,
+        &mut m.h1_mean_lifetime,
+        &mut m.h1_median_lifetime,
+        &mut m.h1_bars_above_eps,
+        &mut m.spectral_gap,
+        &mut m.triangles,
+    ] {
+        *v /= k;
+    }
+    Ok(Some(m))
+}
+
+/// Metrics of one split.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SplitMetrics {
+    /// Per-particle regression metrics on F̃.
+    pub force: Option<RegressionMetrics>,
+    /// Pair-force R².
+    pub pair_r2: Option<f64>,
+    /// Topology-aware metrics of the predicted networks.
+    pub topology: Option<TopologyMetrics>,
+}
+
+/// Evaluates predictions of `snapshots` (same order).
+pub fn evaluate(snapshots: &[&Snapshot], predictions: &[SnapshotPrediction], epsilon: f64) -> Result<SplitMetrics> {
+    let (mut pf, mut tf, mut pp, mut tp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut all_force, mut all_pairs) = (true, true);
+    for (s, p) in snapshots.iter().zip(predictions) {
+        match &s.force {
+            Some(f) => {
+                tf.extend_from_slice(f);
+                pf.extend_from_slice(&p.force);
+            }
+            None => all_force = false,
+        }
+        match &s.pair_force {
+            Some(f) => {
+                tp.extend_from_slice(f);
+                pp.extend_from_slice(&p.pair_force);
+            }
+            None => all_pairs = false,
+        }
+    }
+    Ok(SplitMetrics {
+        force: if all_force { RegressionMetrics::compute(&pf, &tf) } else { None },
+        pair_r2: if all_pairs { r2(&pp, &tp) } else { None },
+        topology: topology_metrics(snapshots, predictions, epsilon)?,
+    })
+}
+
+/// Appends a `metrics` row with the regression and topology columns.
+pub fn append_row(
+    table: &mut MetricsTable,
+    run: &str,
+    condition: &str,
+    seed: u64,
+    lambda: f64,
+    split: &str,
+    m: &SplitMetrics,
+) {
+    append_metrics_row(table, run, condition, seed, lambda, split, m.force.as_ref(), m.pair_r2);
+    if let Some(t) = &m.topology {
+        let last = table.run.len() - 1;
+        table.h0_dominant_lifetime[last] = t.h0_dominant_lifetime;
+        table.h1_mean_lifetime[last] = t.h1_mean_lifetime;
+        table.h1_median_lifetime[last] = t.h1_median_lifetime;
+        table.h1_bars_above_eps[last] = t.h1_bars_above_eps;
+        table.spectral_gap[last] = t.spectral_gap;
+        table.triangles[last] = t.triangles;
+    }
+}
+
+/// Everything a trained run writes: predictions of every snapshot and metrics rows for the
+/// validation and test splits.
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    /// `pair_predictions` rows.
+    pub pairs: PairPredictionsTable,
+    /// `particle_predictions` rows (F̃).
+    pub particles: ParticlePredictionsTable,
+    /// `metrics` rows.
+    pub metrics: MetricsTable,
+    /// Test-split metrics.
+    pub test: Option<SplitMetrics>,
+}
+
+/// Predicts every snapshot with `trained` under label `run` and evaluates the validation
+/// and test splits; `condition` and `lambda` fill the metrics rows.
+pub fn predict_all(
+    trained: &Trained,
+    snapshots: &[Snapshot],
+    run: &str,
+    condition: &str,
+    lambda: f64,
+    out: &mut Outputs,
+) -> Result<()> {
+    let refs: Vec<&Snapshot> = snapshots.iter().collect();
+    let preds = predict(trained, &refs);
+    for (s, p) in refs.iter().zip(&preds) {
+        for (&[i, j], f) in s.pairs.iter().zip(&p.pair_force) {
+            out.pairs.run.push(run.to_string());
+            out.pairs.step.push(s.step);
+            out.pairs.i.push(i);
+            out.pairs.j.push(j);
+            out.pairs.fx.push(f[0]);
+            out.pairs.fy.push(f[1]);
+        }
+        for (id, f) in p.force.iter().enumerate() {
+            out.particles.run.push(run.to_string());
+            out.particles.step.push(s.step);
+            out.particles.id.push(id as u32);
+            out.particles.fx.push(f[0]);
+            out.particles.fy.push(f[1]);
+        }
+    }
+    for (name, idx) in [("validation", &trained.split.validation), ("test", &trained.split.test)] {
+        if idx.is_empty() {
+            continue;
+        }
+        let s: Vec<&Snapshot> = idx.iter().map(|&i| &snapshots[i]).collect();
+        let p: Vec<SnapshotPrediction> = idx.iter().map(|&i| preds[i].clone()).collect();
+        let m = evaluate(&s, &p, trained.config.topo_epsilon)?;
+        append_row(&mut out.metrics, run, condition, trained.config.seed, lambda, name, &m);
+        if name == "test" {
+            out.test = Some(m);
+        }
+    }
+    Ok(())
+}
+
+/// Table 1 as Markdown: one row per test-split metrics row of `table` (regression set,
+/// then the topology-aware set). MAPE leaves out target components below 1% of the RMS
+/// target (the near-zero rule of [`egnn::metrics`]).
+pub fn markdown_table(table: &MetricsTable) -> String {
+    let f = |v: f64| if v.is_finite() { format!("{v:.4}") } else { "—".to_string() };
+    let g = |v: f64| if v.is_finite() { format!("{v:.6}") } else { "—".to_string() };
+    let mut s = String::from(
+        "| run | condition | λ_topo | MSE | RMSE | MAE | median AE | MAPE % | max err | max err x | max err y | R² | pair R² |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let rows: Vec<usize> = (0..table.run.len()).filter(|&r| table.split[r] == "test").collect();
+    for &r in &rows {
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            table.run[r],
+            table.condition[r],
+            table.lambda[r],
+            g(table.mse[r]),
+            f(table.rmse[r]),
+            f(table.mae[r]),
+            f(table.median_ae[r]),
+            f(table.mape[r]),
+            f(table.max_error[r]),
+            f(table.max_error_x[r]),
+            f(table.max_error_y[r]),
+            g(table.r2[r]),
+            g(table.pair_r2[r]),
+        );
+    }
+    s += "\n| run | dominant H0 lifetime | mean H1 lifetime | median H1 lifetime | H1 bars > ε | spectral gap | triangles |\n\
+          |---|---|---|---|---|---|---|\n";
+    for &r in &rows {
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
+            table.run[r],
+            f(table.h0_dominant_lifetime[r]),
+            f(table.h1_mean_lifetime[r]),
+            f(table.h1_median_lifetime[r]),
+            f(table.h1_bars_above_eps[r]),
+            f(table.spectral_gap[r]),
+            f(table.triangles[r]),
+        );
+    }
+    s
+}

@@ -1,0 +1,135 @@
+//! The pipeline stage: trains the EGNN-alone baseline and the full model (EGNN +
+//! refinement, physics and topological losses) on the same split from the same seed,
+//! predicts every snapshot with both and writes the predictions and the metrics rows of
+//! Table 1.
+
+use std::path::{Path, PathBuf};
+
+use egnn::{Dataset, Split};
+use indicatif::{ProgressBar, ProgressStyle};
+use shared::stage::table_path;
+use shared::tables::Table;
+
+use crate::error::Result;
+use crate::predict::{Outputs, predict_all};
+use crate::train::{Domain, EpochReport, PinnConfig, TrainOptions, Trained, train};
+
+/// Stage and binary name.
+pub const NAME: &str = "pinn";
+/// Tables read from the run directory.
+pub const INPUTS: &[&str] = &["particles", "pairs", "edges"];
+/// Tables written.
+pub const OUTPUTS: &[&str] = &["pair_predictions", "particle_predictions", "metrics"];
+/// Run label of the EGNN-alone baseline in the output tables.
+pub const BASELINE: &str = "egnn";
+/// Run label of the full model.
+pub const FULL: &str = "pinn";
+
+/// The checkpoint folder of run `label` in a run directory.
+pub fn checkpoint_dir(dir: &Path, label: &str) -> PathBuf {
+    dir.join(NAME).join(label)
+}
+
+/// A progress bar over `epochs` (hidden when stderr is not a terminal).
+pub fn epoch_bar(label: &str, epochs: usize) -> ProgressBar {
+    let bar = ProgressBar::new(epochs as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>6} {bar:30} {pos}/{len} epochs {msg} [{elapsed}<{eta}]")
+            .expect("valid template"),
+    );
+    bar.set_prefix(label.to_string());
+    bar
+}
+
+/// The per-epoch callback that drives `bar`.
+pub fn on_epoch(bar: &ProgressBar) -> impl FnMut(&EpochReport) + '_ {
+    move |r: &EpochReport| {
+        bar.set_message(format!("val {:.4} (best {:.4})", r.validation_loss, r.best_validation_loss));
+        bar.inc(1);
+    }
+}
+
+/// Trains `config` with a progress bar and its checkpoint under `dir/pinn/<label>`.
+pub fn train_labelled(
+    data: &Dataset,
+    split: &Split,
+    domain: Domain,
+    config: &PinnConfig,
+    dir: &Path,
+    label: &str,
+) -> Result<Trained> {
+    let options = TrainOptions { checkpoint_dir: Some(checkpoint_dir(dir, label)), trace_steps: false };
+    let bar = epoch_bar(label, config.epochs);
+    let trained = train(&data.snapshots, split, domain, config, &options, &mut on_epoch(&bar))?;
+    bar.finish_and_clear();
+    Ok(trained)
+}
+
+/// Writes the output tables atomically (all or none) with provenance.
+pub fn write_outputs(scene: &shared::Scene, dir: &Path, out: &Outputs) -> Result<()> {
+    let inputs: Vec<PathBuf> = INPUTS.iter().map(|t| table_path(dir, t)).collect();
+    let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    let prov = shared::stage::provenance(NAME, env!("CARGO_PKG_VERSION"), scene, &refs)?;
+    let staged = vec![
+        shared::io::stage_table(&table_path(dir, OUTPUTS[0]), &out.pairs, &prov)?,
+        shared::io::stage_table(&table_path(dir, OUTPUTS[1]), &out.particles, &prov)?,
+        shared::io::stage_table(&table_path(dir, OUTPUTS[2]), &out.metrics, &prov)?,
+    ];
+    shared::io::commit_all(staged)?;
+    Ok(())
+}
+
+fn describe(label: &str, t: &Trained, out: &Outputs) -> String {
+    let f = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.4}"));
+    let test = out.test.as_ref();
+    format!(
+        "{label}: R² {} (pair {}), {} epochs (best {}), {:.1} s",
+        f(test.and_then(|m| m.force.and_then(|f| f.r2))),
+        f(test.and_then(|m| m.pair_r2)),
+        t.state.epochs_done,
+        t.state.best_epoch,
+        t.state.timings.total()
+    )
+}
+
+/// Reads `particles`, `pairs`, `edges`, trains both models, writes the output tables and
+/// returns a one-line summary.
+pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
+    let data = Dataset::load(dir)?;
+    let split = Split::from_scene(scene, data.snapshots.len())?;
+    let domain = Domain::of(scene);
+    let mut out = Outputs::default();
+    let baseline_config = PinnConfig::egnn_only(scene);
+    let baseline = train_labelled(&data, &split, domain, &baseline_config, dir, BASELINE)?;
+    predict_all(&baseline, &data.snapshots, BASELINE, "egnn", 0.0, &mut out)?;
+    let baseline_line = describe(BASELINE, &baseline, &out);
+    let full_config = PinnConfig::from_scene(scene);
+    let full = train_labelled(&data, &split, domain, &full_config, dir, FULL)?;
+    let mut full_out = Outputs::default();
+    predict_all(&full, &data.snapshots, FULL, "full", full_config.lambda_topo, &mut full_out)?;
+    let full_line = describe(FULL, &full, &full_out);
+    append_outputs(&mut out, full_out);
+    write_outputs(scene, dir, &out)?;
+    let md = dir.join(NAME).join("table1.md");
+    let tmp = md.with_extension("tmp");
+    std::fs::write(&tmp, crate::predict::markdown_table(&out.metrics))
+        .and_then(|_| std::fs::rename(&tmp, &md))
+        .map_err(|e| crate::Error::checkpoint(&md, e))?;
+    let t = &full.state.timings;
+    Ok(format!(
+        "pinn: {} snapshots ({}/{}/{}), test {full_line}; {baseline_line}; persistence {:.1}% of the full model's training",
+        data.snapshots.len(),
+        split.train.len(),
+        split.validation.len(),
+        split.test.len(),
+        100.0 * t.persistence / t.total().max(f64::MIN_POSITIVE)
+    ))
+}
+
+/// Appends the rows of `other` to `out` (keeps `out.test`).
+pub fn append_outputs(out: &mut Outputs, other: Outputs) {
+    let Outputs { pairs, particles, metrics, .. } = other;
+    out.pairs.append(pairs);
+    out.particles.append(particles);
+    out.metrics.append(metrics);
+}
