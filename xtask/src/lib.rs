@@ -1,5 +1,6 @@
 //! Library half of `cargo xtask`, so end-to-end tests call the same code as the command.
 
+pub mod ablation;
 pub mod ci;
 pub mod codegen;
 pub mod pareto;

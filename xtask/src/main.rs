@@ -37,6 +37,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The ablation study (DESIGN §8): conditions × strengths × seeds, run locally or as a
+    /// Slurm job array, aggregated into paired statistics.
+    Ablation(xtask::ablation::AblationArgs),
     /// fmt check, clippy with warnings denied, the tests, the docs, the codegen check.
     Ci,
     /// Render generated files (docs/schema.md) from the code.
@@ -52,6 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Pipeline { scene, out, force } => xtask::pipeline::run(scene.as_deref(), out.as_deref(), force),
         Command::Pareto { scene, out } => xtask::pareto::run(scene.as_deref(), out.as_deref()),
+        Command::Ablation(args) => xtask::ablation::run(&args),
         Command::Ci => xtask::ci::run(),
         Command::Codegen { check } => xtask::codegen::run(check),
     };
