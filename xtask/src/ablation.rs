@@ -1049,22 +1049,53 @@ pub fn run(args: &AblationArgs) -> Result<()> {
     }
 
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scene.name).join("ablation"));
-    write_plan(&out, &scene, &runs)?;
-    let trainer = trainer().ok_or_else(no_trainer)?;
-    let started = Instant::now();
-    prepare_data(&scene, &out.join(DATA_DIR))?;
-    let outcomes = run_rows(trainer, &scene, &out, &runs, args.jobs)?;
-    let wall = started.elapsed().as_secs_f64();
-    aggregate(&out, Timing { wall_seconds: Some(wall), jobs: Some(args.jobs) })?;
-    let count = |f: fn(&RunStatus) -> bool| outcomes.iter().filter(|o| f(&o.status)).count();
+    let Some(trainer) = trainer() else {
+        write_plan(&out, &scene, &runs)?;
+        return Err(no_trainer());
+    };
+    let local = run_local(trainer, &scene, args.seeds, &out, args.jobs)?;
+    let count = |f: fn(&RunStatus) -> bool| local.outcomes.iter().filter(|o| f(&o.status)).count();
     let ran = count(|s| *s == RunStatus::Ran);
     let skipped = count(|s| *s == RunStatus::Skipped);
     let failed = count(|s| matches!(s, RunStatus::Failed(_)));
     eprintln!(
-        "ablation: {} runs: {ran} ran, {skipped} skipped, {failed} failed; wall time {wall:.1} s; report in {}",
+        "ablation: {} runs: {ran} ran, {skipped} skipped, {failed} failed; wall time {:.1} s; report in {}",
         runs.len(),
+        local.wall_seconds,
         out.join(REPORT).display()
     );
     ensure!(failed == 0, "{failed} of {} runs failed (listed in {})", runs.len(), out.join(REPORT).display());
     Ok(())
+}
+
+/// What [`run_local`] did.
+#[derive(Debug, Clone)]
+pub struct LocalRun {
+    /// Each manifest row's outcome, in order.
+    pub outcomes: Vec<RunOutcome>,
+    /// The aggregation written afterwards.
+    pub aggregate: Aggregate,
+    /// Wall time of data preparation plus all runs, seconds.
+    pub wall_seconds: f64,
+}
+
+/// The local ablation: writes the plan of `scene` into `out`, prepares the data, runs
+/// every row `jobs` at a time (finished runs skipped, failures recorded) and
+/// aggregates. Failed runs are not an error here; they are in the outcomes and the
+/// report.
+pub fn run_local(
+    trainer: &dyn Trainer,
+    scene: &Scene,
+    seeds: Option<usize>,
+    out: &Path,
+    jobs: usize,
+) -> Result<LocalRun> {
+    let runs = plan(scene, seeds)?;
+    write_plan(out, scene, &runs)?;
+    let started = Instant::now();
+    prepare_data(scene, &out.join(DATA_DIR))?;
+    let outcomes = run_rows(trainer, scene, out, &runs, jobs)?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let aggregate = aggregate(out, Timing { wall_seconds: Some(wall_seconds), jobs: Some(jobs) })?;
+    Ok(LocalRun { outcomes, aggregate, wall_seconds })
 }

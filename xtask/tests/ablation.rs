@@ -294,3 +294,34 @@ fn slurm_files_run_every_row_then_aggregate() {
     assert!(dir.path().join("logs").is_dir(), "Slurm does not create the log folder itself");
     assert!(array.contains(&format!("#SBATCH --output={}/logs/", root.display())));
 }
+
+#[test]
+fn local_ablation_on_tiny_prepares_data_runs_and_aggregates() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    let tiny = scene("tiny.toml");
+    let base = tiny.seed;
+    let trainer = |_: &Scene, data: &Path, run: &RunSpec, _: &Path| -> Result<MetricsTable> {
+        // The real data tables are there.
+        let edges: shared::tables::EdgesTable = read_table(&data.join("edges.parquet"))?;
+        anyhow::ensure!(!edges.i.is_empty(), "no edges");
+        Ok(fake_metrics(run, value(run, base)))
+    };
+    let first = ablation::run_local(&trainer, &tiny, None, out, 2).unwrap();
+    assert_eq!(first.outcomes.len(), 14);
+    assert!(first.outcomes.iter().all(|o| o.status == RunStatus::Ran));
+    assert!(first.aggregate.rows.iter().all(|(_, f)| *f == Found::Ok));
+    assert!(first.aggregate.report.contains("None: every run of the manifest finished."));
+    assert!(ablation::data_is_current(&tiny, &out.join(ablation::DATA_DIR)));
+
+    // Changing the sweep or the training settings neither re-simulates nor redoes runs
+    // whose settings did not change.
+    let data_hash = shared::provenance::file_hash(&out.join("data/particles.parquet")).unwrap();
+    let mut more = tiny.clone();
+    more.ablation.l1_strengths.push(0.5);
+    let second = ablation::run_local(&trainer, &more, None, out, 1).unwrap();
+    assert_eq!(second.outcomes.len(), 16);
+    let ran: Vec<String> = second.outcomes.iter().filter(|o| o.status == RunStatus::Ran).map(|o| o.run.dir()).collect();
+    assert_eq!(ran, ["condition=l1/lambda=0.5/seed=7", "condition=l1/lambda=0.5/seed=8"]);
+    assert_eq!(shared::provenance::file_hash(&out.join("data/particles.parquet")).unwrap(), data_hash);
+}
