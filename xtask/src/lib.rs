@@ -3,9 +3,11 @@
 pub mod ablation;
 pub mod ci;
 pub mod codegen;
+pub mod figures;
 pub mod pareto;
 pub mod pareto_chart;
 pub mod pipeline;
+pub mod report;
 pub mod plan;
 
 use std::path::{Path, PathBuf};

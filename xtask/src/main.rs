@@ -40,6 +40,34 @@ enum Command {
     /// The ablation study (DESIGN §8): conditions × strengths × seeds, run locally or as a
     /// Slurm job array, aggregated into paired statistics.
     Ablation(xtask::ablation::AblationArgs),
+    /// Draw the figures of a run (PNG and SVG) into DIR/figures/.
+    Figures {
+        /// Run directory. Default `out/paper`.
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// Step of Figures 2a and 2b. Default: the last recorded step.
+        #[arg(long)]
+        step: Option<u64>,
+    },
+    /// Draw the figures and write DIR/report.html (tables, figures, scene, provenance, timings).
+    Report {
+        /// Run directory. Default `out/paper`.
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// Step of Figures 2a and 2b. Default: the last recorded step.
+        #[arg(long)]
+        step: Option<u64>,
+    },
+    /// Speed against accuracy: sweep the fidelity knobs, chart cost against error with the
+    /// Pareto front, and map the particle time step against the steric core.
+    Pareto {
+        /// Scene file; default: the embedded `data/scenes/paper.toml`.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Output folder. Default `out/<scene name>/pareto`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// fmt check, clippy with warnings denied, the tests, the docs, the codegen check.
     Ci,
     /// Render generated files (docs/schema.md) from the code.
@@ -56,6 +84,8 @@ fn main() -> ExitCode {
         Command::Pipeline { scene, out, force } => xtask::pipeline::run(scene.as_deref(), out.as_deref(), force),
         Command::Pareto { scene, out } => xtask::pareto::run(scene.as_deref(), out.as_deref()),
         Command::Ablation(args) => xtask::ablation::run(&args),
+        Command::Figures { run, step } => xtask::figures::run(run.as_deref(), step),
+        Command::Report { run, step } => xtask::report::run(run.as_deref(), step),
         Command::Ci => xtask::ci::run(),
         Command::Codegen { check } => xtask::codegen::run(check),
     };

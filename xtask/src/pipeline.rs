@@ -116,5 +116,7 @@ pub fn run(scene_path: Option<&Path>, out: Option<&Path>, force: bool) -> Result
         started.elapsed().as_secs_f64(),
         dir.display()
     );
+    let report = crate::report::write(&dir, None)?;
+    eprintln!("pipeline: report in {}", report.display());
     Ok(())
 }

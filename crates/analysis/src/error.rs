@@ -166,6 +166,14 @@ pub enum Error {
         /// The pivot limit.
         pivots: usize,
     },
+    /// A figure or report could not be written (or its run directory read).
+    #[error("{path}: {message}")]
+    Output {
+        /// The file or folder.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
     /// A table read or write failed (the shared crate names the file and column).
     #[error(transparent)]
     Table(#[from] shared::Error),
