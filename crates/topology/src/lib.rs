@@ -54,7 +54,7 @@
 //! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box
 //! at density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
 //! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
-//! --example cputime` (median of blocks, on-CPU time of the thread); giotto-ph 0.2.4
+//! --example persistence_cputime` (median of blocks, on-CPU time of the thread); giotto-ph 0.2.4
 //! (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and GUDHI 3.13:
 //! `benches/reference/compare.py` (`time.process_time()`), same machine and session. The
 //! machine was a shared 2-core box under a load average of about 15 while this was

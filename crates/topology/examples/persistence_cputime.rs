@@ -4,7 +4,7 @@
 //! `time.process_time()`. Reads this thread's on-CPU nanoseconds from
 //! /proc/thread-self/schedstat (Linux).
 //!
-//! `cargo run --release -p topology --example cputime -- [N,N,...] [SEED]`
+//! `cargo run --release -p topology --example persistence_cputime -- [N,N,...] [SEED]`
 
 use topology::generate::{WeightKind, random_geometric_graph};
 use topology::{PersistenceOptions, Workspace};
