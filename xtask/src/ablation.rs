@@ -123,11 +123,10 @@ where
     }
 }
 
-/// The trainer of `cargo xtask ablation`. Plug the pinn crate in here, e.g.
-/// `Some(&pinn::ablation::train_run)` for a `fn train_run(&Scene, &Path, &RunSpec,
-/// &Path) -> anyhow::Result<MetricsTable>`.
+/// The trainer of `cargo xtask ablation`: the pinn crate's joint training with each
+/// condition's configuration ([`pinn::ablation`]).
 pub fn trainer() -> Option<&'static dyn Trainer> {
-    None
+    Some(&pinn::ablation::train_run)
 }
 
 /// `cargo xtask ablation` options.

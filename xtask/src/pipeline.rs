@@ -37,11 +37,13 @@ macro_rules! stage {
     };
 }
 
-/// The stages that exist, in pipeline order: the simulator writes the ground truth,
-/// the graph stage its interaction graphs, and topology and analysis describe the
-/// ground-truth force networks. (The learning stages join once they are wired in.)
+/// The stages, in pipeline order: the simulator writes the ground truth, the graph stage
+/// its interaction graphs, the learning stage (`pinn`: the EGNN-alone baseline and the
+/// jointly trained EGNN + refinement) the predicted forces and Table 1, and topology and
+/// analysis describe the ground-truth force networks. The standalone `egnn` stage writes
+/// the same tables as `pinn` (its baseline), so the pipeline runs `pinn` only.
 pub fn stages() -> Vec<Stage> {
-    vec![stage!(particles), stage!(graph), stage!(topology), stage!(analysis)]
+    vec![stage!(particles), stage!(graph), stage!(pinn), stage!(topology), stage!(analysis)]
 }
 
 /// What happened to one stage.

@@ -325,3 +325,26 @@ fn local_ablation_on_tiny_prepares_data_runs_and_aggregates() {
     assert_eq!(ran, ["condition=l1/lambda=0.5/seed=7", "condition=l1/lambda=0.5/seed=8"]);
     assert_eq!(shared::provenance::file_hash(&out.join("data/particles.parquet")).unwrap(), data_hash);
 }
+
+#[test]
+fn two_seed_ablation_on_tiny_with_the_real_trainer() {
+    // The tiny scene's [ablation]: 2 seeds, 5 epochs, λ_topo ∈ {0, 0.05}, one strength per
+    // penalty: 14 real trainings, every condition end to end, then the statistics.
+    let dir = tempfile::tempdir().unwrap();
+    let tiny = scene("tiny.toml");
+    let trainer = ablation::trainer().expect("the pinn trainer is plugged in");
+    let run = ablation::run_local(trainer, &tiny, None, dir.path(), 1).unwrap();
+    assert_eq!(run.outcomes.len(), 14);
+    for o in &run.outcomes {
+        assert_eq!(o.status, RunStatus::Ran, "{}: {:?}", o.run.dir(), o);
+    }
+    assert!(run.aggregate.rows.iter().all(|(_, f)| *f == Found::Ok));
+    let all: MetricsTable = read_table(&dir.path().join("metrics.parquet")).unwrap();
+    let test: Vec<usize> = (0..all.run.len()).filter(|&r| all.split[r] == "test").collect();
+    assert_eq!(test.len(), 14);
+    for &r in &test {
+        assert!(all.r2[r].is_finite() && all.rmse[r].is_finite(), "{} has no regression metrics", all.condition[r]);
+        assert!(all.h0_dominant_lifetime[r].is_finite(), "{} has no topology metrics", all.condition[r]);
+    }
+    assert!(run.aggregate.report.contains("d_z"), "{}", run.aggregate.report);
+}

@@ -45,6 +45,8 @@ pub struct PinnBatch {
     pub relative_velocity: Option<Tensor<2>>,
     /// Snapshot (0..S) of each directed edge `[E]`, for the per-snapshot momentum sum.
     pub edge_snapshot: Tensor<1, Int>,
+    /// Snapshot (0..S) of each node `[N]`.
+    pub node_snapshot: Tensor<1, Int>,
     /// Number of snapshots S.
     pub snapshots: usize,
 }
@@ -81,6 +83,13 @@ impl PinnBatch {
             }
         }
         let edge_snapshot = Tensor::<1, Int>::from_data(TensorData::new(edge_snapshot, [2 * p]), device);
-        Self { graph, features, relative_velocity, edge_snapshot, snapshots: snapshots.len() }
+        let mut node_snapshot = vec![0i64; n];
+        for s in 0..snapshots.len() {
+            for k in graph.node_offsets[s]..graph.node_offsets[s + 1] {
+                node_snapshot[k] = s as i64;
+            }
+        }
+        let node_snapshot = Tensor::<1, Int>::from_data(TensorData::new(node_snapshot, [n]), device);
+        Self { graph, features, relative_velocity, edge_snapshot, node_snapshot, snapshots: snapshots.len() }
     }
 }

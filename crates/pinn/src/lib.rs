@@ -43,6 +43,7 @@
 
 #![warn(missing_docs)]
 
+pub mod ablation;
 pub mod batch;
 pub mod error;
 pub mod exact;

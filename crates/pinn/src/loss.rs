@@ -220,3 +220,72 @@ pub fn topo_term(
     let value = (l.powi_scalar(2) * signs).sum().add_scalar(constant).mul_scalar(scale);
     Ok((value, stats))
 }
+
+/// Structural penalties of the ablation (conditions (iii)–(v) of DESIGN §8).
+///
+/// ```text
+/// L_L1  = mean_(i<j) ‖f̂_ij‖ / s_pair
+/// L_L0  = mean_(i<j) σ(log α_ij − β log(−γ/ζ))                  (expected number of open gates)
+/// L_mod = mean_s [ −Q_s + (√k / n_s) ‖Σ_i C_i‖ − 1 ]              (DMoN, with its collapse regulariser)
+/// Q_s   = (1/2m) [ Σ_(i,j) w_ij C_i·C_j − ‖Σ_i d_i C_i‖² / 2m ],   d_i = Σ_j w_ij, 2m = Σ_i d_i
+/// ```
+///
+/// with w_ij = ‖f̂_ij‖ (Q is invariant to the scale of w), C the soft assignments
+/// ([`crate::model::CommunityHead`], k = [`crate::model::COMMUNITIES`]), the sum in Q over
+/// both directions of every edge, and β, γ, ζ the hard-concrete constants of
+/// [`crate::model`].
+pub mod structure {
+    use super::*;
+    use crate::model::{GATE_BETA, GATE_GAMMA, GATE_ZETA};
+    use burn::tensor::activation::sigmoid;
+
+    /// L_L1 of a forward pass.
+    pub fn l1(out: &JointOutput, batch: &PinnBatch) -> Tensor<1> {
+        out.egnn.pair_magnitude.clone().abs().div_scalar(batch.graph.scaling.pair_scale).mean()
+    }
+
+    /// L_L0 from log α `[P, 1]`.
+    pub fn l0(log_alpha: Tensor<2>) -> Tensor<1> {
+        sigmoid(log_alpha.sub_scalar(GATE_BETA * (-GATE_GAMMA / GATE_ZETA).ln())).mean()
+    }
+
+    /// L_mod from the assignments C `[N, k]`.
+    pub fn modularity(out: &JointOutput, c: Tensor<2>, batch: &PinnBatch) -> Tensor<1> {
+        let g = &batch.graph;
+        let p = g.num_pairs();
+        let n = g.num_nodes();
+        let s = batch.snapshots;
+        let k = c.dims()[1];
+        let device = c.device();
+        let w = out.egnn.pair_magnitude.clone().abs(); // [P, 1]
+        let recv = g.receivers.clone().slice(0..p);
+        let send = g.senders.clone().slice(0..p);
+        let pair_snapshot = batch.edge_snapshot.clone().slice(0..p);
+        let ci = c.clone().select(0, recv.clone());
+        let cj = c.clone().select(0, send.clone());
+        let inner = (ci * cj).sum_dim(1) * w.clone(); // [P, 1]
+        let edges = Tensor::<2>::zeros([s, 1], &device).select_assign(0, pair_snapshot, inner, IndexingUpdateOp::Add);
+        let degree = Tensor::<2>::zeros([n, 1], &device)
+            .select_assign(0, recv, w.clone(), IndexingUpdateOp::Add)
+            .select_assign(0, send, w, IndexingUpdateOp::Add);
+        let two_m = Tensor::<2>::zeros([s, 1], &device)
+            .select_assign(0, batch.node_snapshot.clone(), degree.clone(), IndexingUpdateOp::Add)
+            .clamp_min(1e-12);
+        let dc = Tensor::<2>::zeros([s, k], &device).select_assign(
+            0,
+            batch.node_snapshot.clone(),
+            c.clone() * degree,
+            IndexingUpdateOp::Add,
+        );
+        let null = dc.powi_scalar(2).sum_dim(1) / two_m.clone();
+        let q = (edges.mul_scalar(2.0) - null) / two_m;
+        let sizes =
+            Tensor::<2>::zeros([s, k], &device).select_assign(0, batch.node_snapshot.clone(), c, IndexingUpdateOp::Add);
+        let counts: Vec<f32> = (0..s)
+            .map(|t| ((k as f64).sqrt() / (g.node_offsets[t + 1] - g.node_offsets[t]).max(1) as f64) as f32)
+            .collect();
+        let counts = Tensor::<2>::from_data(TensorData::new(counts, [s, 1]), &device);
+        let collapse = (sizes.powi_scalar(2).sum_dim(1).sqrt() * counts).sub_scalar(1.0);
+        (collapse - q).mean()
+    }
+}

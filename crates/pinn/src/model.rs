@@ -17,7 +17,8 @@
 
 use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::prelude::*;
-use burn::tensor::activation::tanh;
+use burn::tensor::IndexingUpdateOp;
+use burn::tensor::activation::{relu, sigmoid, softmax, tanh};
 use egnn::{Egnn, EgnnConfig, EgnnOutput, GraphBatch};
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +69,75 @@ impl Refinement {
     }
 }
 
+/// Hard-concrete gate constants (Louizos, Welling and Kingma, "Learning sparse neural
+/// networks through L0 regularization", ICLR 2018): stretch interval (γ, ζ) = (−0.1, 1.1)
+/// and temperature β = 2/3, the paper's values.
+pub const GATE_GAMMA: f64 = -0.1;
+/// Upper end ζ of the stretch interval.
+pub const GATE_ZETA: f64 = 1.1;
+/// Temperature β.
+pub const GATE_BETA: f64 = 2.0 / 3.0;
+
+/// Per-edge gate head of condition (iv): log α_ij from the EGNN's final node features
+/// and the edge invariants, symmetric in i and j,
+/// log α_ij = w · ReLU(W_h (h_i + h_j) + W_a (a_ij + a_ji)/2 + b) + b₀ (b₀ starts at 3, so
+/// gates start almost open).
+#[derive(Module, Debug)]
+pub struct GateHead {
+    nodes: Linear,
+    attributes: Linear,
+    out: Linear,
+}
+
+impl GateHead {
+    fn new(width: usize, device: &Device) -> Self {
+        let out = LinearConfig::new(width, 1).init(device);
+        let bias = Some(burn::module::Param::from_tensor(Tensor::<1>::full([1], 3.0, device)));
+        Self {
+            nodes: LinearConfig::new(width, width).init(device),
+            attributes: LinearConfig::new(egnn::data::EDGE_FEATURES, width).with_bias(false).init(device),
+            out: Linear { bias, ..out },
+        }
+    }
+
+    /// log α per pair `[P, 1]`.
+    pub fn log_alpha(&self, h: Tensor<2>, batch: &GraphBatch) -> Tensor<2> {
+        let p = batch.num_pairs();
+        let hn = self.nodes.forward(h);
+        let hi = hn.clone().select(0, batch.receivers.clone().slice(0..p));
+        let hj = hn.select(0, batch.senders.clone().slice(0..p));
+        let a = batch.edge_features.clone();
+        let a = (a.clone().slice(0..p) + a.slice(p..2 * p)).mul_scalar(0.5);
+        self.out.forward(relu(hi + hj + self.attributes.forward(a)))
+    }
+}
+
+/// Soft community assignments of condition (v) (DMoN: Tsitsulin, Palowitch, Perozzi and
+/// Müller, "Graph clustering with graph neural networks", JMLR 2023): C = softmax(W₂
+/// ReLU(W₁ h_i)) over [`COMMUNITIES`] communities.
+#[derive(Module, Debug)]
+pub struct CommunityHead {
+    hidden: Linear,
+    out: Linear,
+}
+
+/// Number of soft communities of the modularity penalty.
+pub const COMMUNITIES: usize = 4;
+
+impl CommunityHead {
+    fn new(width: usize, device: &Device) -> Self {
+        Self {
+            hidden: LinearConfig::new(width, width).init(device),
+            out: LinearConfig::new(width, COMMUNITIES).init(device),
+        }
+    }
+
+    /// Assignments `[N, k]` (rows sum to 1).
+    pub fn assignments(&self, h: Tensor<2>) -> Tensor<2> {
+        softmax(self.out.forward(relu(self.hidden.forward(h))), 1)
+    }
+}
+
 /// EGNN plus (optionally) the refinement: the model every ablation condition trains.
 #[derive(Module, Debug)]
 pub struct Joint {
@@ -75,6 +145,10 @@ pub struct Joint {
     pub egnn: Egnn,
     /// The stress-aware correction (absent for the EGNN-only condition).
     pub refinement: Option<Refinement>,
+    /// Edge gates (condition (iv) only).
+    pub gate: Option<GateHead>,
+    /// Soft communities (condition (v) only).
+    pub communities: Option<CommunityHead>,
 }
 
 /// Sizes of the joint model.
@@ -86,6 +160,12 @@ pub struct JointConfig {
     pub layers: usize,
     /// The refinement, or `None` for the EGNN alone.
     pub refinement: Option<RefinementConfig>,
+    /// Hard-concrete edge gates (condition (iv)).
+    #[serde(default)]
+    pub gates: bool,
+    /// Soft community head (condition (v)).
+    #[serde(default)]
+    pub communities: bool,
 }
 
 impl JointConfig {
@@ -95,6 +175,8 @@ impl JointConfig {
         Joint {
             egnn: EgnnConfig::new().with_width(self.width).with_layers(self.layers).init(device),
             refinement: self.refinement.as_ref().map(|r| r.init(features, device)),
+            gate: self.gates.then(|| GateHead::new(self.width, device)),
+            communities: self.communities.then(|| CommunityHead::new(self.width, device)),
         }
     }
 }
@@ -108,13 +190,51 @@ pub struct JointOutput {
     pub correction: Option<Tensor<2>>,
     /// F̃ = egnn.force + ΔF, `[N, 2]`.
     pub refined: Tensor<2>,
+    /// log α per pair `[P, 1]` (gated models only).
+    pub log_alpha: Option<Tensor<2>>,
 }
 
 impl Joint {
     /// The forward pass; `features` are the Fourier features `[N, 2m]` of the batch's
-    /// particles (ignored without a refinement).
+    /// particles (ignored without a refinement). A gated model uses its deterministic
+    /// gates z = clamp(σ(log α)(ζ − γ) + γ, 0, 1).
     pub fn forward(&self, batch: &GraphBatch, features: Option<&Tensor<2>>) -> JointOutput {
-        let egnn = self.egnn.forward(batch);
+        self.forward_with(batch, features, None)
+    }
+
+    /// The forward pass with hard-concrete noise `log u − log(1 − u)` per pair `[P, 1]`
+    /// for the gates during training (`None`: deterministic gates).
+    pub fn forward_with(
+        &self,
+        batch: &GraphBatch,
+        features: Option<&Tensor<2>>,
+        gate_noise: Option<&Tensor<2>>,
+    ) -> JointOutput {
+        let mut egnn = self.egnn.forward(batch);
+        let mut log_alpha = None;
+        if let Some(head) = &self.gate {
+            let la = head.log_alpha(egnn.node_features.clone(), batch);
+            let s = match gate_noise {
+                Some(noise) => sigmoid((la.clone() + noise.clone()).div_scalar(GATE_BETA)),
+                None => sigmoid(la.clone()),
+            };
+            let z = s.mul_scalar(GATE_ZETA - GATE_GAMMA).add_scalar(GATE_GAMMA).clamp(0.0, 1.0);
+            let p = batch.num_pairs();
+            let n = batch.num_nodes();
+            egnn.pair_magnitude = egnn.pair_magnitude * z.clone();
+            egnn.pair_force = egnn.pair_force * z.clone();
+            egnn.edge_force = egnn.edge_force * Tensor::cat(vec![z.clone(), z], 0);
+            let device = batch.edge_features.device();
+            egnn.interaction = Tensor::<2>::zeros([n, 2], &device).select_assign(
+                0,
+                batch.receivers.clone(),
+                egnn.edge_force.clone(),
+                IndexingUpdateOp::Add,
+            );
+            egnn.force = egnn.interaction.clone() + egnn.propulsion.clone();
+            debug_assert_eq!(la.dims()[0], p);
+            log_alpha = Some(la);
+        }
         let correction = match (&self.refinement, features) {
             (Some(r), Some(f)) => Some(r.forward(f.clone()).mul_scalar(batch.scaling.force_scale)),
             _ => None,
@@ -123,6 +243,6 @@ impl Joint {
             Some(c) => egnn.force.clone() + c.clone(),
             None => egnn.force.clone(),
         };
-        JointOutput { egnn, correction, refined }
+        JointOutput { egnn, correction, refined, log_alpha }
     }
 }

@@ -53,6 +53,42 @@ use crate::model::{Joint, JointConfig, RefinementConfig};
 /// only their own seed.
 static INIT: Mutex<()> = Mutex::new(());
 
+/// A structural penalty on the predicted force network (ablation conditions (iii)–(v);
+/// definitions in [`crate::loss::structure`]). The persistent-homology term is separate
+/// (`lambda_topo`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Structure {
+    /// None.
+    #[default]
+    None,
+    /// (iii) L1 on the edge weights, with this strength.
+    L1 {
+        /// Weight of the penalty in the loss.
+        strength: f64,
+    },
+    /// (iv) hard-concrete L0 gates on the edges.
+    L0 {
+        /// Weight of the expected-L0 penalty.
+        strength: f64,
+    },
+    /// (v) soft modularity (DMoN) with its collapse regulariser.
+    Modularity {
+        /// Weight of the penalty.
+        strength: f64,
+    },
+}
+
+impl Structure {
+    /// The penalty's weight (0 for none).
+    pub fn strength(&self) -> f64 {
+        match *self {
+            Structure::None => 0.0,
+            Structure::L1 { strength } | Structure::L0 { strength } | Structure::Modularity { strength } => strength,
+        }
+    }
+}
+
 /// Everything that defines a training run (saved as `config.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PinnConfig {
@@ -94,8 +130,11 @@ pub struct PinnConfig {
     pub lambda_topo: f64,
     /// ε of the topological loss.
     pub topo_epsilon: f64,
-    /// Seed of weights, B and epoch orders.
+    /// Seed of weights, B, gate noise and epoch orders.
     pub seed: u64,
+    /// Structural penalty (ablation only).
+    #[serde(default)]
+    pub structure: Structure,
 }
 
 impl PinnConfig {
@@ -112,6 +151,8 @@ impl PinnConfig {
                     width: l.pinn_width,
                     layers: 2,
                 }),
+                gates: false,
+                communities: false,
             },
             epochs: l.epochs,
             batch_size: 4,
@@ -132,6 +173,7 @@ impl PinnConfig {
             lambda_topo: l.lambda_topo,
             topo_epsilon: scene.topology.epsilon,
             seed: scene.seed,
+            structure: Structure::None,
         }
     }
 
@@ -187,6 +229,24 @@ impl PinnConfig {
         }
         if !(0.0..=1.0).contains(&self.min_lr_fraction) {
             return Err(Error::config("min_lr_fraction", self.min_lr_fraction, "must be in [0, 1]"));
+        }
+        let strength = self.structure.strength();
+        if !(strength.is_finite() && strength >= 0.0) {
+            return Err(Error::config("structure.strength", strength, "must be finite and >= 0"));
+        }
+        if self.model.gates != matches!(self.structure, Structure::L0 { .. }) {
+            return Err(Error::config(
+                "model.gates",
+                self.model.gates,
+                "gates go with structure = l0 and only with it",
+            ));
+        }
+        if self.model.communities != matches!(self.structure, Structure::Modularity { .. }) {
+            return Err(Error::config(
+                "model.communities",
+                self.model.communities,
+                "the community head goes with structure = modularity and only with it",
+            ));
         }
         if !(self.topo_epsilon.is_finite() && (0.0..1.0).contains(&self.topo_epsilon)) {
             return Err(Error::config("topo_epsilon", self.topo_epsilon, "must be in [0, 1)"));
@@ -264,6 +324,9 @@ pub struct EpochReport {
     pub dissipation: Option<f64>,
     /// L_topo (`None` when λ_topo = 0: not computed).
     pub topology: Option<f64>,
+    /// The structural penalty (`None` without one).
+    #[serde(default)]
+    pub structure: Option<f64>,
     /// Validation data loss (MSE form).
     pub validation_loss: f64,
     /// Learning rate at the epoch's last step.
@@ -372,6 +435,23 @@ struct StepLoss {
     data: Tensor<1>,
     physics: Option<[Tensor<1>; 3]>,
     topology: Option<(Tensor<1>, TopoStats)>,
+    structure: Option<Tensor<1>>,
+}
+
+/// Logistic noise log u − log(1 − u) per pair for the hard-concrete gates, a pure
+/// function of (seed, step) (ChaCha8), so runs are reproducible.
+fn gate_noise(seed: u64, step: usize, pairs: usize, device: &Device) -> Tensor<2> {
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::{Rng, SeedableRng};
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6A7E_0000_0000_0000);
+    rng.set_stream(step as u64);
+    let v: Vec<f32> = (0..pairs)
+        .map(|_| {
+            let u = ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+            (u.ln() - (1.0 - u).ln()) as f32
+        })
+        .collect();
+    Tensor::<2>::from_data(TensorData::new(v, [pairs, 1]), device)
 }
 
 fn batch_loss(
@@ -381,24 +461,34 @@ fn batch_loss(
     config: &PinnConfig,
     scales: &PhysicsScaling,
     huber: bool,
+    step: usize,
     t: &mut Timings,
 ) -> Result<StepLoss> {
     let g = &batch.graph;
     let device = g.edge_features.device();
     let t0 = Instant::now();
-    let egnn = model.egnn.forward(g);
-    t.egnn += t0.elapsed().as_secs_f64();
-    let t0 = Instant::now();
-    let correction = match (&model.refinement, &batch.features) {
-        (Some(r), Some(f)) => Some(r.forward(f.clone()).mul_scalar(g.scaling.force_scale)),
-        _ => None,
+    let out = if model.gate.is_some() || model.communities.is_some() {
+        // Gates change the pair forces inside the EGNN's outputs: one timed pass.
+        let noise = model.gate.as_ref().map(|_| gate_noise(config.seed, step, g.num_pairs(), &device));
+        model.forward_with(g, batch.features.as_ref(), noise.as_ref())
+    } else {
+        let egnn = model.egnn.forward(g);
+        t.egnn += t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let correction = match (&model.refinement, &batch.features) {
+            (Some(r), Some(f)) => Some(r.forward(f.clone()).mul_scalar(g.scaling.force_scale)),
+            _ => None,
+        };
+        let refined = match &correction {
+            Some(c) => egnn.force.clone() + c.clone(),
+            None => egnn.force.clone(),
+        };
+        t.refinement += t1.elapsed().as_secs_f64();
+        crate::model::JointOutput { egnn, correction, refined, log_alpha: None }
     };
-    let refined = match &correction {
-        Some(c) => egnn.force.clone() + c.clone(),
-        None => egnn.force.clone(),
-    };
-    t.refinement += t0.elapsed().as_secs_f64();
-    let out = crate::model::JointOutput { egnn, correction, refined };
+    if model.gate.is_some() || model.communities.is_some() {
+        t.egnn += t0.elapsed().as_secs_f64();
+    }
 
     let delta = huber.then_some(config.huber_delta);
     let mut data = Tensor::<1>::zeros([1], &device);
@@ -420,7 +510,7 @@ fn batch_loss(
     // Non-finite predictions stop here: the caller reports the data term as the one that
     // diverged (persistence would reject the NaN weights with a less helpful message).
     if !scalar(&data).is_finite() {
-        return Ok(StepLoss { total: data.clone(), data, physics: None, topology: None });
+        return Ok(StepLoss { total: data.clone(), data, physics: None, topology: None, structure: None });
     }
     let mut total = data.clone();
     let mut phys = None;
@@ -444,7 +534,19 @@ fn batch_loss(
         total = total + value.clone().mul_scalar(config.lambda_topo);
         topo = Some((value, stats));
     }
-    Ok(StepLoss { total, data, physics: phys, topology: topo })
+    let structure = match config.structure {
+        Structure::None => None,
+        Structure::L1 { .. } => Some(crate::loss::structure::l1(&out, batch)),
+        Structure::L0 { .. } => out.log_alpha.clone().map(crate::loss::structure::l0),
+        Structure::Modularity { .. } => model.communities.as_ref().map(|head| {
+            let c = head.assignments(out.egnn.node_features.clone());
+            crate::loss::structure::modularity(&out, c, batch)
+        }),
+    };
+    if let Some(v) = &structure {
+        total = total + v.clone().mul_scalar(config.structure.strength());
+    }
+    Ok(StepLoss { total, data, physics: phys, topology: topo, structure })
 }
 
 fn scalar(t: &Tensor<1>) -> f64 {
@@ -598,20 +700,21 @@ pub fn train(
         let huber = epoch < config.huber_epochs;
         let mut t = Timings::default();
         let order = shuffled(&split.train, config.seed, epoch);
-        let mut sums = [0.0f64; 6];
+        let mut sums = [0.0f64; 7];
         let (mut norm_sum, mut lr, mut reset) = (0.0, 0.0, false);
         for chunk in order.chunks(config.batch_size) {
             let t0 = Instant::now();
             let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
             let batch = PinnBatch::new(&refs, &scaling, fourier.as_ref(), &ad);
             t.batches += t0.elapsed().as_secs_f64();
-            let loss = batch_loss(&model, &batch, &refs, config, &scales, huber, &mut t)?;
+            let loss = batch_loss(&model, &batch, &refs, config, &scales, huber, state.steps, &mut t)?;
             let t0 = Instant::now();
             let value = scalar(&loss.total);
             let data = scalar(&loss.data);
             let phys = loss.physics.as_ref().map(|p| [scalar(&p[0]), scalar(&p[1]), scalar(&p[2])]);
             let topo = loss.topology.as_ref().map(|(v, _)| scalar(v));
-            for (term, v) in [("data", Some(data)), ("topology", topo), ("loss", Some(value))] {
+            let penalty = loss.structure.as_ref().map(scalar);
+            for (term, v) in [("data", Some(data)), ("topology", topo), ("structure", penalty), ("loss", Some(value))] {
                 if let Some(v) = v
                     && !v.is_finite()
                 {
@@ -658,6 +761,9 @@ pub fn train(
             if let Some(v) = topo {
                 sums[5] += v;
             }
+            if let Some(v) = penalty {
+                sums[6] += v;
+            }
             norm_sum += norm;
             state.steps += 1;
         }
@@ -689,6 +795,7 @@ pub fn train(
             antisymmetry: (config.lambda_phys > 0.0).then_some(sums[3] / k),
             dissipation: (config.lambda_phys > 0.0 && sums[4].is_finite()).then_some(sums[4] / k),
             topology: (config.lambda_topo > 0.0).then_some(sums[5] / k),
+            structure: (config.structure != Structure::None).then_some(sums[6] / k),
             validation_loss,
             learning_rate: lr,
             grad_norm: norm_sum / k,
