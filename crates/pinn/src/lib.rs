@@ -51,6 +51,7 @@ pub mod fourier;
 pub mod loss;
 pub mod model;
 pub mod predict;
+pub mod rollout;
 pub mod stage;
 pub mod train;
 

@@ -41,6 +41,22 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Run the dynamics with a trained model in place of the pair law and compare MSD,
+    /// orientation correlation and g(r) with a ground-truth rollout from the same start;
+    /// writes <out>/pinn/rollout-<model>.csv.
+    Rollout {
+        #[command(flatten)]
+        common: Common,
+        /// Which trained model: `pinn` (the full model) or `egnn` (the baseline).
+        #[arg(long, default_value = "pinn")]
+        model: String,
+        /// Steps to run (default: the scene's `time.steps`).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// Keep a frame every this many steps.
+        #[arg(long, default_value_t = 20)]
+        every: u64,
+    },
 }
 
 fn load_scene(path: &Option<PathBuf>) -> Result<shared::Scene> {
@@ -73,6 +89,41 @@ fn run() -> Result<String> {
             }
             write_outputs(&scene, &common.out, &out)?;
             Ok(markdown_table(&out.metrics))
+        }
+        Command::Rollout { common, model, steps, every } => {
+            anyhow::ensure!(
+                model == BASELINE || model == FULL,
+                "--model must be `{BASELINE}` or `{FULL}`, not `{model}`"
+            );
+            let scene = load_scene(&common.scene)?;
+            let trained = pinn::train::load(&checkpoint_dir(&common.out, &model))?;
+            let mut learned = pinn::rollout::LearnedForces::new(trained, model.clone());
+            let options = particles::rollout::RolloutOptions { steps, every: every.max(1), ..Default::default() };
+            let c = pinn::rollout::compare_rollouts(&scene, &mut learned, &options)?;
+            let path = common.out.join("pinn").join(format!("rollout-{model}.csv"));
+            std::fs::write(&path, c.to_csv())?;
+            let last = c.last().copied();
+            let unstable = match &c.instability {
+                Some(i) => format!("unstable at step {} ({}): {}", i.step, i.kind.name(), i.message),
+                None => "stable throughout".to_string(),
+            };
+            Ok(match last {
+                Some(r) => format!(
+                    "rollout `{model}`: {} steps, {unstable}; at t = {:.3}: MSD {:.4} vs {:.4} (relative error {:+.3}), \
+                     ⟨e·e0⟩ {:.4} vs {:.4}, g(r) RMS difference {:.4}, position RMS {:.4}; {}",
+                    c.stable_steps,
+                    r.time,
+                    r.msd_model,
+                    r.msd_reference,
+                    r.msd_relative_error,
+                    r.orientation_model,
+                    r.orientation_reference,
+                    r.g_rms_difference,
+                    r.position_rms,
+                    path.display()
+                ),
+                None => format!("rollout `{model}`: no common frames; {unstable}"),
+            })
         }
     }
 }

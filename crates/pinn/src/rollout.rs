@@ -1,0 +1,92 @@
+//! Learned-force rollouts: the trained model inside the dynamics (the study's set-up),
+//! compared with a ground-truth rollout from the same start and the same noise.
+//!
+//! [`LearnedForces`] implements [`particles::model::PairForceModel`]: once per step it
+//! builds one snapshot from the simulator's state (positions, angles, the neighbour pairs
+//! with their minimum-image separations, the fluid stress at each particle), runs one
+//! forward pass, and returns f̂_ij per pair and, per particle, g_i = F̃_i − Σ_j f̂_ij (the
+//! learned propulsion plus the refinement's correction), which replaces the analytic
+//! propulsion and traction ([`particles::model::ParticleForce::ReplaceAnalytic`]). The
+//! integrator, noise stream and fluid coupling are the ground truth's, so the difference
+//! between the two rollouts is the model's error alone.
+
+use egnn::Snapshot;
+use particles::model::{ModelError, ModelOutput, PairForceModel, ParticleForce, StepInput};
+use particles::observables::{CompareOptions, Comparison, compare};
+use particles::rollout::{RolloutOptions, rollout};
+
+use crate::predict::predict;
+use crate::train::Trained;
+
+/// A trained joint model as the simulator's force law.
+#[derive(Debug)]
+pub struct LearnedForces {
+    trained: Trained,
+    label: String,
+    evaluations: u64,
+}
+
+impl LearnedForces {
+    /// Wraps `trained`; `label` names it in messages and reports.
+    pub fn new(trained: Trained, label: impl Into<String>) -> Self {
+        Self { trained, label: label.into(), evaluations: 0 }
+    }
+
+    /// Forward passes so far (one per step).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+}
+
+impl PairForceModel for LearnedForces {
+    fn name(&self) -> String {
+        self.label.clone()
+    }
+
+    fn particle_force(&self) -> ParticleForce {
+        ParticleForce::ReplaceAnalytic
+    }
+
+    fn evaluate(&mut self, input: &StepInput<'_>, out: &mut ModelOutput) -> Result<(), ModelError> {
+        let n = input.x.len();
+        let snapshot = Snapshot {
+            step: input.step,
+            positions: (0..n).map(|i| [input.x[i], input.y[i]]).collect(),
+            theta: input.theta.to_vec(),
+            pairs: input.pairs.iter().map(|p| [p.i, p.j]).collect(),
+            r_ij: input.pairs.iter().map(|p| [p.dx, p.dy]).collect(),
+            pair_force: None,
+            force: None,
+            velocity: None,
+            fluid_velocity: None,
+            stress: Some((0..n).map(|i| [input.sigma[0][i], input.sigma[1][i]]).collect()),
+        };
+        let prediction = predict(&self.trained, &[&snapshot]).pop().ok_or("the model returned no prediction")?;
+        let mut sum = vec![[0.0f64; 2]; n];
+        for (k, (f, p)) in prediction.pair_force.iter().zip(input.pairs).enumerate() {
+            out.pair_f[k] = *f;
+            sum[p.i as usize][0] += f[0];
+            sum[p.i as usize][1] += f[1];
+            sum[p.j as usize][0] -= f[0];
+            sum[p.j as usize][1] -= f[1];
+        }
+        for i in 0..n {
+            out.particle_f[0][i] = prediction.force[i][0] - sum[i][0];
+            out.particle_f[1][i] = prediction.force[i][1] - sum[i][1];
+        }
+        self.evaluations += 1;
+        Ok(())
+    }
+}
+
+/// Runs the scene with the ground truth and with `model` from the same start and compares
+/// MSD, orientation correlation and g(r) over time.
+pub fn compare_rollouts(
+    scene: &shared::Scene,
+    model: &mut LearnedForces,
+    options: &RolloutOptions,
+) -> particles::Result<Comparison> {
+    let reference = rollout(scene, None, options)?;
+    let learned = rollout(scene, Some(model), options)?;
+    compare(&reference, &learned, &CompareOptions::for_side(scene.domain.side))
+}
