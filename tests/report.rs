@@ -67,31 +67,35 @@ fn synthetic_ablation() -> MetricsTable {
 
 #[test]
 fn figures_and_report_of_the_tiny_scene() {
-    let dir = tempfile::tempdir().unwrap();
-    xtask::pipeline::run_scene(&tiny(), dir.path(), false).unwrap();
+    // AF_REPORT_DIR=/some/dir keeps the run, its figures and report there to look at.
+    let keep = std::env::var_os("AF_REPORT_DIR").map(std::path::PathBuf::from);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = keep.as_deref().unwrap_or(tmp.path());
+    let _ = std::fs::remove_dir_all(dir.join("ablation"));
+    xtask::pipeline::run_scene(&tiny(), dir, false).unwrap();
 
-    let report = xtask::report::write(dir.path(), None).unwrap();
+    let report = xtask::report::write(dir, None).unwrap();
     let html = std::fs::read_to_string(&report).unwrap();
     let links = analysis::report::local_links(&html);
     assert!(links.iter().any(|l| l.ends_with(".png")), "the report shows figures");
     for link in &links {
-        assert!(dir.path().join(link).exists(), "report links {link}, which does not exist");
+        assert!(dir.join(link).exists(), "report links {link}, which does not exist");
     }
     for table in ["Table 1", "Table 2", "Table 3", "Provenance", "Per-stage timings"] {
         assert!(html.contains(table), "report has {table}");
     }
     // No learning stages and no ablation in this run: said so, not drawn.
-    if !shared::stage::table_path(dir.path(), "metrics").exists() {
+    if !shared::stage::table_path(dir, "metrics").exists() {
         assert!(html.contains("no `metrics` table"), "Table 1 says why it is missing");
     }
     assert!(html.contains("ablation_bars") && html.contains("ablation/metrics.parquet"));
 
     // Now with an ablation table: every figure is drawn.
-    let ablation = dir.path().join("ablation");
+    let ablation = dir.join("ablation");
     std::fs::create_dir_all(&ablation).unwrap();
     let prov = shared::Provenance::new("test", "0", "synthetic", 0);
     shared::io::write_table(&shared::stage::table_path(&ablation, "metrics"), &synthetic_ablation(), &prov).unwrap();
-    let set = render(&RunData::load(dir.path()).unwrap(), &FigureOptions::default()).unwrap();
+    let set = render(&RunData::load(dir).unwrap(), &FigureOptions::default()).unwrap();
     assert!(set.omitted.is_empty(), "{:?}", set.omitted);
     let stems: Vec<&str> = set.figures.iter().map(|f| f.stem).collect();
     for stem in [
@@ -115,6 +119,6 @@ fn figures_and_report_of_the_tiny_scene() {
     }
 
     // A step that was not recorded is an error naming it.
-    let e = render(&RunData::load(dir.path()).unwrap(), &FigureOptions { step: Some(201) }).unwrap_err();
+    let e = render(&RunData::load(dir).unwrap(), &FigureOptions { step: Some(201) }).unwrap_err();
     assert!(e.to_string().contains("201"), "{e}");
 }

@@ -232,10 +232,10 @@ fn figures_html(dir: &Path, set: &FigureSet) -> String {
     let mut s = String::new();
     for f in &set.figures {
         let (png, svg) = (rel(dir, &f.png), rel(dir, &f.svg));
-        let _ = write!(
+        let _ = writeln!(
             s,
             "<figure id=\"{stem}\"><a href=\"{svg}\"><img src=\"{png}\" alt=\"{title}\" width=\"{w}\"></a>\
-             <figcaption><b>{title}.</b> {caption} (<a href=\"{svg}\">SVG</a>, <a href=\"{png}\">PNG</a>)</figcaption></figure>\n",
+             <figcaption><b>{title}.</b> {caption} (<a href=\"{svg}\">SVG</a>, <a href=\"{png}\">PNG</a>)</figcaption></figure>",
             stem = f.stem,
             svg = esc(&svg),
             png = esc(&png),

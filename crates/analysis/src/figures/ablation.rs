@@ -68,6 +68,12 @@ fn whisker(a: (f64, f64), b: (f64, f64), cap: (f64, f64)) -> [Vec<(f64, f64)>; 3
     [vec![a, b], end(a), end(b)]
 }
 
+/// Offset of seed `q` of `m` across its bar, so that seeds with equal values stay
+/// visible: evenly over ±0.15 (in bar units).
+fn spread(q: usize, m: usize) -> f64 {
+    if m > 1 { -0.15 + 0.3 * q as f64 / (m - 1) as f64 } else { 0.0 }
+}
+
 /// One bar: a label and the row indices of its seeds.
 struct Group {
     label: String,
@@ -140,8 +146,8 @@ impl Plot for Bars<'_> {
                 .x_label_formatter(&|v| fmt_num(*v))
                 .y_label_formatter(&|v| {
                     let k = v.round();
-                    if (v - k).abs() < 1e-6 && k >= 0.0 {
-                        groups.get(k as usize).map_or(String::new(), |g| g.label.clone())
+                    if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < n {
+                        groups.get(n - 1 - k as usize).map_or(String::new(), |g| g.label.clone())
                     } else {
                         String::new()
                     }
@@ -157,7 +163,8 @@ impl Plot for Bars<'_> {
                 continue;
             }
             for (k, (g, st)) in self.groups.iter().zip(&stats).enumerate() {
-                let y = k as f64;
+                // The first group (the full model) at the top.
+                let y = (n - 1 - k) as f64;
                 let colour = PALETTE[k % PALETTE.len()];
                 if let Some((m, s)) = *st {
                     chart
@@ -166,15 +173,18 @@ impl Plot for Bars<'_> {
                             colour.mix(0.45).filled(),
                         )))
                         .or_text()?;
-                    for path in whisker((m - s, y), (m + s, y), (0.0, 0.15)) {
+                    for path in whisker((m - s, y), (m + s, y), (0.0, 0.1)) {
                         chart.draw_series(std::iter::once(PathElement::new(path, BLACK.stroke_width(2)))).or_text()?;
                     }
                 }
                 chart
-                    .draw_series(g.rows.iter().enumerate().filter(|(_, r)| col[**r].is_finite()).map(|(q, &r)| {
-                        let jitter = 0.2 * ((q % 5) as f64 / 4.0 - 0.5);
-                        Circle::new((col[r], y + jitter), 3, BLACK.filled())
-                    }))
+                    .draw_series(
+                        g.rows
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, r)| col[**r].is_finite())
+                            .map(|(q, &r)| Circle::new((col[r], y + spread(q, g.rows.len())), 3, BLACK.filled())),
+                    )
                     .or_text()?;
             }
         }
@@ -243,6 +253,7 @@ impl Plot for Sweep<'_> {
             chart.draw_series(LineSeries::new(line.iter().copied(), PALETTE[0].stroke_width(2))).or_text()?;
             for (k, st) in stats.iter().enumerate() {
                 if let Some((m, s)) = *st {
+                    chart.draw_series(std::iter::once(Circle::new((k as f64, m), 6, PALETTE[0].filled()))).or_text()?;
                     for path in whisker((k as f64, m - s), (k as f64, m + s), (0.12, 0.0)) {
                         chart
                             .draw_series(std::iter::once(PathElement::new(path, PALETTE[0].stroke_width(2))))
@@ -252,8 +263,7 @@ impl Plot for Sweep<'_> {
                 chart
                     .draw_series(lambdas[k].1.iter().enumerate().filter(|(_, r)| col[**r].is_finite()).map(
                         |(q, &r)| {
-                            let jitter = 0.2 * ((q % 5) as f64 / 4.0 - 0.5);
-                            Circle::new((k as f64 + jitter, col[r]), 3, BLACK.mix(0.7).filled())
+                            Circle::new((k as f64 + spread(q, lambdas[k].1.len()), col[r]), 3, BLACK.mix(0.7).filled())
                         },
                     ))
                     .or_text()?;

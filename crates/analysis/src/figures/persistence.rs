@@ -17,6 +17,9 @@ use super::style::{Draw, FAMILY, OrText, Plot, Range, fmt_num};
 use super::{FigureSet, RunData, evenly};
 use crate::error::Result;
 
+/// A labelled line of (step, value) points.
+type Line<'a> = (&'a str, &'a Vec<(f64, f64)>, ShapeStyle);
+
 const H0: RGBColor = RGBColor(31, 119, 180);
 const H1: RGBColor = RGBColor(214, 39, 40);
 
@@ -255,12 +258,14 @@ impl Plot for Lifetimes {
                     bars.iter().filter(|b| b.dim == dim as u32 && !b.essential).map(|b| (*s as f64, b.length()))
                 })
                 .collect();
+            // H1 lifetimes are short: the axis ends just above the longest one.
+            let top = points.iter().map(|p| p.1).fold(0.0, f64::max);
             let mut chart = ChartBuilder::on(area)
                 .margin(10)
                 .margin_right(30)
                 .x_label_area_size(if dim == 1 { 55 } else { 35 })
                 .y_label_area_size(90)
-                .build_cartesian_2d(xs.padded(0.03), 0.0..1.02)
+                .build_cartesian_2d(xs.padded(0.03), 0.0..(1.1 * top).clamp(0.05, 1.02))
                 .or_text()?;
             let mut mesh = chart.configure_mesh();
             mesh.x_labels(8)
@@ -293,7 +298,7 @@ impl Plot for Lifetimes {
                 let n = l.len();
                 (n > 0).then(|| if n % 2 == 1 { l[n / 2] } else { 0.5 * (l[n / 2 - 1] + l[n / 2]) })
             });
-            let lines: [(&str, &Vec<(f64, f64)>, ShapeStyle); 3] = [
+            let lines: [Line<'_>; 3] = [
                 (if dim == 0 { "dominant (longest finite)" } else { "longest" }, &max, colour.stroke_width(3)),
                 ("mean", &mean, BLACK.stroke_width(2)),
                 ("median", &median, RGBColor(120, 120, 120).stroke_width(2)),
@@ -307,7 +312,7 @@ impl Plot for Lifetimes {
             }
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
+                .position(if dim == 0 { SeriesLabelPosition::LowerLeft } else { SeriesLabelPosition::UpperRight })
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK.mix(0.4))
                 .label_font((FAMILY, 14))

@@ -34,10 +34,11 @@ struct Figure1 {
     dt: Option<f64>,
 }
 
+/// (axis label, note drawn inside the panel).
 const PANELS: [(&str, &str); 3] = [
-    ("degree assortativity r", "assortativity"),
-    ("spectral gap λ₂ (normalised Laplacian)", "spectral gap"),
-    ("modularity Q (Louvain, force-weighted)", "modularity"),
+    ("assortativity r", "degree assortativity (unweighted)"),
+    ("spectral gap λ₂", "λ₂ of the normalised Laplacian (unweighted)"),
+    ("modularity Q", "Louvain, force-weighted; band: ± sd over seeds"),
 ];
 
 fn collect(d: &DescriptorsTable) -> Vec<Series> {
@@ -150,14 +151,7 @@ impl Plot for Figure1 {
                     .draw()
                     .or_text()?;
             }
-            if p == 2 && self.series.iter().any(|s| s.panels[2].iter().any(|&(_, e)| e > 0.0)) {
-                area.draw(&Text::new(
-                    "band: ± sd over Louvain seeds",
-                    (110, 18),
-                    (FAMILY, 14).into_font().color(&BLACK.mix(0.7)),
-                ))
-                .or_text()?;
-            }
+            area.draw(&Text::new(PANELS[p].1, (110, 16), (FAMILY, 14).into_font().color(&BLACK.mix(0.7)))).or_text()?;
         }
         Ok(())
     }

@@ -180,6 +180,7 @@ where
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FAMILY, 19))
         .margin(10)
+        .margin_left(28)
         .x_label_area_size(50)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..side, 0.0..side)
@@ -239,6 +240,9 @@ impl Plot for Figure2a<'_> {
         // (a) Orientations.
         let (plot, key) = cols[0].split_horizontally(PANEL.0);
         let order = s.local_order();
+        // The data's own range: at mean degree ~28 random orientations give |⟨e⟩| ≈ 0.2,
+        // and a fixed [0, 1] scale would paint every arrow the same dark colour.
+        let order_range = Range::of(order.iter().copied());
         let mut chart = box_chart(&plot, s.side, "(a) orientation, length ∝ speed")?;
         let scale = 0.8 * spacing / speed.hi.max(1e-12);
         for k in 0..s.n() {
@@ -246,12 +250,12 @@ impl Plot for Figure2a<'_> {
             let len = (sp * scale).max(0.2 * spacing);
             let v = (len * s.theta[k].cos(), len * s.theta[k].sin());
             let tail = (s.pos[k].0 - 0.5 * v.0, s.pos[k].1 - 0.5 * v.1);
-            let colour = VIRIDIS.at(order[k]);
+            let colour = VIRIDIS.at(order_range.norm(order[k]));
             for path in arrow_path(tail, v, 0.35) {
                 chart.draw_series(std::iter::once(PathElement::new(path, colour.stroke_width(2)))).or_text()?;
             }
         }
-        colour_bar(&key, VIRIDIS, 0.0, Range::new(0.0, 1.0), "local polar order |⟨e⟩|")?;
+        colour_bar(&key, VIRIDIS, 0.0, order_range, "local polar order |⟨e⟩|")?;
 
         // (b) Pair forces.
         let (plot, key) = cols[1].split_horizontally(PANEL.0);
@@ -265,7 +269,7 @@ impl Plot for Figure2a<'_> {
             let (i, j, _) = s.forces[e];
             let t = if fmax > 0.0 { mags[e] / fmax } else { 0.0 };
             let d = min_image(s.pos[i], s.pos[j], s.side);
-            let style = edge_colour.mix(0.08 + 0.82 * t).stroke_width((0.5 + 4.5 * t).round().max(1.0) as u32);
+            let style = edge_style(edge_colour, t);
             draw_pieces(&mut chart, s.pos[i], d, s.side, style)?;
         }
         let radius = |sp: f64| if sp.is_finite() { 2.0 + 6.0 * speed.norm(sp) } else { 2.0 };
@@ -282,7 +286,9 @@ impl Plot for Figure2a<'_> {
         let grid = coarse_grain(s, m);
         let sp_range = Range::of(grid.iter().map(|g| g.0));
         let fade = 0.35;
-        let mut chart = box_chart(&plot, s.side, "(c) coarse-grained F = Σⱼ f_ij")?;
+        let gmax = grid.iter().map(|g| g.1.hypot(g.2)).fold(0.0, f64::max);
+        let title = format!("(c) coarse-grained F = Σ_j f_ij, max |F| = {}", fmt_num(gmax));
+        let mut chart = box_chart(&plot, s.side, &title)?;
         let h = s.side / m as f64;
         chart
             .draw_series(grid.iter().enumerate().map(|(c, g)| {
@@ -299,7 +305,6 @@ impl Plot for Figure2a<'_> {
                 .or_text()?;
         }
         let stride = 4;
-        let gmax = grid.iter().map(|g| g.1.hypot(g.2)).fold(0.0, f64::max);
         if gmax > 0.0 {
             let qscale = 0.9 * stride as f64 * h / gmax;
             for iy in (stride / 2..m).step_by(stride) {
@@ -314,15 +319,15 @@ impl Plot for Figure2a<'_> {
                 }
             }
         }
-        plot.draw(&Text::new(
-            format!("longest arrow: |F| = {}", fmt_num(gmax)),
-            (70, PANEL.1 as i32 - 8),
-            (FAMILY, 14).into_font().color(&BLACK.mix(0.8)),
-        ))
-        .or_text()?;
         colour_bar(&key, VIRIDIS, fade, sp_range, "coarse-grained speed (length/time)")?;
         Ok(())
     }
+}
+
+/// The line of a pair force at `t` = ‖f_ij‖ / max ‖f‖: 1–4 px wide, opacity 0.06–0.7
+/// (dense graphs stay readable: the strong forces stand out, the weak ones fade).
+fn edge_style(colour: RGBColor, t: f64) -> ShapeStyle {
+    colour.mix(0.06 + 0.64 * t).stroke_width((1.0 + 3.0 * t).round() as u32)
 }
 
 /// The key of panel (b): edge widths for three force magnitudes, node sizes for three
@@ -335,7 +340,7 @@ where
     area.draw(&text("‖f_ij‖".into(), 10, 70)).or_text()?;
     for (k, t) in [1.0, 0.5, 0.1].into_iter().enumerate() {
         let y = 100 + 28 * k as i32;
-        let style = colour.mix(0.08 + 0.82 * t).stroke_width((0.5 + 4.5 * t).round().max(1.0) as u32);
+        let style = edge_style(colour, t);
         area.draw(&PathElement::new(vec![(10, y), (50, y)], style)).or_text()?;
         area.draw(&text(fmt_num(t * fmax), 58, y - 8)).or_text()?;
     }
@@ -367,22 +372,40 @@ impl Plot for Figure2b<'_> {
         let root = root.titled(&format!("Interaction graph at step {}", s.step), (FAMILY, 26)).or_text()?;
         let (plot, keys) = root.split_horizontally(PANEL.0 + 60);
         let (key1, key2) = keys.split_horizontally(KEY_W);
-        let mut chart = box_chart(&plot, s.side, &format!("{} nodes, {} edges", s.n(), s.edges.len()))?;
-        let ricci_range = self.ricci.as_ref().map(|r| Range::symmetric(r.iter().copied()));
-        for (e, &(i, j)) in s.edges.iter().enumerate() {
-            let colour = match (&self.ricci, ricci_range) {
-                (Some(r), Some(range)) => DIVERGING.at(range.norm(r[e])),
-                _ => RGBColor(120, 120, 120),
-            };
-            let d = min_image(s.pos[i], s.pos[j], s.side);
-            draw_pieces(&mut chart, s.pos[i], d, s.side, colour.mix(0.7).stroke_width(2))?;
-        }
         let mut degree = vec![0usize; s.n()];
         for &(i, j) in &s.edges {
             degree[i] += 1;
             degree[j] += 1;
         }
         let drange = Range::of(degree.iter().map(|&d| d as f64));
+        let title = format!(
+            "{} nodes, {} edges; node radius ∝ degree ({}–{})",
+            s.n(),
+            s.edges.len(),
+            fmt_num(drange.lo.round()),
+            fmt_num(drange.hi.round())
+        );
+        let mut chart = box_chart(&plot, s.side, &title)?;
+        let ricci_range = self.ricci.as_ref().map(|r| Range::symmetric(r.iter().copied()));
+        // Dense graphs (mean degree > 10) get thin lines; edges far from zero curvature are
+        // opaque and drawn last, so the strongly curved ones stand out of the hairball.
+        let width = if s.edges.len() > 5 * s.n() { 1 } else { 2 };
+        let mut order: Vec<usize> = (0..s.edges.len()).collect();
+        let strength = |e: usize| match (&self.ricci, ricci_range) {
+            (Some(r), Some(range)) if r[e].is_finite() => (2.0 * range.norm(r[e]) - 1.0).abs(),
+            _ => 0.5,
+        };
+        order.sort_by(|&a, &b| strength(a).total_cmp(&strength(b)));
+        for e in order {
+            let (i, j) = s.edges[e];
+            let colour = match (&self.ricci, ricci_range) {
+                (Some(r), Some(range)) => DIVERGING.at(range.norm(r[e])),
+                _ => RGBColor(120, 120, 120),
+            };
+            let d = min_image(s.pos[i], s.pos[j], s.side);
+            let style = colour.mix(0.25 + 0.7 * strength(e)).stroke_width(width);
+            draw_pieces(&mut chart, s.pos[i], d, s.side, style)?;
+        }
         let brange = self.betweenness.as_ref().map(|b| Range::of(b.iter().copied()));
         chart
             .draw_series((0..s.n()).map(|k| {
@@ -396,12 +419,6 @@ impl Plot for Figure2b<'_> {
                     + Circle::new((0, 0), r, BLACK.stroke_width(1))
             }))
             .or_text()?;
-        plot.draw(&Text::new(
-            format!("node radius ∝ degree ({}–{})", fmt_num(drange.lo.round()), fmt_num(drange.hi.round())),
-            (70, PANEL.1 as i32 + 50),
-            (FAMILY, 14).into_font().color(&BLACK.mix(0.8)),
-        ))
-        .or_text()?;
         if let Some(range) = ricci_range {
             colour_bar(&key1, DIVERGING, 0.0, range, "Ollivier–Ricci curvature κ")?;
         }
@@ -481,7 +498,7 @@ pub(super) fn figure2(run: &RunData, options: &FigureOptions, set: &mut FigureSe
     let caption = format!(
         "Step {step}, periodic box of side {}. (a) Orientation arrows e_i, length ∝ speed, colour = local polar \
          order |⟨e⟩| over each particle and its graph neighbours. (b) Pair forces f_ij ({}), line width and \
-         opacity ∝ ‖f_ij‖, node size ∝ speed. (c) Gaussian-kernel coarse-grained net pair force (width = mean \
+         opacity ∝ ‖f_ij‖, node size ∝ speed (speed = displacement over one step / dt, noise included). (c) Gaussian-kernel coarse-grained net pair force (width = mean \
          spacing {}), as arrows and white streamlines, over the coarse-grained particle speed.",
         fmt_num(s.side),
         s.force_source,
@@ -517,7 +534,9 @@ pub(super) fn figure2(run: &RunData, options: &FigureOptions, set: &mut FigureSe
     let mut caption =
         format!("Step {step}: every neighbour pair within the cutoff ({} edges); node radius ∝ degree.", s.edges.len());
     caption += match (&ricci, &betweenness) {
-        (Some(_), Some(_)) => " Edge colour: Ollivier–Ricci curvature; node colour: betweenness (run ground_truth).",
+        (Some(_), Some(_)) => {
+            " Edge colour: Ollivier–Ricci curvature (opacity ∝ |κ|); node colour: betweenness (run ground_truth)."
+        }
         (Some(_), None) => " Edge colour: Ollivier–Ricci curvature (run ground_truth); no node_metrics for this step.",
         (None, Some(_)) => " Node colour: betweenness (run ground_truth); no edge_metrics for this step.",
         (None, None) => " No node_metrics or edge_metrics for this step: uncoloured.",
@@ -546,12 +565,17 @@ mod tests {
 
     #[test]
     fn coarse_graining_sees_across_the_wall() {
-        // A particle with a net force just left of the right wall: the cells just right
-        // of the left wall must feel it through the periodic boundary.
-        let s = snap(vec![(9.9, 5.0), (5.0, 0.0)], vec![(0, 1, (1.0, 0.0))]);
+        // 100 particles in a box of side 10 (kernel width 1): one with a net force just
+        // left of the right wall, its partner and the rest far away. The cell just right
+        // of the left wall, at the same height, must feel it through the boundary.
+        let mut pos = vec![(9.9, 5.0), (5.0, 0.0)];
+        pos.extend((2..100).map(|_| (5.0, 1.0)));
+        let s = snap(pos, vec![(0, 1, (1.0, 0.0))]);
         let g = coarse_grain(&s, 10);
-        let left_edge_cell = g[5 * 10];
-        assert!(left_edge_cell.1 > 0.5, "{left_edge_cell:?}");
+        let (_, fx, fy) = g[5 * 10];
+        assert!((fx - 1.0).abs() < 1e-12 && fy.abs() < 1e-12, "{fx} {fy}");
+        // A cell beyond every kernel's reach is zero.
+        assert_eq!(g[5 * 10 + 5], (0.0, 0.0, 0.0));
     }
 
     #[test]

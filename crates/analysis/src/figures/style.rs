@@ -57,12 +57,14 @@ pub fn save(plot: &impl Plot, dir: &Path, stem: &str, size: (u32, u32)) -> Resul
     let (png_tmp, svg_tmp) = (dir.join(format!(".{stem}.tmp.png")), dir.join(format!(".{stem}.tmp.svg")));
     {
         let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
-        plot.draw(&root).map_err(|m| fail(&png, m))?;
+        root.fill(&WHITE).or_text().map_err(|m| fail(&png, m))?;
+        plot.draw(&root.margin(10, 4, 4, 4)).map_err(|m| fail(&png, m))?;
         root.present().or_text().map_err(|m| fail(&png, m))?;
     }
     {
         let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
-        plot.draw(&root).map_err(|m| fail(&svg, m))?;
+        root.fill(&WHITE).or_text().map_err(|m| fail(&svg, m))?;
+        plot.draw(&root.margin(10, 4, 4, 4)).map_err(|m| fail(&svg, m))?;
         root.present().or_text().map_err(|m| fail(&svg, m))?;
     }
     for (tmp, dest) in [(&png_tmp, &png), (&svg_tmp, &svg)] {
@@ -167,7 +169,8 @@ impl Range {
     }
 }
 
-/// Draws a vertical colour bar for `map` over `range` into `area`, labelled `label`.
+/// Draws a vertical colour bar for `map` over `range` into `area`, with its ticks and
+/// `label` on the right of the bar (so a bar's label never sits beside another bar).
 /// `fade` is the same blend towards white the plot used.
 pub fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -182,14 +185,14 @@ where
     let mut chart = ChartBuilder::on(area)
         .margin_top(30)
         .margin_bottom(60)
-        .margin_right(6)
-        .y_label_area_size(70)
+        .margin_left(4)
+        .margin_right(8)
+        .right_y_label_area_size(82)
         .build_cartesian_2d(0.0..1.0, range.lo..range.hi)
-        .or_text()?;
+        .or_text()?
+        .set_secondary_coord(0.0..1.0, range.lo..range.hi);
     chart
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
+        .configure_secondary_axes()
         .y_labels(6)
         .y_label_formatter(&|v| fmt_num(*v))
         .y_desc(label)
@@ -245,7 +248,7 @@ pub fn clip(a: (f64, f64), b: (f64, f64), side: f64) -> Option<((f64, f64), (f64
             }
         }
     }
-    (t0 <= t1).then(|| ((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
+    (t0 <= t1).then_some(((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
 }
 
 /// The pieces of the periodic segment from `a` along the minimum-image vector `d`,
@@ -266,7 +269,8 @@ pub fn periodic_segment(a: (f64, f64), d: (f64, f64), side: f64) -> Vec<((f64, f
 /// An arrow from `tail` along `v` (data units) with a head of `head` × its length.
 pub fn arrow_path(tail: (f64, f64), v: (f64, f64), head: f64) -> [Vec<(f64, f64)>; 2] {
     let tip = (tail.0 + v.0, tail.1 + v.1);
-    let (c, s) = (0.92f64.cos(), 0.45f64.sin());
+    // Barbs at ±26° from the shaft.
+    let (c, s) = (0.45f64.cos(), 0.45f64.sin());
     let back = (-v.0 * head, -v.1 * head);
     let rot = |x: f64, y: f64, sign: f64| (x * c - sign * y * s, sign * x * s + y * c);
     let l = rot(back.0, back.1, 1.0);
