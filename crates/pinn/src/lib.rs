@@ -50,6 +50,7 @@ pub mod exact;
 pub mod fourier;
 pub mod loss;
 pub mod model;
+pub mod online;
 pub mod predict;
 pub mod rollout;
 pub mod stage;

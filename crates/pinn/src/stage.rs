@@ -110,11 +110,7 @@ pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, cra
     let full_line = describe(FULL, &full, &full_out);
     append_outputs(&mut out, full_out);
     write_outputs(scene, dir, &out)?;
-    let md = dir.join(NAME).join("table1.md");
-    let tmp = md.with_extension("tmp");
-    std::fs::write(&tmp, crate::predict::markdown_table(&out.metrics))
-        .and_then(|_| std::fs::rename(&tmp, &md))
-        .map_err(|e| crate::Error::checkpoint(&md, e))?;
+    write_table1(dir, &out)?;
     let t = &full.state.timings;
     Ok(format!(
         "pinn: {} snapshots ({}/{}/{}), test {full_line}; {baseline_line}; persistence {:.1}% of the full model's training",
@@ -132,4 +128,51 @@ pub fn append_outputs(out: &mut Outputs, other: Outputs) {
     out.pairs.append(pairs);
     out.particles.append(particles);
     out.metrics.append(metrics);
+}
+
+/// The online variant of [`run`]: simulates the scene while training the full model on
+/// the snapshots as they are recorded ([`crate::online`]), writes the simulated tables
+/// (as `simulate` would) and the `edges` table (as `graph` would), then trains the
+/// EGNN-alone baseline offline on the same snapshots and writes both runs' outputs.
+pub fn run_online(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
+    std::fs::create_dir_all(dir).map_err(|e| crate::Error::checkpoint(dir, e))?;
+    let full_config = PinnConfig::from_scene(scene);
+    let options = TrainOptions { checkpoint_dir: Some(checkpoint_dir(dir, FULL)), trace_steps: false };
+    let bar = epoch_bar(FULL, full_config.epochs);
+    let online = crate::online::train_online(scene, &full_config, &options, &mut on_epoch(&bar))?;
+    bar.finish_and_clear();
+    let prov = shared::stage::provenance("simulate", env!("CARGO_PKG_VERSION"), scene, &[])?;
+    let t = &online.tables;
+    shared::io::commit_all(vec![
+        shared::io::stage_table(&table_path(dir, "particles"), &t.particles, &prov)?,
+        shared::io::stage_table(&table_path(dir, "pairs"), &t.pairs, &prov)?,
+        shared::io::stage_table(&table_path(dir, "fields"), &t.fields, &prov)?,
+    ])?;
+    graph::stage::run_table(scene, &t.particles, &table_path(dir, "particles"), dir, |_, _| {})
+        .map_err(|e| crate::Error::MissingInput(format!("graph: {e}")))?;
+    let data = Dataset { snapshots: online.snapshots, unmatched_pairs: (0, 0.0) };
+    let split = online.trained.split.clone();
+    let domain = Domain::of(scene);
+    let mut out = Outputs::default();
+    let baseline = train_labelled(&data, &split, domain, &PinnConfig::egnn_only(scene), dir, BASELINE)?;
+    predict_all(&baseline, &data.snapshots, BASELINE, "egnn", 0.0, &mut out)?;
+    let baseline_line = describe(BASELINE, &baseline, &out);
+    let mut full_out = Outputs::default();
+    predict_all(&online.trained, &data.snapshots, FULL, "full", full_config.lambda_topo, &mut full_out)?;
+    let full_line = describe(FULL, &online.trained, &full_out);
+    append_outputs(&mut out, full_out);
+    write_outputs(scene, dir, &out)?;
+    write_table1(dir, &out)?;
+    Ok(format!(
+        "pinn (online: {} of {} epochs while simulating): test {full_line}; {baseline_line}",
+        online.online_epochs, online.trained.state.epochs_done
+    ))
+}
+
+fn write_table1(dir: &Path, out: &Outputs) -> Result<()> {
+    let md = dir.join(NAME).join("table1.md");
+    let tmp = md.with_extension("tmp");
+    std::fs::write(&tmp, crate::predict::markdown_table(&out.metrics))
+        .and_then(|_| std::fs::rename(&tmp, &md))
+        .map_err(|e| crate::Error::checkpoint(&md, e))
 }

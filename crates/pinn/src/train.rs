@@ -601,113 +601,166 @@ fn save_best(dir: &Path, model: &Joint) -> Result<()> {
     std::fs::rename(&tmp, &path).map_err(|e| Error::checkpoint(&path, e))
 }
 
-/// Trains on `snapshots[split.train]`, selecting and early-stopping on
-/// `split.validation` (the training set when there is none). `progress` is called after
-/// every epoch.
-pub fn train(
-    snapshots: &[Snapshot],
-    split: &Split,
-    domain: Domain,
-    config: &PinnConfig,
-    options: &TrainOptions,
-    progress: &mut dyn FnMut(&EpochReport),
-) -> Result<Trained> {
-    config.validate()?;
-    if split.train.is_empty() {
-        return Err(Error::MissingInput("the training split is empty".into()));
-    }
-    for &i in split.train.iter().chain(&split.validation).chain(&split.test) {
-        if i >= snapshots.len() {
-            return Err(Error::config("split", i, format!("index beyond the {} snapshots", snapshots.len())));
-        }
-    }
-    let train_refs: Vec<&Snapshot> = split.train.iter().map(|&i| &snapshots[i]).collect();
-    if train_refs.iter().any(|s| s.force.is_none() || s.pair_force.is_none()) {
-        return Err(Error::MissingInput("training snapshots need pair and per-particle force labels".into()));
-    }
-    let base = device();
-    let ad = base.clone().autodiff();
-    let scaling = Scaling::fit(train_refs.iter().copied());
-    let scales = PhysicsScaling::fit(train_refs.iter().copied());
-    let fourier = config.model.refinement.as_ref().map(|r| {
-        FourierMap::fit(
-            train_refs.iter().copied(),
-            domain.side,
-            domain.fluid,
-            r.fourier_features,
-            r.fourier_scale,
-            config.seed,
-        )
-    });
-    let features = fourier.as_ref().map_or(0, FourierMap::outputs);
-    let steps_per_epoch = split.train.len().div_ceil(config.batch_size);
-    let validation_idx = if split.validation.is_empty() { &split.train } else { &split.validation };
-    let validation: Vec<(PinnBatch, Vec<usize>)> = validation_idx
-        .chunks(config.batch_size)
-        .map(|c| {
-            let refs: Vec<&Snapshot> = c.iter().map(|&i| &snapshots[i]).collect();
-            (PinnBatch::new(&refs, &scaling, fourier.as_ref(), &base), c.to_vec())
-        })
-        .collect();
+/// One training run in progress: scaling, model, optimizer, schedule and history. The
+/// offline [`train`] and the online [`crate::online::train_online`] drive it epoch by
+/// epoch.
+pub(crate) struct Session<'o> {
+    config: PinnConfig,
+    options: &'o TrainOptions,
+    base: Device,
+    ad: Device,
+    pub(crate) scaling: Scaling,
+    scales: PhysicsScaling,
+    fourier: Option<FourierMap>,
+    /// Always `Some` between steps (taken for the optimizer's by-value update).
+    model: Option<Joint>,
+    optim: ModuleOptimizer,
+    scheduler: CosineWarmRestarts,
+    pub(crate) state: TrainingState,
+    best: Joint,
+    best_saved: bool,
+    trace: Vec<StepTrace>,
+}
 
-    let mut model = {
-        let _guard = INIT.lock().unwrap_or_else(|e| e.into_inner());
-        ad.seed(config.seed);
-        config.model.init(features, &ad)
-    };
-    let mut optim = config.optimizer();
-    let mut scheduler = config.scheduler(steps_per_epoch)?;
-    let mut state = TrainingState {
-        epochs_done: 0,
-        steps: 0,
-        best_validation_loss: f64::INFINITY,
-        best_epoch: 0,
-        stopped_early: false,
-        timings: Timings::default(),
-        label_dissipation: crate::loss::ground_truth_dissipation(&train_refs, scaling.force_scale, &scales),
-        history: Vec::new(),
-    };
-    let mut best = model.valid();
-    let mut best_saved = false;
-    let mut trace = Vec::new();
-    if let Some(dir) = &options.checkpoint_dir {
-        std::fs::create_dir_all(dir).map_err(|e| Error::checkpoint(dir, e))?;
-        for stale in ["best.bpk", "state.json"] {
-            let p = dir.join(stale);
-            if p.exists() {
-                std::fs::remove_file(&p).map_err(|e| Error::checkpoint(&p, e))?;
-            }
+impl<'o> Session<'o> {
+    /// Fits the scalings on `train_refs`, initialises the model from the seed and writes
+    /// the checkpoint's fixed files. `steps_per_epoch` sets the schedule's cycle length.
+    pub(crate) fn start(
+        train_refs: &[&Snapshot],
+        split: &Split,
+        domain: Domain,
+        config: &PinnConfig,
+        options: &'o TrainOptions,
+        steps_per_epoch: usize,
+    ) -> Result<Self> {
+        config.validate()?;
+        if train_refs.is_empty() {
+            return Err(Error::MissingInput("the training split is empty".into()));
         }
-        write_json(&dir.join("config.json"), config)?;
-        write_json(&dir.join("scaling.json"), &scaling)?;
-        write_json(&dir.join("physics.json"), &scales)?;
-        write_json(&dir.join("fourier.json"), &fourier)?;
-        write_json(&dir.join("split.json"), split)?;
+        if train_refs.iter().any(|s| s.force.is_none() || s.pair_force.is_none()) {
+            return Err(Error::MissingInput("training snapshots need pair and per-particle force labels".into()));
+        }
+        let base = device();
+        let ad = base.clone().autodiff();
+        let scaling = Scaling::fit(train_refs.iter().copied());
+        let scales = PhysicsScaling::fit(train_refs.iter().copied());
+        let fourier = config.model.refinement.as_ref().map(|r| {
+            FourierMap::fit(
+                train_refs.iter().copied(),
+                domain.side,
+                domain.fluid,
+                r.fourier_features,
+                r.fourier_scale,
+                config.seed,
+            )
+        });
+        let features = fourier.as_ref().map_or(0, FourierMap::outputs);
+        let model = {
+            let _guard = INIT.lock().unwrap_or_else(|e| e.into_inner());
+            ad.seed(config.seed);
+            config.model.init(features, &ad)
+        };
+        let state = TrainingState {
+            epochs_done: 0,
+            steps: 0,
+            best_validation_loss: f64::INFINITY,
+            best_epoch: 0,
+            stopped_early: false,
+            timings: Timings::default(),
+            label_dissipation: crate::loss::ground_truth_dissipation(train_refs, scaling.force_scale, &scales),
+            history: Vec::new(),
+        };
+        if let Some(dir) = &options.checkpoint_dir {
+            std::fs::create_dir_all(dir).map_err(|e| Error::checkpoint(dir, e))?;
+            for stale in ["best.bpk", "state.json"] {
+                let p = dir.join(stale);
+                if p.exists() {
+                    std::fs::remove_file(&p).map_err(|e| Error::checkpoint(&p, e))?;
+                }
+            }
+            write_json(&dir.join("config.json"), config)?;
+            write_json(&dir.join("scaling.json"), &scaling)?;
+            write_json(&dir.join("physics.json"), &scales)?;
+            write_json(&dir.join("fourier.json"), &fourier)?;
+            write_json(&dir.join("split.json"), split)?;
+        }
+        Ok(Self {
+            config: config.clone(),
+            options,
+            optim: config.optimizer(),
+            scheduler: config.scheduler(steps_per_epoch)?,
+            best: model.valid(),
+            model: Some(model),
+            base,
+            ad,
+            scaling,
+            scales,
+            fourier,
+            state,
+            best_saved: false,
+            trace: Vec::new(),
+        })
     }
-    let diverged = |epoch: usize, step: usize, term: &'static str, value: f64, state: &TrainingState, saved: bool| {
+
+    fn model(&self) -> &Joint {
+        self.model.as_ref().expect("the model is present between steps")
+    }
+
+    /// Forgets the best validation loss (the validation set changed, so old losses do not
+    /// compare): the next epoch's model becomes the best, and patience restarts.
+    pub(crate) fn reset_selection(&mut self) {
+        self.state.best_validation_loss = f64::INFINITY;
+        self.state.best_epoch = self.state.epochs_done;
+    }
+
+    /// True while epochs remain and early stopping has not fired.
+    pub(crate) fn running(&self) -> bool {
+        self.state.epochs_done < self.config.epochs && !self.state.stopped_early
+    }
+
+    /// Validation batches of `idx` (no autodiff).
+    pub(crate) fn batches(&self, snapshots: &[Snapshot], idx: &[usize]) -> Vec<(PinnBatch, Vec<usize>)> {
+        idx.chunks(self.config.batch_size)
+            .map(|c| {
+                let refs: Vec<&Snapshot> = c.iter().map(|&i| &snapshots[i]).collect();
+                (PinnBatch::new(&refs, &self.scaling, self.fourier.as_ref(), &self.base), c.to_vec())
+            })
+            .collect()
+    }
+
+    fn diverged(&self, term: &'static str, value: f64) -> Error {
         Error::Diverged {
-            epoch,
-            step,
+            epoch: self.state.epochs_done,
+            step: self.state.steps,
             term,
             value,
-            best_epoch: state.best_epoch,
-            kept: if saved { options.checkpoint_dir.clone() } else { None },
+            best_epoch: self.state.best_epoch,
+            kept: if self.best_saved { self.options.checkpoint_dir.clone() } else { None },
         }
-    };
+    }
 
-    while state.epochs_done < config.epochs && !state.stopped_early {
-        let epoch = state.epochs_done;
+    /// One epoch over `train` (indices into `snapshots`), then validation on
+    /// `validation`, model selection, early stopping and `state.json`.
+    pub(crate) fn epoch(
+        &mut self,
+        snapshots: &[Snapshot],
+        train: &[usize],
+        validation: &[(PinnBatch, Vec<usize>)],
+    ) -> Result<EpochReport> {
+        let config = self.config.clone();
+        let epoch = self.state.epochs_done;
         let huber = epoch < config.huber_epochs;
         let mut t = Timings::default();
-        let order = shuffled(&split.train, config.seed, epoch);
+        let order = shuffled(train, config.seed, epoch);
+        let steps = order.len().div_ceil(config.batch_size).max(1);
         let mut sums = [0.0f64; 7];
         let (mut norm_sum, mut lr, mut reset) = (0.0, 0.0, false);
         for chunk in order.chunks(config.batch_size) {
             let t0 = Instant::now();
             let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
-            let batch = PinnBatch::new(&refs, &scaling, fourier.as_ref(), &ad);
+            let batch = PinnBatch::new(&refs, &self.scaling, self.fourier.as_ref(), &self.ad);
             t.batches += t0.elapsed().as_secs_f64();
-            let loss = batch_loss(&model, &batch, &refs, config, &scales, huber, state.steps, &mut t)?;
+            let loss = batch_loss(self.model(), &batch, &refs, &config, &self.scales, huber, self.state.steps, &mut t)?;
             let t0 = Instant::now();
             let value = scalar(&loss.total);
             let data = scalar(&loss.data);
@@ -718,38 +771,39 @@ pub fn train(
                 if let Some(v) = v
                     && !v.is_finite()
                 {
-                    return Err(diverged(epoch, state.steps, term, v, &state, best_saved));
+                    return Err(self.diverged(term, v));
                 }
             }
             if let Some(p) = phys
                 && !(p[0].is_finite() && p[1].is_finite())
             {
-                return Err(diverged(epoch, state.steps, "physics", p[0] + p[1], &state, best_saved));
+                return Err(self.diverged("physics", p[0] + p[1]));
             }
             let grads = loss.total.backward();
-            let mut grads = GradientsParams::from_grads(grads, &model);
+            let mut grads = GradientsParams::from_grads(grads, self.model());
             t.backward += t0.elapsed().as_secs_f64();
             let t0 = Instant::now();
-            let norm = clip_global_norm(&model, &mut grads, config.grad_clip);
+            let norm = clip_global_norm(self.model(), &mut grads, config.grad_clip);
             if !norm.is_finite() {
-                return Err(diverged(epoch, state.steps, "grad_norm", norm, &state, best_saved));
+                return Err(self.diverged("grad_norm", norm));
             }
-            lr = scheduler.step();
-            let restarted = scheduler.restarted();
+            lr = self.scheduler.step();
+            let restarted = self.scheduler.restarted();
             if restarted && config.reset_optimizer_at_restart {
-                optim = config.optimizer();
+                self.optim = config.optimizer();
                 reset = true;
             }
-            if options.trace_steps {
-                trace.push(StepTrace {
+            if self.options.trace_steps {
+                self.trace.push(StepTrace {
                     epoch,
-                    step: state.steps,
+                    step: self.state.steps,
                     learning_rate: lr,
                     restarted,
-                    optimizer_states: optim.to_record().len(),
+                    optimizer_states: self.optim.to_record().len(),
                 });
             }
-            model = optim.step(lr, model, grads);
+            let model = self.model.take().expect("the model is present between steps");
+            self.model = Some(self.optim.step(lr, model, grads));
             t.optimizer += t0.elapsed().as_secs_f64();
             sums[0] += value;
             sums[1] += data;
@@ -765,27 +819,27 @@ pub fn train(
                 sums[6] += v;
             }
             norm_sum += norm;
-            state.steps += 1;
+            self.state.steps += 1;
         }
         let t0 = Instant::now();
-        let valid = model.valid();
-        let validation_loss = evaluate(&valid, &validation, config);
+        let valid = self.model().valid();
+        let validation_loss = evaluate(&valid, validation, &config);
         t.validation += t0.elapsed().as_secs_f64();
         if !validation_loss.is_finite() {
-            return Err(diverged(epoch, state.steps, "validation", validation_loss, &state, best_saved));
+            return Err(self.diverged("validation", validation_loss));
         }
-        if validation_loss < state.best_validation_loss {
-            state.best_validation_loss = validation_loss;
-            state.best_epoch = epoch;
-            best = valid;
-            if let Some(dir) = &options.checkpoint_dir {
-                save_best(dir, &best)?;
-                best_saved = true;
+        if validation_loss < self.state.best_validation_loss {
+            self.state.best_validation_loss = validation_loss;
+            self.state.best_epoch = epoch;
+            self.best = valid;
+            if let Some(dir) = &self.options.checkpoint_dir {
+                save_best(dir, &self.best)?;
+                self.best_saved = true;
             }
-        } else if config.patience > 0 && epoch - state.best_epoch >= config.patience {
-            state.stopped_early = true;
+        } else if config.patience > 0 && epoch - self.state.best_epoch >= config.patience {
+            self.state.stopped_early = true;
         }
-        let k = steps_per_epoch as f64;
+        let k = steps as f64;
         let report = EpochReport {
             epoch,
             loss_form: if huber { "huber" } else { "mse" }.into(),
@@ -800,28 +854,60 @@ pub fn train(
             learning_rate: lr,
             grad_norm: norm_sum / k,
             optimizer_reset: reset,
-            best_validation_loss: state.best_validation_loss,
-            best_epoch: state.best_epoch,
+            best_validation_loss: self.state.best_validation_loss,
+            best_epoch: self.state.best_epoch,
             timings: t,
         };
-        state.timings.add(&t);
-        state.history.push(report.clone());
-        state.epochs_done += 1;
-        if let Some(dir) = &options.checkpoint_dir {
-            write_json(&dir.join("state.json"), &state)?;
+        self.state.timings.add(&t);
+        self.state.history.push(report.clone());
+        self.state.epochs_done += 1;
+        if let Some(dir) = &self.options.checkpoint_dir {
+            write_json(&dir.join("state.json"), &self.state)?;
         }
+        Ok(report)
+    }
+
+    /// The trained model (best validation weights).
+    pub(crate) fn finish(self, split: &Split) -> Trained {
+        Trained {
+            model: self.best,
+            config: self.config,
+            scaling: self.scaling,
+            physics: self.scales,
+            fourier: self.fourier,
+            split: split.clone(),
+            state: self.state,
+            trace: self.trace,
+        }
+    }
+}
+
+/// Trains on `snapshots[split.train]`, selecting and early-stopping on
+/// `split.validation` (the training set when there is none). `progress` is called after
+/// every epoch.
+pub fn train(
+    snapshots: &[Snapshot],
+    split: &Split,
+    domain: Domain,
+    config: &PinnConfig,
+    options: &TrainOptions,
+    progress: &mut dyn FnMut(&EpochReport),
+) -> Result<Trained> {
+    for &i in split.train.iter().chain(&split.validation).chain(&split.test) {
+        if i >= snapshots.len() {
+            return Err(Error::config("split", i, format!("index beyond the {} snapshots", snapshots.len())));
+        }
+    }
+    let train_refs: Vec<&Snapshot> = split.train.iter().map(|&i| &snapshots[i]).collect();
+    let steps_per_epoch = split.train.len().div_ceil(config.batch_size.max(1));
+    let mut session = Session::start(&train_refs, split, domain, config, options, steps_per_epoch)?;
+    let validation_idx = if split.validation.is_empty() { &split.train } else { &split.validation };
+    let validation = session.batches(snapshots, validation_idx);
+    while session.running() {
+        let report = session.epoch(snapshots, &split.train, &validation)?;
         progress(&report);
     }
-    Ok(Trained {
-        model: best,
-        config: config.clone(),
-        scaling,
-        physics: scales,
-        fourier,
-        split: split.clone(),
-        state,
-        trace,
-    })
+    Ok(session.finish(split))
 }
 
 /// Loads a trained model from its checkpoint directory.

@@ -171,3 +171,26 @@ fn divergence_stops_with_a_message_and_keeps_the_best_checkpoint() {
         other => panic!("unexpected error {other}"),
     }
 }
+
+#[test]
+fn online_training_sees_the_same_simulation_and_is_reproducible() {
+    let scene = tiny_scene();
+    let c = config(&scene, 14);
+    let run = || pinn::online::train_online(&scene, &c, &TrainOptions::default(), &mut |_| {}).unwrap();
+    let a = run();
+    // 11 recorded steps; the first epoch starts with the first batch (2 snapshots), then
+    // one epoch per new snapshot: 1 + 9 online epochs, then 4 on the complete data.
+    assert_eq!(a.snapshots.len(), 11);
+    assert_eq!(a.online_epochs, 10);
+    assert_eq!(a.trained.state.epochs_done, 14);
+    let offline = particles::run::simulate(&scene, &Default::default(), &mut |_, _| {}).unwrap();
+    assert_eq!(a.tables.particles.x, offline.tables.particles.x, "the online simulation is the simulation");
+    assert_eq!(a.tables.pairs.fx, offline.tables.pairs.fx);
+    let b = run();
+    let predict = |r: &pinn::online::OnlineRun| {
+        let mut out = Outputs::default();
+        predict_all(&r.trained, &r.snapshots, "pinn", "full", c.lambda_topo, &mut out).unwrap();
+        out.particles.fx
+    };
+    assert_eq!(predict(&a), predict(&b));
+}

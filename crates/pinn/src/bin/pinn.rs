@@ -35,6 +35,10 @@ enum Command {
         /// Override the scene's `learning.epochs`.
         #[arg(long)]
         epochs: Option<usize>,
+        /// Simulate the scene and train the full model on its snapshots as they are
+        /// recorded (writes particles, pairs, fields and edges too).
+        #[arg(long)]
+        online: bool,
     },
     /// Load the checkpoints in <out>/pinn/ and write predictions and metrics again.
     Predict {
@@ -68,13 +72,17 @@ fn load_scene(path: &Option<PathBuf>) -> Result<shared::Scene> {
 
 fn run() -> Result<String> {
     match Cli::parse().command {
-        Command::Train { common, epochs } => {
+        Command::Train { common, epochs, online } => {
             let mut scene = load_scene(&common.scene)?;
             if let Some(e) = epochs {
                 scene.learning.epochs = e;
                 scene.validate()?;
             }
-            Ok(pinn::stage::run(&scene, &common.out)?)
+            Ok(if online {
+                pinn::stage::run_online(&scene, &common.out)?
+            } else {
+                pinn::stage::run(&scene, &common.out)?
+            })
         }
         Command::Predict { common } => {
             let scene = load_scene(&common.scene)?;

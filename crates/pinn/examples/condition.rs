@@ -1,5 +1,5 @@
 //! Trains one ablation condition on a run directory's tables and prints its test metrics:
-//! `cargo run --release -p pinn --example fit -- DIR SCENE CONDITION LAMBDA [EPOCHS] [SEED]`
+//! `cargo run --release -p pinn --example condition -- DIR SCENE CONDITION LAMBDA [EPOCHS] [SEED]`
 //! (CONDITION: full, egnn, refine, l1, l0, modularity). Used for the accuracy and timing
 //! tables of the crate docs.
 
@@ -9,7 +9,7 @@ use shared::scene::{Condition, RunSpec};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    anyhow::ensure!(args.len() >= 5, "usage: fit DIR SCENE CONDITION LAMBDA [EPOCHS] [SEED]");
+    anyhow::ensure!(args.len() >= 5, "usage: condition DIR SCENE CONDITION LAMBDA [EPOCHS] [SEED]");
     let dir = PathBuf::from(&args[1]);
     let mut scene = shared::Scene::load(&args[2])?;
     let condition = Condition::ALL
