@@ -21,6 +21,31 @@ use shared::tables::FieldsTable;
 use crate::checkpoint::{Reader, put_f64s, put_u64};
 use crate::error::{Error, Result};
 
+/// Lattice Mach number |u_lb|·√3 above which a run warns (DESIGN §3): the compressibility
+/// error of the D2Q9 equilibrium grows as Ma², so results beyond it are less accurate, though
+/// the run goes on (the stability guard stops it only at `fluid.max_mach`).
+pub const MACH_WARNING: f64 = 0.1;
+
+/// The first time the sampled flow exceeded [`MACH_WARNING`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MachWarning {
+    /// Lattice steps completed when it was seen.
+    pub lattice_step: u64,
+    /// The lattice Mach number then.
+    pub mach: f64,
+}
+
+impl std::fmt::Display for MachWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "lattice Mach {:.3} exceeds {MACH_WARNING} after {} lattice steps: compressibility errors grow as Ma^2 \
+             (lower fluid.dipole_strength, or shorten the lattice step: fewer fluid.substeps or a smaller time.dt)",
+            self.mach, self.lattice_step
+        )
+    }
+}
+
 /// The fluid, its coupling constants and the fields the particles sample.
 #[derive(Debug, Clone)]
 pub struct FluidCoupling {
@@ -34,6 +59,8 @@ pub struct FluidCoupling {
     dipole_length: f64,
     substeps: u64,
     space: Periodic,
+    mach_warning: Option<MachWarning>,
+    max_mach: f64,
 }
 
 impl FluidCoupling {
@@ -50,6 +77,8 @@ impl FluidCoupling {
             dipole_length: cfg.dipole_length,
             substeps: cfg.substeps as u64,
             space: Periodic::new(side)?,
+            mach_warning: None,
+            max_mach: 0.0,
         })
     }
 
@@ -61,6 +90,17 @@ impl FluidCoupling {
     /// The fields the particles currently sample (scene units).
     pub fn fields(&self) -> &Fields {
         &self.fields
+    }
+
+    /// The first lattice step whose flow exceeded [`MACH_WARNING`] (in this process: a
+    /// resumed run starts without it).
+    pub fn mach_warning(&self) -> Option<MachWarning> {
+        self.mach_warning
+    }
+
+    /// The largest lattice Mach number of the sampled flow so far (this process).
+    pub fn max_mach(&self) -> f64 {
+        self.max_mach
     }
 
     /// Nodes per side.
@@ -132,6 +172,15 @@ impl FluidCoupling {
         if done.is_multiple_of(self.substeps) {
             self.fluid.step()?;
             self.fields = self.fluid.fields();
+            let f = &self.fields;
+            let u2 = f.ux.iter().zip(&f.uy).map(|(a, b)| a * a + b * b).fold(0.0, f64::max);
+            let mach = self.fluid.units().velocity_to_lattice(u2.sqrt()) * 3f64.sqrt();
+            self.max_mach = self.max_mach.max(mach);
+            if mach > MACH_WARNING && self.mach_warning.is_none() {
+                let w = MachWarning { lattice_step: self.fluid.step_count(), mach };
+                tracing::warn!("{w}");
+                self.mach_warning = Some(w);
+            }
         }
         Ok(())
     }

@@ -81,6 +81,13 @@
 //! with a checkpoint file, the checkpoint) is the last good one. `fluid.substeps` lets the
 //! particle step be small for the core while the lattice step stays large for τ.
 //!
+//! A scene whose fluid is refused (τ ≤ ½: `fluid.viscosity` too small for the lattice
+//! step) fails in [`Simulation::new`] with the lbm crate's message naming `tau` and the
+//! limit; a flow whose lattice Mach number |u_lb|·√3 exceeds [`fluid::MACH_WARNING`] = 0.1
+//! warns once (`tracing::warn!` and [`RunOutput::warnings`], printed by the stage summary)
+//! and goes on; the lattice guard stops it at `fluid.max_mach` ([`Error::Lbm`], with the
+//! step and the node). Tests: `tests/failure_modes.rs`.
+//!
 //! ## Determinism
 //!
 //! Same seed → identical tables for any rayon thread count (tests with 1 and 2 threads):

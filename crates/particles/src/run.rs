@@ -52,6 +52,8 @@ pub struct RunOutput {
     pub lattice_steps: u64,
     /// Peak number of neighbour pairs in one step.
     pub max_pairs: usize,
+    /// Warnings of the run, one line each (e.g. the lattice Mach number above 0.1).
+    pub warnings: Vec<String>,
 }
 
 /// True when step `n` is recorded.
@@ -161,6 +163,7 @@ fn run_loop(
         lattice_nodes: sim.fluid.as_ref().map_or(0, |f| f.nodes() * f.nodes()),
         lattice_steps: sim.fluid.as_ref().map_or(0, |f| f.lattice_steps()),
         max_pairs,
+        warnings: sim.fluid.as_ref().and_then(|f| f.mach_warning()).map(|w| w.to_string()).into_iter().collect(),
         timings: sim.timings,
         tables: recorder.tables,
     })

@@ -49,7 +49,7 @@ pub fn summary(scene: &Scene, out: &RunOutput) -> String {
     } else {
         "no fluid".to_string()
     };
-    format!(
+    let mut line = format!(
         "simulate `{}`: {} particles, {} steps ({fluid}); rows: particles {}, pairs {}, fields {}; {}",
         scene.name,
         scene.particles.count,
@@ -58,5 +58,9 @@ pub fn summary(scene: &Scene, out: &RunOutput) -> String {
         out.tables.pairs.len(),
         out.tables.fields.len(),
         out.timings.summary()
-    )
+    );
+    for w in &out.warnings {
+        line += &format!("; warning: {w}");
+    }
+    line
 }
