@@ -19,6 +19,18 @@
 //! `edge_metrics` (run `ground_truth`); the `analysis` binary adds a summary over steps
 //! (mean, sample std, min, max of every descriptor).
 //!
+//! # Figures and the run report
+//!
+//! [`figures`] draws the study's figures (DESIGN §9) from a run directory's tables, PNG
+//! and SVG, with plotters (pure Rust, no system libraries, one drawing routine for both
+//! formats; the lbm crate's chart already uses it and its embedded font). [`report`]
+//! writes `report.html` beside the tables: Tables 1–3, the figures, the scene, the
+//! provenance of every table and the stage timings. A figure or table whose inputs are
+//! absent is left out with the reason. `cargo xtask figures` and `cargo xtask report`
+//! call them; `cargo xtask pipeline` ends by writing the report. Rendering every figure
+//! of the paper scene (100 particles, 60 steps) and the report took 0.33 s of wall time
+//! (`time target-a/debug/xtask report --run out/paper`, dev profile, loaded machine).
+//!
 //! # Conventions (each also on its function)
 //!
 //! | descriptor | convention |
