@@ -135,6 +135,14 @@ pub struct PinnConfig {
     /// Structural penalty (ablation only).
     #[serde(default)]
     pub structure: Structure,
+    /// Compute L_topo on every k-th optimizer step only (1: every step), the cheaper
+    /// topology of the speed–accuracy charts.
+    #[serde(default = "one")]
+    pub topo_every: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 impl PinnConfig {
@@ -174,6 +182,7 @@ impl PinnConfig {
             topo_epsilon: scene.topology.epsilon,
             seed: scene.seed,
             structure: Structure::None,
+            topo_every: 1,
         }
     }
 
@@ -196,6 +205,7 @@ impl PinnConfig {
             ("batch_size", self.batch_size),
             ("restart_period", self.restart_period),
             ("restart_mult", self.restart_mult),
+            ("topo_every", self.topo_every),
         ];
         if let Some(r) = &self.model.refinement {
             sizes.push(("model.refinement.fourier_features", r.fourier_features));
@@ -322,7 +332,7 @@ pub struct EpochReport {
     pub antisymmetry: Option<f64>,
     /// L_diss (`None` when λ_phys = 0 or without velocities).
     pub dissipation: Option<f64>,
-    /// L_topo (`None` when λ_topo = 0: not computed).
+    /// L_topo, mean over the steps that computed it (`None` when none did: λ_topo = 0).
     pub topology: Option<f64>,
     /// The structural penalty (`None` without one).
     #[serde(default)]
@@ -407,6 +417,13 @@ pub struct Trained {
     pub state: TrainingState,
     /// Per-step trace (empty unless requested).
     pub trace: Vec<StepTrace>,
+}
+
+impl Trained {
+    /// Number of trained parameters (all networks of the joint model).
+    pub fn parameters(&self) -> usize {
+        self.model.num_params()
+    }
 }
 
 /// The CPU device (burn-flex).
@@ -521,7 +538,7 @@ fn batch_loss(
         phys = Some([terms.momentum, terms.antisymmetry, diss]);
     }
     let mut topo = None;
-    if config.lambda_topo > 0.0 {
+    if config.lambda_topo > 0.0 && step.is_multiple_of(config.topo_every.max(1)) {
         let t0 = Instant::now();
         let p = g.num_pairs();
         let w = out.egnn.pair_magnitude.clone().abs().reshape([p]);
@@ -754,6 +771,7 @@ impl<'o> Session<'o> {
         let order = shuffled(train, config.seed, epoch);
         let steps = order.len().div_ceil(config.batch_size).max(1);
         let mut sums = [0.0f64; 7];
+        let mut topo_steps = 0usize;
         let (mut norm_sum, mut lr, mut reset) = (0.0, 0.0, false);
         for chunk in order.chunks(config.batch_size) {
             let t0 = Instant::now();
@@ -814,6 +832,7 @@ impl<'o> Session<'o> {
             }
             if let Some(v) = topo {
                 sums[5] += v;
+                topo_steps += 1;
             }
             if let Some(v) = penalty {
                 sums[6] += v;
@@ -848,7 +867,7 @@ impl<'o> Session<'o> {
             momentum: (config.lambda_phys > 0.0).then_some(sums[2] / k),
             antisymmetry: (config.lambda_phys > 0.0).then_some(sums[3] / k),
             dissipation: (config.lambda_phys > 0.0 && sums[4].is_finite()).then_some(sums[4] / k),
-            topology: (config.lambda_topo > 0.0).then_some(sums[5] / k),
+            topology: (topo_steps > 0).then(|| sums[5] / topo_steps as f64),
             structure: (config.structure != Structure::None).then_some(sums[6] / k),
             validation_loss,
             learning_rate: lr,
