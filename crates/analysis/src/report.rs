@@ -224,6 +224,21 @@ fn table3(run: &RunData, epsilon: f64) -> String {
     )
 }
 
+/// Links to the ablation's own report and table, where `cargo xtask ablation` wrote them.
+fn ablation_html(dir: &Path) -> String {
+    let report = format!("{ABLATION_DIR}/report.md");
+    let table = format!("{ABLATION_DIR}/metrics.parquet");
+    let links: Vec<String> = [(&report, "paired statistics (report.md)"), (&table, "every run's metrics")]
+        .into_iter()
+        .filter(|(p, _)| dir.join(p).exists())
+        .map(|(p, what)| format!("<a href=\"{}\">{}</a>", esc(p), esc(what)))
+        .collect();
+    if links.is_empty() {
+        return note("Not available: no `ablation/` folder in the run directory (run `cargo xtask ablation`).");
+    }
+    format!("<p>The ablation study: {}. Its figures are <a href=\"#ablation_bars\">below</a>.</p>\n", links.join(", "))
+}
+
 fn rel(dir: &Path, path: &Path) -> String {
     path.strip_prefix(dir).unwrap_or(path).to_string_lossy().replace('\\', "/")
 }
@@ -379,7 +394,7 @@ pub fn write_report(dir: &Path, options: &FigureOptions) -> Result<PathBuf> {
         );
     }
     h += "<ul><li><a href=\"#table1\">Table 1: metrics</a></li><li><a href=\"#table2\">Table 2: descriptors</a></li>\
-          <li><a href=\"#table3\">Table 3: persistence</a></li><li><a href=\"#figures\">Figures</a></li>\
+          <li><a href=\"#table3\">Table 3: persistence</a></li><li><a href=\"#ablation\">Ablation</a></li><li><a href=\"#figures\">Figures</a></li>\
           <li><a href=\"#scene\">Scene</a></li><li><a href=\"#provenance\">Provenance</a></li>\
           <li><a href=\"#timings\">Timings</a></li></ul>\n";
     h += "<h2 id=\"table1\">Table 1: regression and topology metrics (test split)</h2>\n";
@@ -388,6 +403,8 @@ pub fn write_report(dir: &Path, options: &FigureOptions) -> Result<PathBuf> {
     h += &table2(run.descriptors.as_ref());
     h += "<h2 id=\"table3\">Table 3: persistence summary per step</h2>\n";
     h += &table3(&run, epsilon);
+    h += "<h2 id=\"ablation\">Ablation</h2>\n";
+    h += &ablation_html(dir);
     h += "<h2 id=\"figures\">Figures</h2>\n";
     h += &figures_html(dir, &set);
     h += "<h2 id=\"scene\">Scene</h2>\n";
@@ -431,6 +448,26 @@ mod tests {
     fn local_links_skip_anchors_and_urls() {
         let html = r##"<a href="#x">a</a><img src="figures/a.png"><a href="https://e.org">b</a><a href="t.parquet">"##;
         assert_eq!(local_links(html), vec!["t.parquet".to_string(), "figures/a.png".to_string()]);
+    }
+
+    #[test]
+    fn an_empty_run_directory_gives_a_report_of_notes_with_no_broken_links() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write_report(dir.path(), &FigureOptions::default()).unwrap();
+        let html = std::fs::read_to_string(path).unwrap();
+        for missing in ["no `metrics` table", "no `descriptors` table", "no `persistence` table", "no `ablation/`"] {
+            assert!(html.contains(missing), "says {missing}");
+        }
+        assert!(html.contains("fig2a_snapshot") && html.contains("no `particles` table"));
+        for link in local_links(&html) {
+            assert!(dir.path().join(&link).exists(), "{link}");
+        }
+    }
+
+    #[test]
+    fn a_missing_run_directory_is_an_error_naming_it() {
+        let e = write_report(Path::new("/nonexistent/run"), &FigureOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("/nonexistent/run"), "{e}");
     }
 
     #[test]

@@ -20,6 +20,10 @@ use crate::error::Result;
 /// Condition label of the full model (EGNN + PINN + PH term).
 pub const FULL: &str = "full";
 
+/// Bar order: the full model, then conditions (i)–(v) of DESIGN §8 as the ablation
+/// labels them; any other label follows in name order.
+const ORDER: [&str; 6] = [FULL, "egnn", "refine", "l1", "l0", "modularity"];
+
 /// The metrics shown, with their axis labels.
 const METRICS: [(&str, &str); 6] = [
     ("rmse", "RMSE (force units)"),
@@ -82,13 +86,14 @@ struct Group {
 
 fn bar_groups(t: &MetricsTable, lambda_full: f64) -> Vec<Group> {
     let test: Vec<usize> = (0..t.run.len()).filter(|&r| t.split[r] == "test").collect();
-    let mut by: BTreeMap<(bool, String), BTreeMap<u64, Vec<usize>>> = BTreeMap::new();
+    let mut by: BTreeMap<(usize, String), BTreeMap<u64, Vec<usize>>> = BTreeMap::new();
     for &r in &test {
         let full = t.condition[r] == FULL;
         if full && (t.lambda[r] - lambda_full).abs() > 1e-12 {
             continue;
         }
-        by.entry((!full, t.condition[r].clone())).or_default().entry(t.lambda[r].to_bits()).or_default().push(r);
+        let rank = ORDER.iter().position(|c| *c == t.condition[r]).unwrap_or(ORDER.len());
+        by.entry((rank, t.condition[r].clone())).or_default().entry(t.lambda[r].to_bits()).or_default().push(r);
     }
     let mut out = Vec::new();
     for ((_, condition), lambdas) in by {
@@ -96,8 +101,11 @@ fn bar_groups(t: &MetricsTable, lambda_full: f64) -> Vec<Group> {
         let mut lambdas: Vec<(f64, Vec<usize>)> = lambdas.into_iter().map(|(b, r)| (f64::from_bits(b), r)).collect();
         lambdas.sort_by(|a, b| a.0.total_cmp(&b.0));
         for (lambda, rows) in lambdas {
-            let label = if several || condition == FULL {
+            // λ is λ_topo for the full model and the penalty's strength for (iii)–(v).
+            let label = if condition == FULL {
                 format!("{condition} λ={}", fmt_num(lambda))
+            } else if several {
+                format!("{condition} {}", fmt_num(lambda))
             } else {
                 condition.clone()
             };
