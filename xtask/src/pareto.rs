@@ -11,7 +11,7 @@
 //! Sweeps (small enough for a few minutes on two cores; the step counts are reduced from
 //! the scene's and printed):
 //!
-//! * `lattice (Taylor-Green)`: resolution N ∈ {16, 32, 64, 128} × precision f32/f64, BGK,
+//! * `lattice (Taylor-Green)`: resolution N ∈ {16, 32, 64, 128, 256} × precision f32/f64, BGK,
 //!   τ = 0.8, diffusive scaling from (N = 32, u0 = 0.04, 128 steps): relative L2 error of u
 //!   against the analytic decay. Machine-independent cost: node updates × bytes moved per
 //!   node update (27 values: 9 loads, 9 stores, 9 write-allocates, as measured in the lbm
@@ -22,12 +22,16 @@
 //!   lattice (relative L2 over all recorded rows). Note that the runs share the initial
 //!   state and the noise, but the trajectories drift apart, so the change mixes the
 //!   discretisation error with chaotic divergence; it is the change a user would see.
-//! * `particle time step`: dt ∈ scene dt × {2, 1, ½, ¼, ⅛} against dt/16, without the fluid
+//! * `particle time step`: dt ∈ scene dt × {4, 2, 1, ½, ¼, ⅛} against dt/16, without the fluid
 //!   (the fluid's τ depends on its time step; the lattice families cover it) and without
 //!   noise (the Brownian paths of different dt are different samples; without noise the
 //!   difference is the integrator's alone), over `--horizon` time units: relative error of
 //!   MSD at the horizon, and relative L2 of the pair forces f_ij at the horizon (pairs
 //!   matched by (i, j)). Cost: pair evaluations.
+//!
+//! `neighbour_methods.csv`: the median time of one rebuild of each exact neighbour search
+//! (cell list, k-d tree, all pairs) on the scene's initial state, to check that `auto`
+//! (the cell list) is the cheapest at the scene's size and density.
 //!
 //! The stability map (`steric_map.csv`, `steric_map.{png,svg}`): time step against the
 //! steric diameter, each run classified as survived, stopped by the run-time guard
@@ -102,14 +106,27 @@ impl ParetoPoint {
     }
 }
 
-/// Indices on the Pareto front of `(cost, error)`: points with finite error that no other
-/// point dominates (cost ≤ and error ≤ with one strictly smaller).
+/// Errors within this relative difference count as equal when marking the front, so
+/// that a point as accurate as another to 1 % at a lower cost dominates it (f32 against
+/// f64 at the same resolution, whose errors agree to 3–4 digits on Taylor–Green).
+pub const ERROR_TOLERANCE: f64 = 0.01;
+
+/// Indices on the Pareto front of `(cost, error)`: points with finite cost and error that
+/// no other point dominates. b dominates a when b costs no more and its error is no larger
+/// (within [`ERROR_TOLERANCE`]), and b is cheaper or clearly (beyond the tolerance) more
+/// accurate; among exact duplicates the first is kept.
 pub fn front(points: &[(f64, f64)]) -> Vec<usize> {
     let ok = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let dominates = |b: (f64, f64), a: (f64, f64)| {
+        let no_worse = b.1 <= a.1 * (1.0 + ERROR_TOLERANCE);
+        let better = b.1 < a.1 * (1.0 - ERROR_TOLERANCE);
+        b.0 <= a.0 && no_worse && (b.0 < a.0 || better)
+    };
     (0..points.len())
         .filter(|&k| {
             let a = points[k];
-            ok(&a) && !points.iter().any(|b| ok(b) && b.0 <= a.0 && b.1 <= a.1 && (b.0 < a.0 || b.1 < a.1))
+            ok(&a)
+                && !points.iter().enumerate().any(|(m, &b)| ok(&b) && m != k && (dominates(b, a) || (m < k && b == a)))
         })
         .collect()
 }
@@ -475,6 +492,43 @@ pub fn steric_map(scene: &Scene, diameters: &[f64], dts: &[f64], horizon: f64) -
     Ok(rows)
 }
 
+/// One neighbour-search method timed on the scene's own initial state.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchRow {
+    /// `cells`, `kdtree` or `brute`.
+    pub method: String,
+    /// Median wall time of one rebuild (seconds) over the repeats.
+    pub seconds: f64,
+    /// Pairs found (equal for every method: they are exact).
+    pub pairs: usize,
+}
+
+/// Times each exact neighbour-search method on the scene's initial positions (`repeats`
+/// rebuilds each, median), to check which is cheapest at the scene's size and density.
+pub fn time_neighbour_methods(scene: &Scene, repeats: usize) -> Result<Vec<SearchRow>> {
+    use graph::{Method, NeighbourSearch, Periodic};
+    let space = Periodic::new(scene.domain.side)?;
+    let min_distance = scene.particles.init_min_distance * scene.force.diameter;
+    let state = particles::ParticleState::random(scene.particles.count, &space, min_distance, scene.seed)?;
+    let mut rows = Vec::new();
+    for (name, method) in [("cells", Method::Cells), ("kdtree", Method::Kdtree), ("brute", Method::Brute)] {
+        let mut search = NeighbourSearch::new(space, scene.force.cutoff, state.len(), method)?;
+        let mut times = Vec::with_capacity(repeats);
+        let mut pairs = 0;
+        for _ in 0..repeats.max(1) {
+            let t = Instant::now();
+            pairs = search.rebuild(&state.x, &state.y)?.len();
+            times.push(t.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+        rows.push(SearchRow { method: name.into(), seconds: times[times.len() / 2], pairs });
+    }
+    if rows.iter().any(|r| r.pairs != rows[0].pairs) {
+        bail!("neighbour methods disagree on the pair count: {rows:?}");
+    }
+    Ok(rows)
+}
+
 // ---------------------------------------------------------------------------------------
 // Output
 
@@ -549,6 +603,16 @@ pub fn slug(s: &str) -> String {
 /// Writes one CSV and one chart (PNG + SVG) per (family, error) group, the combined
 /// `pareto.csv`, and the steric map; returns the files written.
 pub fn write_outputs(points: &[ParetoPoint], steric: &[StericRow], dir: &Path) -> Result<Vec<PathBuf>> {
+    write_all(points, steric, &[], dir)
+}
+
+/// [`write_outputs`] plus `neighbour_methods.csv` when `search` is not empty.
+pub fn write_all(
+    points: &[ParetoPoint],
+    steric: &[StericRow],
+    search: &[SearchRow],
+    dir: &Path,
+) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut files = Vec::new();
     let all = dir.join("pareto.csv");
@@ -569,7 +633,113 @@ pub fn write_outputs(points: &[ParetoPoint], steric: &[StericRow], dir: &Path) -
         files.push(csv);
         files.extend(crate::pareto_chart::steric_chart(steric, dir)?);
     }
+    if !search.is_empty() {
+        let csv = dir.join("neighbour_methods.csv");
+        let mut text = String::from("method,seconds_per_rebuild,pairs\n");
+        for r in search {
+            text += &format!("{},{},{}\n", r.method, r.seconds, r.pairs);
+        }
+        write_atomic(&csv, &text)?;
+        files.push(csv);
+    }
     Ok(files)
+}
+
+/// The learned-model families: EGNN width × depth (EGNN alone), refinement width (EGNN +
+/// refinement, no topological term) and the topological term (off, every 4th step, every
+/// step; the full model), each trained for `epochs` epochs on the scene's simulated data
+/// with the scene's seed and split. Error: 1 − R² of the per-particle forces on the test
+/// split. Costs: training wall time, and parameters × directed training edges × epochs
+/// (the multiply–adds of the weights scale with it).
+pub fn sweep_learning(scene: &Scene, epochs: usize) -> Result<Vec<ParetoPoint>> {
+    use pinn::train::{Domain, PinnConfig, TrainOptions, train};
+    let dir = tempfile_dir("pareto-learning")?;
+    particles::stage::run(scene, &dir)?;
+    graph::stage::run(scene, &dir)?;
+    let data = egnn::Dataset::load(&dir)?;
+    let split = egnn::Split::from_scene(scene, data.snapshots.len())?;
+    let edges: usize = split.train.iter().map(|&i| 2 * data.snapshots[i].pairs.len()).sum();
+    let mut configs: Vec<(&str, &str, String, PinnConfig)> = Vec::new();
+    for (w, l) in [(16, 2), (32, 2), (32, 3), (64, 3), (96, 3)] {
+        let mut c = PinnConfig::egnn_only(scene);
+        c.model.width = w;
+        c.model.layers = l;
+        configs.push(("EGNN width x depth", "width x layers", format!("{w} x {l}"), c));
+    }
+    for w in [16, 64, 128] {
+        let mut c = PinnConfig::from_scene(scene);
+        c.lambda_topo = 0.0;
+        if let Some(r) = c.model.refinement.as_mut() {
+            r.width = w;
+        }
+        configs.push(("refinement width", "hidden width", format!("{w}"), c));
+    }
+    for (label, lambda, every) in [
+        ("off", 0.0, 1),
+        ("every 4th step", scene.learning.lambda_topo, 4),
+        ("every step", scene.learning.lambda_topo, 1),
+    ] {
+        let mut c = PinnConfig::from_scene(scene);
+        c.lambda_topo = lambda;
+        c.topo_every = every;
+        configs.push(("topology term", "L_topo", label.to_string(), c));
+    }
+    let mut points = Vec::new();
+    for (family, knob, value, mut c) in configs {
+        c.epochs = epochs;
+        c.patience = 0;
+        let t = Instant::now();
+        let trained = train(&data.snapshots, &split, Domain::of(scene), &c, &TrainOptions::default(), &mut |_| {});
+        let seconds = t.elapsed().as_secs_f64();
+        let point = match trained {
+            Ok(trained) => {
+                let mut out = pinn::predict::Outputs::default();
+                pinn::predict::predict_all(&trained, &data.snapshots, "pareto", family, c.lambda_topo, &mut out)?;
+                let test = out.test.as_ref();
+                let r2 = test.and_then(|m| m.force.and_then(|f| f.r2)).unwrap_or(f64::NAN);
+                let params = trained.parameters() as f64;
+                let mut p = ParetoPoint::new(
+                    family,
+                    knob,
+                    value.clone(),
+                    (seconds, params * edges as f64 * epochs as f64, "parameters x directed training edges x epochs"),
+                    1.0 - r2,
+                    "1 - R2 (test forces)",
+                );
+                let topo = test.and_then(|m| m.topology);
+                p.note = format!(
+                    "pair R2 {:.4}; dominant H0 {:.3}; mean H1 {:.3}; {} diagrams",
+                    test.and_then(|m| m.pair_r2).unwrap_or(f64::NAN),
+                    topo.map_or(f64::NAN, |t| t.h0_dominant_lifetime),
+                    topo.map_or(f64::NAN, |t| t.h1_mean_lifetime),
+                    trained.state.timings.diagrams
+                );
+                p
+            }
+            Err(e) => {
+                let mut p = ParetoPoint::new(
+                    family,
+                    knob,
+                    value.clone(),
+                    (seconds, f64::NAN, "parameters x directed training edges x epochs"),
+                    f64::NAN,
+                    "1 - R2 (test forces)",
+                );
+                p.note = e.to_string();
+                p
+            }
+        };
+        eprintln!("  {family} {value}: 1 - R2 = {:.4e}, {seconds:.1} s", point.error);
+        points.push(point);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    Ok(points)
+}
+
+fn tempfile_dir(name: &str) -> Result<PathBuf> {
+    let d = std::env::temp_dir().join(format!("activeforce-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).with_context(|| format!("creating {}", d.display()))?;
+    Ok(d)
 }
 
 /// Sweep sizes.
@@ -593,20 +763,23 @@ pub struct Settings {
     pub map_dts: Vec<f64>,
     /// Steric map: time units per run.
     pub map_horizon: f64,
+    /// Epochs of each learned-model run (0 leaves the learning families out).
+    pub learning_epochs: usize,
 }
 
 impl Default for Settings {
     fn default() -> Self {
         Self {
-            taylor_green: vec![16, 32, 64, 128],
+            taylor_green: vec![16, 32, 64, 128, 256],
             lattice_factors: vec![0.5, 1.0, 2.0, 4.0],
-            lattice_steps: 600,
-            dt_factors: vec![2.0, 1.0, 0.5, 0.25, 0.125],
+            lattice_steps: 2000,
+            dt_factors: vec![4.0, 2.0, 1.0, 0.5, 0.25, 0.125],
             dt_reference: 1.0 / 16.0,
-            horizon: 0.5,
+            horizon: 1.0,
             diameter_factors: vec![0.6, 0.8, 1.0, 1.2, 1.4],
             map_dts: vec![1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2],
             map_horizon: 1.0,
+            learning_epochs: 20,
         }
     }
 }
@@ -620,6 +793,10 @@ pub fn sweep(scene: &Scene, settings: &Settings) -> Result<(Vec<ParetoPoint>, Ve
     points.extend(sweep_scene_lattice(scene, &settings.lattice_factors, settings.lattice_steps)?);
     eprintln!("pareto: particle time step (horizon {} time units, no fluid, no noise)", settings.horizon);
     points.extend(sweep_time_step(scene, &settings.dt_factors, settings.dt_reference, settings.horizon)?);
+    if settings.learning_epochs > 0 {
+        eprintln!("pareto: learned models ({} epochs per run)", settings.learning_epochs);
+        points.extend(sweep_learning(scene, settings.learning_epochs)?);
+    }
     mark_fronts(&mut points);
     eprintln!("pareto: steric map ({} time units per run)", settings.map_horizon);
     let diameters: Vec<f64> = settings.diameter_factors.iter().map(|f| f * scene.force.diameter).collect();
@@ -637,7 +814,8 @@ pub fn run(scene: Option<&Path>, out: Option<&Path>) -> Result<()> {
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("out").join(&scene.name).join("pareto"));
     let t = Instant::now();
     let (points, steric) = sweep(&scene, &Settings::default())?;
-    let files = write_outputs(&points, &steric, &dir)?;
+    let search = time_neighbour_methods(&scene, 201)?;
+    let files = write_all(&points, &steric, &search, &dir)?;
     for (family, error) in groups(&points) {
         let f: Vec<&ParetoPoint> =
             points.iter().filter(|p| p.family == family && p.error_name == error && p.front_ops).collect();
@@ -656,6 +834,8 @@ pub fn run(scene: Option<&Path>, out: Option<&Path>) -> Result<()> {
         by_a.push(format!("a = {a}: largest surviving dt {ok:.0e} (suggested {suggested:.1e})"));
     }
     println!("steric map: {}", by_a.join("; "));
+    let s: Vec<String> = search.iter().map(|r| format!("{} {:.1} us", r.method, 1e6 * r.seconds)).collect();
+    println!("neighbour search per rebuild ({} pairs): {}", search.first().map_or(0, |r| r.pairs), s.join(", "));
     println!("wrote {} files into {} in {:.1} s", files.len(), dir.display(), t.elapsed().as_secs_f64());
     Ok(())
 }
@@ -668,6 +848,9 @@ mod tests {
     fn front_keeps_only_undominated_finite_points() {
         let pts = [(1.0, 5.0), (2.0, 3.0), (3.0, 3.0), (4.0, 1.0), (2.5, f64::NAN), (0.5, 9.0), (5.0, 1.0)];
         assert_eq!(front(&pts), vec![0, 1, 3, 5]);
+        // Within 1 %: the cheaper point dominates the slightly more accurate one.
+        assert_eq!(front(&[(1.0, 1.0), (2.0, 0.995), (3.0, 0.9)]), vec![0, 2]);
+        assert_eq!(front(&[(1.0, 1.0), (1.0, 1.0)]), vec![0]);
         assert!(front(&[]).is_empty());
         assert_eq!(slug("lattice (Taylor-Green)"), "lattice_taylor_green");
     }

@@ -2,7 +2,7 @@
 //! are marked, failed runs are kept as non-finite points off the front, and the steric
 //! map classifies a step far beyond the core's bound as refused.
 
-use xtask::pareto::{Settings, groups, sweep, write_outputs};
+use xtask::pareto::{Settings, groups, sweep, time_neighbour_methods, write_all};
 
 #[test]
 fn a_tiny_sweep_writes_tables_charts_and_the_steric_map() {
@@ -17,6 +17,7 @@ fn a_tiny_sweep_writes_tables_charts_and_the_steric_map() {
         diameter_factors: vec![1.0],
         map_dts: vec![1e-3, 5e-2],
         map_horizon: 0.1,
+        learning_epochs: 0,
     };
     let (points, steric) = sweep(&scene, &settings).unwrap();
     let g = groups(&points);
@@ -38,11 +39,14 @@ fn a_tiny_sweep_writes_tables_charts_and_the_steric_map() {
     assert!(steric[1].message.contains("exceeds the steric core's stability bound"), "{}", steric[1].message);
 
     let dir = tempfile::tempdir().unwrap();
-    let files = write_outputs(&points, &steric, dir.path()).unwrap();
-    // pareto.csv, 5 × (csv, svg, png), steric csv + svg + png.
-    assert_eq!(files.len(), 1 + 5 * 3 + 3, "{files:?}");
+    let search = time_neighbour_methods(&scene, 3).unwrap();
+    assert_eq!(search.len(), 3);
+    assert!(search.iter().all(|r| r.pairs > 0 && r.seconds > 0.0), "{search:?}");
+    let files = write_all(&points, &steric, &search, dir.path()).unwrap();
+    // pareto.csv, 5 × (csv, svg, png), steric csv + svg + png, neighbour_methods.csv.
+    assert_eq!(files.len(), 1 + 5 * 3 + 3 + 1, "{files:?}");
     for f in &files {
-        assert!(std::fs::metadata(f).unwrap().len() > 100, "{}", f.display());
+        assert!(std::fs::metadata(f).unwrap().len() > 40, "{}", f.display());
     }
     let csv = std::fs::read_to_string(dir.path().join("pareto.csv")).unwrap();
     assert_eq!(csv.lines().count(), points.len() + 1);
