@@ -37,6 +37,31 @@
 //! steric diameter, each run classified as survived, stopped by the run-time guard
 //! (`TimeStepTooLarge`, with its step) or refused up front (`StericBound`), together with
 //! the core's static bound 2γ_t/k* and the suggested step γ_t/(2k*).
+//!
+//! ## Measured on the paper scene
+//!
+//! `target-c/debug/xtask pareto --out /tmp/pareto_paper2` (dev profile, this 2-core
+//! machine at load average 6–7, so wall times are upper bounds; 226 s in all, 166 s of it
+//! the learned-model families at 20 epochs):
+//!
+//! * Taylor–Green, relative L2 of u at N = 16/32/64/128/256: 1.96e-2, 4.88e-3, 1.20e-3,
+//!   3.06e-4, 7.41e-5 (order 2.0 throughout, no bend up to 256²); f32 and f64 agree to
+//!   3–4 digits, so f32 (half the bytes) is the whole front on the byte axis; wall time
+//!   18.2 s per precision at 256² (8192 steps).
+//! * Scene lattice (2000 particle steps) at 20/40/80 nodes against 160² f64: stress change
+//!   0.94/0.74/0.39, force change 0.67/0.61/0.48; f32 against f64 at 160²: 1.2e-7 and
+//!   9.2e-8. The stress sampled at the nearest node of point-force dipoles is dominated by
+//!   the grid-scale near field, so it changes with every refinement (no plateau up to
+//!   160²): precision never matters here, resolution always does. τ = 0.512 at 20 nodes.
+//! * Particle time step (no fluid, no noise, horizon 1): MSD error 8.0e-4, 3.0e-4, 1.5e-4,
+//!   6.9e-5, 2.9e-5, 9.8e-6 and pair-force error 3.2e-2, 2.1e-3, 1.0e-3, 4.7e-4, 2.0e-4,
+//!   6.7e-5 at dt = 4e-3 … 1.25e-4 (against 6.25e-5): first order below 2e-3; the pair
+//!   forces bend up 15× from 2e-3 to 4e-3, where core collisions are no longer resolved.
+//! * Steric map (1 time unit per run): the largest surviving dt is 5e-4, 1e-3, 2e-3, 2e-3,
+//!   2e-3 at a = 0.3, 0.4, 0.5, 0.6, 0.7 (suggested 6.0e-4 … 2.6e-3); above it the run-time
+//!   guard fires (e.g. a = 0.5, dt = 5e-3 at step 36) or the static bound refuses.
+//! * Neighbour search per rebuild on the initial state (100 particles, 1411 pairs, 3 × 3
+//!   cells): all pairs 13.2 µs, cell list 18.4 µs, k-d tree 77.5 µs.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
