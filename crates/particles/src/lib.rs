@@ -70,6 +70,15 @@
 //! assert!(!out.tables.pairs.fx.is_empty());
 //! ```
 //!
+//! How much drift is "a lot": `cargo run -p particles --example rollout_drift` (paper
+//! scene, 4000 steps, frames every 50; dev profile) scales the ground-truth pair forces by
+//! 1.01 and 1.05 and compares with the ground truth from the same start and noise. At
+//! t = 1 / 2 / 4: RMS position difference 0.005 / 0.027 / 0.153 (×1.01) and 0.026 / 0.119 /
+//! 0.436 (×1.05); relative MSD error −0.06 % / −0.08 % / −0.60 % and −0.20 % / −0.69 % /
+//! −1.9 %; ⟨e(t)·e(0)⟩ within 4e-3; g(r) RMS difference (5-frame windows) 0.047 and 0.077
+//! at t = 4, 0.004 and 0.011 over the whole run. Both stay stable for all 4000 steps. A
+//! learned model with a few per cent force error should drift no faster than these.
+//!
 //! ## Time step and the steric core
 //!
 //! The WCA core is stiff: the explicit step is stable only for dt < 2 γ_t / k* with k* the
