@@ -49,9 +49,8 @@
 //! ```
 //! use particles::observables::{CompareOptions, compare};
 //! use particles::rollout::{RolloutOptions, rollout};
-//! let mut scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/tiny.toml"), "tiny").unwrap();
-//! scene.time.steps = 100;
-//! let options = RolloutOptions { every: 20, ..Default::default() };
+//! let scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/tiny.toml"), "tiny").unwrap();
+//! let options = RolloutOptions { steps: Some(100), every: 20, ..Default::default() };
 //! let truth = rollout(&scene, None, &options).unwrap();
 //! let mut model = particles::model::Scaled { inner: particles::GroundTruth::new(&scene), factor: 1.1 };
 //! let learned = rollout(&scene, Some(&mut model), &options).unwrap();
