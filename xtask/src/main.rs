@@ -27,16 +27,6 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Speed against accuracy: sweep the fidelity knobs, chart cost against error with the
-    /// Pareto front, and map the particle time step against the steric core.
-    Pareto {
-        /// Scene file; default: the embedded `data/scenes/paper.toml`.
-        #[arg(long)]
-        scene: Option<PathBuf>,
-        /// Output folder. Default `out/<scene name>/pareto`.
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
     /// The ablation study (DESIGN §8): conditions × strengths × seeds, run locally or as a
     /// Slurm job array, aggregated into paired statistics.
     Ablation(xtask::ablation::AblationArgs),
@@ -82,10 +72,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pipeline { scene, out, force } => xtask::pipeline::run(scene.as_deref(), out.as_deref(), force),
-        Command::Pareto { scene, out } => xtask::pareto::run(scene.as_deref(), out.as_deref()),
         Command::Ablation(args) => xtask::ablation::run(&args),
         Command::Figures { run, step } => xtask::figures::run(run.as_deref(), step),
         Command::Report { run, step } => xtask::report::run(run.as_deref(), step),
+        Command::Pareto { scene, out } => xtask::pareto::run(scene.as_deref(), out.as_deref()),
         Command::Ci => xtask::ci::run(),
         Command::Codegen { check } => xtask::codegen::run(check),
     };
