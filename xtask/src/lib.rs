@@ -7,8 +7,8 @@ pub mod figures;
 pub mod pareto;
 pub mod pareto_chart;
 pub mod pipeline;
-pub mod report;
 pub mod plan;
+pub mod report;
 
 use std::path::{Path, PathBuf};
 
