@@ -81,9 +81,11 @@ fn figures_and_report_of_the_tiny_scene() {
     for link in &links {
         assert!(dir.join(link).exists(), "report links {link}, which does not exist");
     }
-    for table in ["Table 1", "Table 2", "Table 3", "Provenance", "Per-stage timings"] {
+    for table in ["Table 1", "Table 2", "Table 3", "Provenance", "Per-stage timings", "What ran, what was skipped"] {
         assert!(html.contains(table), "report has {table}");
     }
+    // The tiny scene has a fluid: the plan says the lattice runs, and why.
+    assert!(html.contains("runs    lattice-Boltzmann fluid"), "the component plan is listed");
     // No learning stages and no ablation in this run: said so, not drawn.
     if !shared::stage::table_path(dir, "metrics").exists() {
         assert!(html.contains("no `metrics` table"), "Table 1 says why it is missing");

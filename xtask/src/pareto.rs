@@ -859,6 +859,14 @@ pub fn run(scene: Option<&Path>, out: Option<&Path>) -> Result<()> {
         by_a.push(format!("a = {a}: largest surviving dt {ok:.0e} (suggested {suggested:.1e})"));
     }
     println!("steric map: {}", by_a.join("; "));
+    // Where the collision operators break, charted with the rest (the lbm crate's sweep
+    // on a 32² lattice for 1000 steps; `lbm stability` runs the 64², 2000-step map).
+    let cfg = lbm::stability::SweepConfig { n: 32, steps: 1000, ..Default::default() };
+    eprintln!("pareto: collision-operator stability over tau and Mach ({} runs)", cfg.runs());
+    let rows = lbm::stability::sweep(&cfg)?;
+    let stability_files = lbm::stability::write(&rows, &dir)?;
+    println!("stability map (32², 1000 steps):\n{}", lbm::stability::summary(&rows));
+    let files = [files, stability_files].concat();
     let s: Vec<String> = search.iter().map(|r| format!("{} {:.1} us", r.method, 1e6 * r.seconds)).collect();
     println!("neighbour search per rebuild ({} pairs): {}", search.first().map_or(0, |r| r.pairs), s.join(", "));
     println!("wrote {} files into {} in {:.1} s", files.len(), dir.display(), t.elapsed().as_secs_f64());

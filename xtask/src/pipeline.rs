@@ -13,6 +13,10 @@ use serde::Serialize;
 use shared::Scene;
 use shared::stage::table_path;
 
+/// The file in the run directory listing the scene's component plan, one line each
+/// (`runs`/`skipped`, the component, why).
+pub const COMPONENTS_FILE: &str = "components.txt";
+
 /// One stage as the runner sees it.
 #[derive(Debug)]
 pub struct Stage {
@@ -63,6 +67,9 @@ pub struct StageOutcome {
 pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutcome>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     std::fs::write(dir.join("scene.toml"), scene.to_toml()).with_context(|| format!("writing {}", dir.display()))?;
+    // What the scene makes run and what it skips, and why (the report lists it).
+    let plan = crate::plan::component_plan(scene)?.lines().join("\n") + "\n";
+    std::fs::write(dir.join(COMPONENTS_FILE), plan).with_context(|| format!("writing {}", dir.display()))?;
     let mut outcomes = Vec::new();
     for stage in stages() {
         let inputs: Vec<PathBuf> = stage.inputs.iter().map(|t| table_path(dir, t)).collect();

@@ -311,6 +311,21 @@ fn provenance_html(dir: &Path) -> Result<String> {
         + "<p>The full JSON is in each file's Parquet footer under <code>activeforce.provenance</code>.</p>\n")
 }
 
+/// The component plan `cargo xtask pipeline` wrote (`components.txt`: one line per
+/// component, `runs` or `skipped`, its name and why).
+fn components_html(dir: &Path) -> String {
+    match std::fs::read_to_string(dir.join("components.txt")) {
+        Ok(text) => {
+            let mut h = String::from("<ul>\n");
+            for line in text.lines().filter(|l| !l.trim().is_empty()) {
+                let _ = writeln!(h, "<li><code>{}</code></li>", esc(line));
+            }
+            h + "</ul>\n"
+        }
+        Err(_) => note("Not available: no `components.txt` (the run was not made by `cargo xtask pipeline`)."),
+    }
+}
+
 fn timings_html(dir: &Path) -> Result<String> {
     let path = dir.join("pipeline.json");
     if !path.exists() {
@@ -396,7 +411,7 @@ pub fn write_report(dir: &Path, options: &FigureOptions) -> Result<PathBuf> {
     h += "<ul><li><a href=\"#table1\">Table 1: metrics</a></li><li><a href=\"#table2\">Table 2: descriptors</a></li>\
           <li><a href=\"#table3\">Table 3: persistence</a></li><li><a href=\"#ablation\">Ablation</a></li><li><a href=\"#figures\">Figures</a></li>\
           <li><a href=\"#scene\">Scene</a></li><li><a href=\"#provenance\">Provenance</a></li>\
-          <li><a href=\"#timings\">Timings</a></li></ul>\n";
+          <li><a href=\"#components\">Components</a></li><li><a href=\"#timings\">Timings</a></li></ul>\n";
     h += "<h2 id=\"table1\">Table 1: regression and topology metrics (test split)</h2>\n";
     h += &table1(run.metrics.as_ref());
     h += "<h2 id=\"table2\">Table 2: network descriptors per step</h2>\n";
@@ -421,6 +436,8 @@ pub fn write_report(dir: &Path, options: &FigureOptions) -> Result<PathBuf> {
     }
     h += "<h2 id=\"provenance\">Provenance</h2>\n";
     h += &provenance_html(dir)?;
+    h += "<h2 id=\"components\">What ran, what was skipped, and why</h2>\n";
+    h += &components_html(dir);
     h += "<h2 id=\"timings\">Per-stage timings</h2>\n";
     h += &timings_html(dir)?;
     h += "</body></html>\n";
