@@ -35,6 +35,18 @@ fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo, hi)
 }
 
+/// A log-axis tick label: two significant digits, plain between 0.01 and 1000 (so ticks
+/// inside one decade stay distinct and short), scientific outside.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if (1e-2..1e3).contains(&a) {
+        let digits = (1 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
 fn draw_pareto<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, pts: &[ParetoPoint], title: &str) -> Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -44,7 +56,10 @@ where
     let root = root.titled(title, (FAMILY, 18)).map_err(e)?;
     let panels = root.split_evenly((1, 2));
     let ok: Vec<&ParetoPoint> = pts.iter().filter(|p| p.error.is_finite() && p.error > 0.0).collect();
+    // The error axis spans whole decades, so it always carries labelled decade ticks (a
+    // log axis inside one decade gets none from plotters).
     let (ylo, yhi) = log_range(ok.iter().map(|p| p.error));
+    let (ylo, yhi) = (10f64.powf(ylo.log10().floor()), 10f64.powf(yhi.log10().ceil()));
     let ops_name = pts.first().map_or("operations", |p| p.cost_ops_name.as_str());
     let error_name = pts.first().map_or("error", |p| p.error_name.as_str());
     for (k, panel) in panels.iter().enumerate() {
@@ -61,8 +76,10 @@ where
             .configure_mesh()
             .x_desc(if k == 0 { "wall time on this machine (s)" } else { ops_name })
             .y_desc(error_name)
-            .x_label_formatter(&|v| format!("{v:.0e}"))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .x_labels(6)
+            .y_labels(8)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .label_style((FAMILY, 12))
             .draw()
             .map_err(e)?;
@@ -110,7 +127,8 @@ where
         .configure_mesh()
         .x_desc("time step dt")
         .y_desc("steric diameter a")
-        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .x_labels(6)
+        .x_label_formatter(&|v| tick(*v))
         .label_style((FAMILY, 12))
         .draw()
         .map_err(e)?;
