@@ -89,6 +89,23 @@ pub fn component_plan(scene: &Scene) -> anyhow::Result<ComponentPlan> {
         name: names::LATTICE,
         runs: fluid.is_some(),
         why: match (fluid, scene.lattice_units()) {
+            (Some(f), Some(_)) if f.target_error.is_some() => {
+                let (r, tried) = lbm::resolution::resolve(f, scene.domain.side, scene.time.dt)?;
+                let u = r.units(scene.domain.side, scene.time.dt);
+                let scored: Vec<String> = tried
+                    .iter()
+                    .map(|c| format!("{}: {}", c.nodes, c.error.map_or("unstable".to_string(), |e| format!("{e:.2e}"))))
+                    .collect();
+                format!(
+                    "{n} nodes per side, the coarsest meeting [fluid] target_error = {t} (Taylor-Green error by nodes: {s}); \
+                     dx = {dx}, tau = {tau:.4}",
+                    n = r.nodes,
+                    t = f.target_error.unwrap_or(f64::NAN),
+                    s = scored.join(", "),
+                    dx = u.dx,
+                    tau = u.tau
+                )
+            }
             (Some(f), Some(u)) => format!(
                 "[fluid] nodes = {n} ({nodes} nodes, dx = {dx}, tau = {tau:.4}, {s} particle step(s) per lattice step)",
                 n = f.nodes,

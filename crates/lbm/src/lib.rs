@@ -156,6 +156,7 @@ pub mod flows;
 pub mod fluid;
 pub mod lattice;
 pub mod real;
+pub mod resolution;
 pub mod stability;
 pub mod stage;
 

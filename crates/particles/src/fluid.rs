@@ -66,6 +66,9 @@ pub struct FluidCoupling {
 impl FluidCoupling {
     /// A fluid at rest for `[fluid]` `cfg` in a box of side `side` at particle step `dt`.
     pub fn new(cfg: &FluidConfig, side: f64, dt: f64) -> Result<Self> {
+        // With `target_error`, the coarsest lattice that meets it (lbm::resolution).
+        let (resolved, _) = lbm::resolution::resolve(cfg, side, dt)?;
+        let cfg = &resolved;
         let fluid = lbm::Fluid::new(cfg, side, dt)?;
         let fields = fluid.fields();
         Ok(Self {

@@ -52,3 +52,28 @@ fn a_diverging_lattice_stops_the_run_with_the_step_and_node() {
     let msg = e.to_string();
     assert!(msg.contains("step") && msg.contains("node"), "{msg}");
 }
+
+#[test]
+fn a_target_error_picks_the_coarsest_lattice_that_meets_it() {
+    let mut scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/paper.toml"), "paper").unwrap();
+    let base = scene.fluid.clone().unwrap();
+    let all = lbm::resolution::candidates(&base, scene.domain.side, scene.time.dt);
+    let nodes: Vec<usize> = all.iter().map(|c| c.nodes).collect();
+    assert_eq!(nodes, [40, 20, 10]);
+    let errors: Vec<f64> = all.iter().map(|c| c.error.unwrap()).collect();
+    eprintln!("Taylor-Green error by nodes {nodes:?}: {errors:?}");
+    // Finer is more accurate.
+    assert!(errors[0] < errors[1] && errors[1] < errors[2], "{errors:?}");
+    // A target between the 20- and 10-node errors picks 20 nodes, and the simulation uses it.
+    let target = (errors[1] * errors[2]).sqrt();
+    scene.fluid.as_mut().unwrap().target_error = Some(target);
+    scene.time.steps = 2;
+    scene.record.start = 0;
+    scene.record.every = 1;
+    let out = particles::run::simulate(&scene, &Default::default(), &mut |_, _| {}).unwrap();
+    assert_eq!(out.lattice_nodes, 20 * 20);
+    // A target no lattice meets is refused, naming the key and every candidate's error.
+    scene.fluid.as_mut().unwrap().target_error = Some(errors[0] / 10.0);
+    let e = particles::run::simulate(&scene, &Default::default(), &mut |_, _| {}).unwrap_err().to_string();
+    assert!(e.contains("fluid.target_error") && e.contains("40 nodes"), "{e}");
+}

@@ -83,6 +83,12 @@ pub struct FluidConfig {
     pub flow_velocity: f64,
     /// Wavenumber of `flow` in periods per box side, m ≥ 1 (k = 2π m / L). Default 1.
     pub flow_modes: usize,
+    /// If set, the simulation uses the coarsest of `nodes`, `nodes`/2, `nodes`/4, … (at
+    /// least 8 per side) whose Taylor–Green velocity error (relative L2, a vortex of
+    /// `flow_velocity` and `flow_modes` at this viscosity and time step, after one viscous
+    /// decay time) is at most this value (`lbm::resolution`). Default: none (use `nodes`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_error: Option<f64>,
 }
 
 impl Default for FluidConfig {
@@ -103,6 +109,7 @@ impl Default for FluidConfig {
             flow: Flow::Rest,
             flow_velocity: 1.0,
             flow_modes: 1,
+            target_error: None,
         }
     }
 }
@@ -183,6 +190,11 @@ impl FluidConfig {
         }
         if self.substeps == 0 {
             return Err(Error::invalid("fluid.substeps", self.substeps, "must be >= 1"));
+        }
+        if let Some(t) = self.target_error
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(Error::invalid("fluid.target_error", t, "must be finite and > 0"));
         }
         for (key, v) in [("fluid.viscosity", self.viscosity), ("fluid.density", self.density)] {
             if !(v.is_finite() && v > 0.0) {
