@@ -194,3 +194,20 @@ fn online_training_sees_the_same_simulation_and_is_reproducible() {
     };
     assert_eq!(predict(&a), predict(&b));
 }
+
+#[test]
+fn a_huge_topological_weight_without_clipping_stays_finite() {
+    // L_topo is bounded (each bar contributes at most 1), so even λ_topo = 1000 without
+    // gradient clipping cannot blow the loss up: training runs, every reported term is
+    // finite, and the topological term goes down while it dominates.
+    let scene = tiny_scene();
+    let data = tiny_data();
+    let split = Split::from_scene(&scene, data.len()).unwrap();
+    let mut c = config(&scene, 6);
+    c.lambda_topo = 1000.0;
+    c.grad_clip = 0.0;
+    let t = train(&data, &split, Domain::of(&scene), &c, &TrainOptions::default(), &mut |_| {}).unwrap();
+    let topo: Vec<f64> = t.state.history.iter().map(|r| r.topology.unwrap()).collect();
+    assert!(t.state.history.iter().all(|r| r.train_loss.is_finite() && r.validation_loss.is_finite()));
+    assert!(topo.last().unwrap() < topo.first().unwrap(), "L_topo per epoch {topo:?}");
+}
