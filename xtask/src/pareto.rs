@@ -202,19 +202,7 @@ pub fn taylor_green_error<T: Real>(n: usize) -> Result<(f64, u64)> {
     lat.set_equilibrium(|ix, iy| flows::taylor_green(n, 1, u0, ix, iy));
     lat.run(steps)?;
     let d = flows::taylor_green_decay(n, 1, cfg.viscosity(), steps as f64);
-    let k = std::f64::consts::TAU / n as f64;
-    let f = lat.fields();
-    let (mut e, mut norm) = (0.0, 0.0);
-    for iy in 0..n {
-        for ix in 0..n {
-            let (x, y) = (k * ix as f64, k * iy as f64);
-            let s = f.at(ix, iy);
-            let (ux, uy) = (-u0 * d * x.cos() * y.sin(), u0 * d * x.sin() * y.cos());
-            e += (s.ux - ux).powi(2) + (s.uy - uy).powi(2);
-            norm += ux * ux + uy * uy;
-        }
-    }
-    Ok(((e / norm).sqrt(), steps))
+    Ok((flows::taylor_green_error(&lat.fields(), n, 1, u0 * d), steps))
 }
 
 /// The Taylor–Green family.

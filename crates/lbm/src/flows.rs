@@ -20,6 +20,22 @@ pub fn taylor_green_decay(n: usize, modes: usize, nu: f64, t: f64) -> f64 {
     (-2.0 * nu * k * k * t).exp()
 }
 
+/// Relative L2 error of the velocity in `fields` (an N × N lattice) against the
+/// Taylor–Green vortex of `modes` periods and current amplitude `amplitude` (U times the
+/// decay factor).
+pub fn taylor_green_error(fields: &crate::Fields, n: usize, modes: usize, amplitude: f64) -> f64 {
+    let (mut e, mut norm) = (0.0, 0.0);
+    for iy in 0..n {
+        for ix in 0..n {
+            let (_, ux, uy) = taylor_green(n, modes, amplitude, ix, iy);
+            let s = fields.at(ix, iy);
+            e += (s.ux - ux).powi(2) + (s.uy - uy).powi(2);
+            norm += ux * ux + uy * uy;
+        }
+    }
+    (e / norm).sqrt()
+}
+
 /// Shear wave u_x = U sin(ky), ρ = 1.
 pub fn shear_wave(n: usize, modes: usize, u0: f64, _ix: usize, iy: usize) -> (f64, f64, f64) {
     let k = TAU * modes as f64 / n as f64;

@@ -16,7 +16,7 @@ use shared::scene::{Collision, FluidConfig};
 
 use crate::collision::Operator;
 use crate::error::Result;
-use crate::flows::{taylor_green, taylor_green_decay};
+use crate::flows::{taylor_green, taylor_green_decay, taylor_green_error as taylor_green_error_of};
 use crate::lattice::{Lattice, LatticeConfig};
 
 /// Longest Taylor–Green run per candidate (lattice steps).
@@ -58,17 +58,7 @@ pub fn taylor_green_error(cfg: &FluidConfig, side: f64, dt: f64) -> Option<f64> 
     lattice.set_equilibrium(|ix, iy| taylor_green(n, m, u0, ix, iy));
     lattice.run(steps).ok()?;
     let d = taylor_green_decay(n, m, units.nu_lb, steps as f64);
-    let fields = lattice.fields();
-    let (mut e, mut norm) = (0.0, 0.0);
-    for iy in 0..n {
-        for ix in 0..n {
-            let (_, ux, uy) = taylor_green(n, m, u0 * d, ix, iy);
-            let s = fields.at(ix, iy);
-            e += (s.ux - ux).powi(2) + (s.uy - uy).powi(2);
-            norm += ux * ux + uy * uy;
-        }
-    }
-    let err = (e / norm).sqrt();
+    let err = taylor_green_error_of(&lattice.fields(), n, m, u0 * d);
     err.is_finite().then_some(err)
 }
 

@@ -210,6 +210,18 @@ impl Joint {
         features: Option<&Tensor<2>>,
         gate_noise: Option<&Tensor<2>>,
     ) -> JointOutput {
+        self.forward_timed(batch, features, gate_noise).0
+    }
+
+    /// [`Self::forward_with`], also returning the wall seconds of the EGNN part (gates
+    /// included) and of the refinement.
+    pub fn forward_timed(
+        &self,
+        batch: &GraphBatch,
+        features: Option<&Tensor<2>>,
+        gate_noise: Option<&Tensor<2>>,
+    ) -> (JointOutput, f64, f64) {
+        let started = std::time::Instant::now();
         let mut egnn = self.egnn.forward(batch);
         let mut log_alpha = None;
         if let Some(head) = &self.gate {
@@ -235,6 +247,8 @@ impl Joint {
             debug_assert_eq!(la.dims()[0], p);
             log_alpha = Some(la);
         }
+        let egnn_seconds = started.elapsed().as_secs_f64();
+        let started = std::time::Instant::now();
         let correction = match (&self.refinement, features) {
             (Some(r), Some(f)) => Some(r.forward(f.clone()).mul_scalar(batch.scaling.force_scale)),
             _ => None,
@@ -243,6 +257,6 @@ impl Joint {
             Some(c) => egnn.force.clone() + c.clone(),
             None => egnn.force.clone(),
         };
-        JointOutput { egnn, correction, refined, log_alpha }
+        (JointOutput { egnn, correction, refined, log_alpha }, egnn_seconds, started.elapsed().as_secs_f64())
     }
 }

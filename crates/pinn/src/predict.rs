@@ -14,8 +14,8 @@
 //! | triangles | triangles of the predicted network (edges with w > 0) |
 
 use burn::prelude::*;
-use egnn::metrics::{RegressionMetrics, r2};
-use egnn::predict::append_metrics_row;
+use egnn::metrics::RegressionMetrics;
+use egnn::predict::{SnapshotPrediction, append_metrics_row, append_tables};
 use egnn::{GraphBatch, Snapshot};
 use shared::tables::{MetricsTable, PairPredictionsTable, ParticlePredictionsTable};
 use topology::{GraphRef, PersistenceOptions};
@@ -24,25 +24,14 @@ use crate::batch::PinnBatch;
 use crate::error::Result;
 use crate::train::{Trained, device};
 
-/// Predictions for one snapshot, in force units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SnapshotPrediction {
-    /// Recorded step.
-    pub step: u64,
-    /// f̂_ij per pair, in the snapshot's pair order.
-    pub pair_force: Vec<[f64; 2]>,
-    /// F̃_i per particle.
-    pub force: Vec<[f64; 2]>,
-    /// ΔF_i per particle (zeros without a refinement).
-    pub correction: Vec<[f64; 2]>,
-}
-
 fn rows(t: Tensor<2>) -> Vec<[f64; 2]> {
     let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 data");
     v.chunks_exact(2).map(|c| [c[0] as f64, c[1] as f64]).collect()
 }
 
-/// Runs the model on `snapshots`, `batch_size` at a time.
+/// Runs the model on `snapshots`, `batch_size` at a time. The predictions are the egnn
+/// crate's type, with `force` the refined F̃ and `interaction` Σ_j f̂_ij, so its table and
+/// metric helpers apply unchanged.
 pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPrediction> {
     let device = device();
     let mut out = Vec::with_capacity(snapshots.len());
@@ -51,8 +40,7 @@ pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPredic
         let o = trained.model.forward(&batch.graph, batch.features.as_ref());
         let pair = rows(o.egnn.pair_force);
         let force = rows(o.refined);
-        let n = batch.graph.num_nodes();
-        let correction = o.correction.map_or_else(|| vec![[0.0, 0.0]; n], rows);
+        let interaction = rows(o.egnn.interaction);
         let g: &GraphBatch = &batch.graph;
         for (s, snap) in chunk.iter().enumerate() {
             let (n0, n1) = (g.node_offsets[s], g.node_offsets[s + 1]);
@@ -61,7 +49,7 @@ pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPredic
                 step: snap.step,
                 pair_force: pair[p0..p1].to_vec(),
                 force: force[n0..n1].to_vec(),
-                correction: correction[n0..n1].to_vec(),
+                interaction: interaction[n0..n1].to_vec(),
             });
         }
     }
@@ -143,31 +131,11 @@ pub struct SplitMetrics {
     pub topology: Option<TopologyMetrics>,
 }
 
-/// Evaluates predictions of `snapshots` (same order).
+/// Evaluates predictions of `snapshots` (same order): the egnn crate's regression metrics
+/// and the topology-aware ones.
 pub fn evaluate(snapshots: &[&Snapshot], predictions: &[SnapshotPrediction], epsilon: f64) -> Result<SplitMetrics> {
-    let (mut pf, mut tf, mut pp, mut tp) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut all_force, mut all_pairs) = (true, true);
-    for (s, p) in snapshots.iter().zip(predictions) {
-        match &s.force {
-            Some(f) => {
-                tf.extend_from_slice(f);
-                pf.extend_from_slice(&p.force);
-            }
-            None => all_force = false,
-        }
-        match &s.pair_force {
-            Some(f) => {
-                tp.extend_from_slice(f);
-                pp.extend_from_slice(&p.pair_force);
-            }
-            None => all_pairs = false,
-        }
-    }
-    Ok(SplitMetrics {
-        force: if all_force { RegressionMetrics::compute(&pf, &tf) } else { None },
-        pair_r2: if all_pairs { r2(&pp, &tp) } else { None },
-        topology: topology_metrics(snapshots, predictions, epsilon)?,
-    })
+    let (force, pair_r2) = egnn::predict::evaluate(snapshots, predictions);
+    Ok(SplitMetrics { force, pair_r2, topology: topology_metrics(snapshots, predictions, epsilon)? })
 }
 
 /// Appends a `metrics` row with the regression and topology columns.
@@ -218,23 +186,7 @@ pub fn predict_all(
 ) -> Result<()> {
     let refs: Vec<&Snapshot> = snapshots.iter().collect();
     let preds = predict(trained, &refs);
-    for (s, p) in refs.iter().zip(&preds) {
-        for (&[i, j], f) in s.pairs.iter().zip(&p.pair_force) {
-            out.pairs.run.push(run.to_string());
-            out.pairs.step.push(s.step);
-            out.pairs.i.push(i);
-            out.pairs.j.push(j);
-            out.pairs.fx.push(f[0]);
-            out.pairs.fy.push(f[1]);
-        }
-        for (id, f) in p.force.iter().enumerate() {
-            out.particles.run.push(run.to_string());
-            out.particles.step.push(s.step);
-            out.particles.id.push(id as u32);
-            out.particles.fx.push(f[0]);
-            out.particles.fy.push(f[1]);
-        }
-    }
+    append_tables(run, &refs, &preds, &mut out.pairs, &mut out.particles);
     for (name, idx) in [("validation", &trained.split.validation), ("test", &trained.split.test)] {
         if idx.is_empty() {
             continue;

@@ -62,17 +62,10 @@ impl PairForceModel for LearnedForces {
             stress: Some((0..n).map(|i| [input.sigma[0][i], input.sigma[1][i]]).collect()),
         };
         let prediction = predict(&self.trained, &[&snapshot]).pop().ok_or("the model returned no prediction")?;
-        let mut sum = vec![[0.0f64; 2]; n];
-        for (k, (f, p)) in prediction.pair_force.iter().zip(input.pairs).enumerate() {
-            out.pair_f[k] = *f;
-            sum[p.i as usize][0] += f[0];
-            sum[p.i as usize][1] += f[1];
-            sum[p.j as usize][0] -= f[0];
-            sum[p.j as usize][1] -= f[1];
-        }
+        out.pair_f.copy_from_slice(&prediction.pair_force);
         for i in 0..n {
-            out.particle_f[0][i] = prediction.force[i][0] - sum[i][0];
-            out.particle_f[1][i] = prediction.force[i][1] - sum[i][1];
+            out.particle_f[0][i] = prediction.force[i][0] - prediction.interaction[i][0];
+            out.particle_f[1][i] = prediction.force[i][1] - prediction.interaction[i][1];
         }
         self.evaluations += 1;
         Ok(())

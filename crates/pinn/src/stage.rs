@@ -97,29 +97,39 @@ fn describe(label: &str, t: &Trained, out: &Outputs) -> String {
 pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
     let data = Dataset::load(dir)?;
     let split = Split::from_scene(scene, data.snapshots.len())?;
-    let domain = Domain::of(scene);
-    let mut out = Outputs::default();
-    let baseline_config = PinnConfig::egnn_only(scene);
-    let baseline = train_labelled(&data, &split, domain, &baseline_config, dir, BASELINE)?;
-    predict_all(&baseline, &data.snapshots, BASELINE, "egnn", 0.0, &mut out)?;
-    let baseline_line = describe(BASELINE, &baseline, &out);
-    let full_config = PinnConfig::from_scene(scene);
-    let full = train_labelled(&data, &split, domain, &full_config, dir, FULL)?;
-    let mut full_out = Outputs::default();
-    predict_all(&full, &data.snapshots, FULL, "full", full_config.lambda_topo, &mut full_out)?;
-    let full_line = describe(FULL, &full, &full_out);
-    append_outputs(&mut out, full_out);
-    write_outputs(scene, dir, &out)?;
-    write_table1(dir, &out)?;
+    let full = train_labelled(&data, &split, Domain::of(scene), &PinnConfig::from_scene(scene), dir, FULL)?;
+    let lines = baseline_and_outputs(scene, dir, &data, &split, &full)?;
     let t = &full.state.timings;
     Ok(format!(
-        "pinn: {} snapshots ({}/{}/{}), test {full_line}; {baseline_line}; persistence {:.1}% of the full model's training",
+        "pinn: {} snapshots ({}/{}/{}), test {lines}; persistence {:.1}% of the full model's training",
         data.snapshots.len(),
         split.train.len(),
         split.validation.len(),
         split.test.len(),
         100.0 * t.persistence / t.total().max(f64::MIN_POSITIVE)
     ))
+}
+
+/// Trains the EGNN-alone baseline on the split of the trained full model, predicts every
+/// snapshot with both, writes the output tables and Table 1; returns both summaries.
+fn baseline_and_outputs(
+    scene: &shared::Scene,
+    dir: &Path,
+    data: &Dataset,
+    split: &Split,
+    full: &Trained,
+) -> Result<String> {
+    let mut out = Outputs::default();
+    let baseline = train_labelled(data, split, Domain::of(scene), &PinnConfig::egnn_only(scene), dir, BASELINE)?;
+    predict_all(&baseline, &data.snapshots, BASELINE, "egnn", 0.0, &mut out)?;
+    let baseline_line = describe(BASELINE, &baseline, &out);
+    let mut full_out = Outputs::default();
+    predict_all(full, &data.snapshots, FULL, "full", full.config.lambda_topo, &mut full_out)?;
+    let full_line = describe(FULL, full, &full_out);
+    append_outputs(&mut out, full_out);
+    write_outputs(scene, dir, &out)?;
+    write_table1(dir, &out)?;
+    Ok(format!("{full_line}; {baseline_line}"))
 }
 
 /// Appends the rows of `other` to `out` (keeps `out.test`).
@@ -151,20 +161,9 @@ pub fn run_online(scene: &shared::Scene, dir: &Path) -> std::result::Result<Stri
     graph::stage::run_table(scene, &t.particles, &table_path(dir, "particles"), dir, |_, _| {})
         .map_err(|e| crate::Error::MissingInput(format!("graph: {e}")))?;
     let data = Dataset { snapshots: online.snapshots, unmatched_pairs: (0, 0.0) };
-    let split = online.trained.split.clone();
-    let domain = Domain::of(scene);
-    let mut out = Outputs::default();
-    let baseline = train_labelled(&data, &split, domain, &PinnConfig::egnn_only(scene), dir, BASELINE)?;
-    predict_all(&baseline, &data.snapshots, BASELINE, "egnn", 0.0, &mut out)?;
-    let baseline_line = describe(BASELINE, &baseline, &out);
-    let mut full_out = Outputs::default();
-    predict_all(&online.trained, &data.snapshots, FULL, "full", full_config.lambda_topo, &mut full_out)?;
-    let full_line = describe(FULL, &online.trained, &full_out);
-    append_outputs(&mut out, full_out);
-    write_outputs(scene, dir, &out)?;
-    write_table1(dir, &out)?;
+    let lines = baseline_and_outputs(scene, dir, &data, &online.trained.split, &online.trained)?;
     Ok(format!(
-        "pinn (online: {} of {} epochs while simulating): test {full_line}; {baseline_line}",
+        "pinn (online: {} of {} epochs while simulating): test {lines}",
         online.online_epochs, online.trained.state.epochs_done
     ))
 }

@@ -483,29 +483,10 @@ fn batch_loss(
 ) -> Result<StepLoss> {
     let g = &batch.graph;
     let device = g.edge_features.device();
-    let t0 = Instant::now();
-    let out = if model.gate.is_some() || model.communities.is_some() {
-        // Gates change the pair forces inside the EGNN's outputs: one timed pass.
-        let noise = model.gate.as_ref().map(|_| gate_noise(config.seed, step, g.num_pairs(), &device));
-        model.forward_with(g, batch.features.as_ref(), noise.as_ref())
-    } else {
-        let egnn = model.egnn.forward(g);
-        t.egnn += t0.elapsed().as_secs_f64();
-        let t1 = Instant::now();
-        let correction = match (&model.refinement, &batch.features) {
-            (Some(r), Some(f)) => Some(r.forward(f.clone()).mul_scalar(g.scaling.force_scale)),
-            _ => None,
-        };
-        let refined = match &correction {
-            Some(c) => egnn.force.clone() + c.clone(),
-            None => egnn.force.clone(),
-        };
-        t.refinement += t1.elapsed().as_secs_f64();
-        crate::model::JointOutput { egnn, correction, refined, log_alpha: None }
-    };
-    if model.gate.is_some() || model.communities.is_some() {
-        t.egnn += t0.elapsed().as_secs_f64();
-    }
+    let noise = model.gate.as_ref().map(|_| gate_noise(config.seed, step, g.num_pairs(), &device));
+    let (out, egnn_seconds, refinement_seconds) = model.forward_timed(g, batch.features.as_ref(), noise.as_ref());
+    t.egnn += egnn_seconds;
+    t.refinement += refinement_seconds;
 
     let delta = huber.then_some(config.huber_delta);
     let mut data = Tensor::<1>::zeros([1], &device);
