@@ -156,15 +156,16 @@ pub enum Error {
         /// Matrix size.
         nodes: usize,
     },
-    /// The exact transport solver exceeded its pivot limit (it never should).
-    #[error("Ollivier–Ricci curvature of edge ({i}, {j}): transport simplex exceeded {pivots} pivots")]
-    TransportPivots {
+    /// The exact transport solver exceeded its phase limit (it never should: the hop
+    /// metric needs at most three phases).
+    #[error("Ollivier–Ricci curvature of edge ({i}, {j}): exact transport exceeded {phases} phases")]
+    TransportPhases {
         /// Lower endpoint.
         i: u32,
         /// Higher endpoint.
         j: u32,
-        /// The pivot limit.
-        pivots: usize,
+        /// The phase limit.
+        phases: usize,
     },
     /// A figure or report could not be written (or its run directory read).
     #[error("{path}: {message}")]

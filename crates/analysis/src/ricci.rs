@@ -9,7 +9,8 @@
 //! with α = 0.5, neighbour weights w = ‖f_ij‖ (any positive rescaling of the weights,
 //! such as dividing by the snapshot's largest force, leaves μ unchanged), the hop
 //! distance as ground metric (d(x, y) = 1 on an edge) and W₁ solved exactly by the
-//! transportation simplex of [`crate::transport`].
+//! primal-dual transport solver of [`crate::transport`] (at most three phases, since
+//! every ground distance is 1, 2 or 3).
 //!
 //! Mass common to μ_x and μ_y stays put (optimal for W₁ under any metric), so only the
 //! net excess min-cost-flows to the net deficit. All supports lie within one hop of x
@@ -24,8 +25,9 @@ use crate::error::{Error, Result};
 use crate::graph::Graph;
 use crate::transport::{self, TransportWorkspace};
 
-/// Pivot limit per edge (a 60 × 60 problem needs well under a hundred).
-const MAX_PIVOTS: usize = 100_000;
+/// Phase limit per edge: hop distances are 1, 2 or 3, so the primal-dual solver needs at
+/// most three phases; more means a bug, reported as an error rather than a loop.
+const MAX_PHASES: usize = 16;
 
 /// Nodes at hop distance exactly 2 from each node, CSR.
 struct TwoHop {
@@ -83,7 +85,7 @@ struct Scratch {
     demand: Vec<f64>,
     src: Vec<u32>,
     dst: Vec<u32>,
-    cost: Vec<f64>,
+    cost: Vec<u8>,
     ws: TransportWorkspace,
 }
 
@@ -174,7 +176,7 @@ fn edge_curvature(g: &Graph, hop2: &TwoHop, strength: &[f64], alpha: f64, e: usi
     // Distances from each sink: stamp its closed 2-ball, then read each source.
     let (ms, nd) = (sc.src.len(), sc.dst.len());
     sc.cost.clear();
-    sc.cost.resize(ms * nd, 3.0);
+    sc.cost.resize(ms * nd, 3);
     for (jd, &t) in sc.dst.iter().enumerate() {
         sc.tag = sc.tag.wrapping_add(1);
         if sc.tag == u32::MAX {
@@ -195,11 +197,11 @@ fn edge_curvature(g: &Graph, hop2: &TwoHop, strength: &[f64], alpha: f64, e: usi
         }
         for (is, &s) in sc.src.iter().enumerate() {
             if sc.stamp[s as usize] == tag {
-                sc.cost[is * nd + jd] = sc.dist[s as usize] as f64;
+                sc.cost[is * nd + jd] = sc.dist[s as usize];
             }
         }
     }
-    let w1 = transport::solve(&sc.supply, &sc.demand, &sc.cost, MAX_PIVOTS, &mut sc.ws)
-        .ok_or(Error::TransportPivots { i: x as u32, j: y as u32, pivots: MAX_PIVOTS })?;
+    let w1 = transport::solve(&sc.supply, &sc.demand, &sc.cost, MAX_PHASES, &mut sc.ws)
+        .ok_or(Error::TransportPhases { i: x as u32, j: y as u32, phases: MAX_PHASES })?;
     Ok(1.0 - w1)
 }

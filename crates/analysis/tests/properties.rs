@@ -6,7 +6,7 @@ mod common;
 
 use analysis::community::modularity;
 use analysis::spectral::{self, Solver};
-use analysis::transport::{TransportWorkspace, solve_full};
+use analysis::transport::{TransportWorkspace, solve, solve_full};
 use analysis::{AnalysisConfig, Graph, analyse};
 use common::*;
 use proptest::prelude::*;
@@ -157,15 +157,16 @@ proptest! {
     }
 
     #[test]
-    fn transport_is_certified_by_duality(m in 1usize..9, n in 1usize..9, seed in any::<u64>(), integer in any::<bool>()) {
+    fn transport_is_certified_by_duality(m in 1usize..9, n in 1usize..9, seed in any::<u64>(), hop in any::<bool>()) {
         let mut rng = Rng(seed);
         let mut a: Vec<f64> = (0..m).map(|_| 0.01 + rng.unit()).collect();
         let mut b: Vec<f64> = (0..n).map(|_| 0.01 + rng.unit()).collect();
         let (sa, sb): (f64, f64) = (a.iter().sum(), b.iter().sum());
         a.iter_mut().for_each(|x| *x /= sa);
         b.iter_mut().for_each(|x| *x /= sb);
-        let c: Vec<f64> = (0..m * n).map(|_| if integer { (1 + rng.next() % 3) as f64 } else { rng.unit() * 3.0 }).collect();
-        let t = solve_full(&a, &b, &c, 100_000, &mut TransportWorkspace::default()).unwrap();
+        // Hop-like costs 1..=3, or any costs 0..=20.
+        let c: Vec<u8> = (0..m * n).map(|_| if hop { 1 + (rng.next() % 3) as u8 } else { (rng.next() % 21) as u8 }).collect();
+        let t = solve_full(&a, &b, &c, 10_000, &mut TransportWorkspace::default()).unwrap();
         // Primal feasibility.
         let mut rows = vec![0.0; m];
         let mut cols = vec![0.0; n];
@@ -179,10 +180,56 @@ proptest! {
         // Dual feasibility and equal objectives: optimal by LP duality.
         for i in 0..m {
             for j in 0..n {
-                prop_assert!(t.u[i] + t.v[j] <= c[i * n + j] + 1e-9);
+                prop_assert!(t.u[i] + t.v[j] <= f64::from(c[i * n + j]) + 1e-9);
             }
         }
         prop_assert!((t.cost - t.dual_objective(&a, &b)).abs() < 1e-12);
+        // The cost-only path (which skips the last search) agrees.
+        let cost = solve(&a, &b, &c, 10_000, &mut TransportWorkspace::default()).unwrap();
+        prop_assert!((cost - t.cost).abs() < 1e-12);
+    }
+}
+
+/// Problems wider than one 64-bit word on either side (the bit sets span several words),
+/// hop-like and wide cost ranges: primal feasible, dual feasible, equal objectives.
+#[test]
+fn large_transport_problems_are_certified_by_duality() {
+    let mut ws = TransportWorkspace::default();
+    for (case, (m, n)) in [(70usize, 5usize), (5, 70), (130, 129), (64, 65), (200, 3)].into_iter().enumerate() {
+        for hop in [true, false] {
+            let mut rng = Rng(1000 + case as u64);
+            let mut a: Vec<f64> = (0..m).map(|_| 0.01 + rng.unit()).collect();
+            let mut b: Vec<f64> = (0..n).map(|_| 0.01 + rng.unit()).collect();
+            let (sa, sb): (f64, f64) = (a.iter().sum(), b.iter().sum());
+            a.iter_mut().for_each(|x| *x /= sa);
+            b.iter_mut().for_each(|x| *x /= sb);
+            let c: Vec<u8> =
+                (0..m * n).map(|_| if hop { 1 + (rng.next() % 3) as u8 } else { (rng.next() % 40) as u8 }).collect();
+            let t = solve_full(&a, &b, &c, 10_000, &mut ws).unwrap();
+            let mut rows = vec![0.0; m];
+            let mut cols = vec![0.0; n];
+            for &(i, j, f) in &t.flows {
+                rows[i] += f;
+                cols[j] += f;
+            }
+            for i in 0..m {
+                assert!((rows[i] - a[i]).abs() < 1e-12, "case {case}: row {i}");
+            }
+            for j in 0..n {
+                assert!((cols[j] - b[j]).abs() < 1e-12, "case {case}: column {j}");
+            }
+            for i in 0..m {
+                for j in 0..n {
+                    assert!(t.u[i] + t.v[j] <= f64::from(c[i * n + j]) + 1e-9, "case {case}: dual ({i}, {j})");
+                }
+            }
+            assert!((t.cost - t.dual_objective(&a, &b)).abs() < 1e-12, "case {case}: duality gap");
+            let cost = solve(&a, &b, &c, 10_000, &mut ws).unwrap();
+            assert!((cost - t.cost).abs() < 1e-12, "case {case}: cost-only path");
+            if hop {
+                assert!(t.phases <= 3, "case {case}: {} phases for costs 1..=3", t.phases);
+            }
+        }
     }
 }
 
