@@ -1,10 +1,11 @@
-//! Eigenvector and Katz centrality through rustworkx-core (whose power iterations are
-//! line-for-line NetworkX's), with Katz's α set from the spectral radius.
-
-use std::convert::Infallible;
-
-use rustworkx_core::centrality::{eigenvector_centrality, katz_centrality};
-use rustworkx_core::petgraph::graph::{NodeIndex, UnGraph};
+//! Eigenvector and Katz centrality: NetworkX's power iterations, written on the
+//! compressed rows of [`Graph`].
+//!
+//! rustworkx-core implements the same iterations line for line, but on a petgraph
+//! graph built for each call and with hash-map node weights; at N = 1,000 (mean degree
+//! 28) the pair took about ten times as long as the loops below, which perform the same
+//! arithmetic (only the order of each neighbour sum differs, at round-off). It stays
+//! the cross-check in the tests (`centralities_match_rustworkx`).
 
 use crate::graph::Graph;
 
@@ -12,37 +13,53 @@ use crate::graph::Graph;
 pub const EIGENVECTOR_MAX_ITER: usize = 100;
 /// Retry limit when NetworkX's 100 iterations are not enough.
 pub const EIGENVECTOR_RETRY_ITER: usize = 10_000;
+/// NetworkX's `max_iter` for Katz centrality.
+pub const KATZ_MAX_ITER: usize = 1000;
 /// NetworkX's tolerance (per node) for both power iterations.
 pub const TOL: f64 = 1e-6;
 /// Katz's α as a fraction of 1/λ_max.
 pub const KATZ_ALPHA_FRACTION: f64 = 0.9;
 
-fn petgraph(g: &Graph) -> UnGraph<(), ()> {
-    let mut pg = UnGraph::<(), ()>::with_capacity(g.node_count(), g.edge_count());
-    for _ in 0..g.node_count() {
-        pg.add_node(());
+/// y = A x (unweighted), as a sum over each node's sorted neighbours.
+fn adjacency_times(g: &Graph, x: &[f64], y: &mut [f64]) {
+    for (v, yv) in y.iter_mut().enumerate() {
+        *yv = g.neighbours(v).iter().map(|&u| x[u as usize]).sum();
     }
-    for &(i, j) in g.edges() {
-        pg.add_edge(NodeIndex::new(i as usize), NodeIndex::new(j as usize), ());
-    }
-    pg
+}
+
+fn l1_change(x: &[f64], last: &[f64]) -> f64 {
+    x.iter().zip(last).map(|(a, b)| (a - b).abs()).sum()
+}
+
+fn l2_normalise(x: &mut [f64]) {
+    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let norm = if norm == 0.0 { 1.0 } else { norm };
+    x.iter_mut().for_each(|v| *v /= norm);
 }
 
 /// NetworkX `eigenvector_centrality(G)` (unweighted): power iteration on A + I from
-/// the all-ones vector, L2-normalised each step, stopping when Σ|x − x_prev| < n·1e-6.
-/// NetworkX raises after 100 iterations; here the iteration is retried up to 10,000
-/// before giving NaN for every node (same fixed point, so converged values agree with
-/// NetworkX's to its tolerance). An edgeless graph gives 1/√n everywhere, as in NetworkX.
+/// the all-ones vector scaled to sum 1, L2-normalised each step, stopping when
+/// Σ|x − x_prev| < n·1e-6. NetworkX raises after 100 iterations; here the iteration is
+/// retried up to 10,000 before giving NaN for every node (same fixed point, so
+/// converged values agree with NetworkX's to its tolerance). An edgeless graph gives
+/// 1/√n everywhere, as in NetworkX.
 pub fn eigenvector(g: &Graph) -> Vec<f64> {
     let n = g.node_count();
     if n == 0 {
         return vec![];
     }
-    let pg = petgraph(g);
-    let one = |_| Ok::<f64, Infallible>(1.0);
+    let mut ax = vec![0.0; n];
     for max_iter in [EIGENVECTOR_MAX_ITER, EIGENVECTOR_RETRY_ITER] {
-        if let Ok(Some(x)) = eigenvector_centrality(&pg, one, Some(max_iter), Some(TOL)) {
-            return x;
+        let mut x = vec![1.0 / n as f64; n];
+        let mut last = vec![0.0; n];
+        for _ in 0..max_iter {
+            last.copy_from_slice(&x);
+            adjacency_times(g, &last, &mut ax);
+            x.iter_mut().zip(&ax).for_each(|(xv, a)| *xv += a);
+            l2_normalise(&mut x);
+            if l1_change(&x, &last) < n as f64 * TOL {
+                return x;
+            }
         }
     }
     vec![f64::NAN; n]
@@ -59,10 +76,18 @@ pub fn katz(g: &Graph, lambda_max: f64) -> Vec<f64> {
         return vec![];
     }
     let alpha = if lambda_max > 0.0 { KATZ_ALPHA_FRACTION / lambda_max } else { 0.0 };
-    let pg = petgraph(g);
-    let one = |_| Ok::<f64, Infallible>(1.0);
-    match katz_centrality(&pg, one, Some(alpha), None, Some(1.0), None, Some(TOL)) {
-        Ok(Some(x)) => x,
-        _ => vec![f64::NAN; n],
+    let mut x = vec![0.0; n];
+    let mut last = vec![0.0; n];
+    for _ in 0..KATZ_MAX_ITER {
+        last.copy_from_slice(&x);
+        adjacency_times(g, &last, &mut x);
+        x.iter_mut().for_each(|v| *v = alpha * *v + 1.0);
+        if l1_change(&x, &last) < n as f64 * TOL {
+            // NetworkX multiplies by 1/‖x‖ here (and divides by ‖x‖ in eigenvector).
+            let s = 1.0 / x.iter().map(|v| v * v).sum::<f64>().sqrt();
+            x.iter_mut().for_each(|v| *v *= s);
+            return x;
+        }
     }
+    vec![f64::NAN; n]
 }

@@ -1,10 +1,10 @@
-//! Laplacian and adjacency eigenvalues with faer: a dense self-adjoint decomposition
-//! for small graphs, faer's Krylov–Schur partial eigen-solver (thick-restart Lanczos
-//! with full re-orthogonalisation) on a matrix-free operator for large ones.
+//! Laplacian and adjacency eigenvalues: faer's dense self-adjoint decomposition for
+//! small graphs, and for large ones a Lanczos iteration written here on the graph's
+//! compressed rows (matrix-free), with full reorthogonalisation and explicit restarts.
 //!
-//! The partial solver finds the eigenvalues of largest magnitude, so each problem is
-//! shifted to put the wanted eigenvalue on top, and the known eigenvector of the
-//! trivial eigenvalue is projected out of the operator:
+//! The iteration finds the largest eigenvalue, so each problem is shifted to put the
+//! wanted eigenvalue on top, and the known eigenvector of the trivial eigenvalue is
+//! projected out of the operator:
 //!
 //! * algebraic connectivity λ₂(L), L = D − A: largest of P(cI − L)P with c = 2·d_max
 //!   (Gershgorin: spec L ⊂ [0, 2d_max]) and P the projector orthogonal to 𝟙;
@@ -13,13 +13,18 @@
 //! * λ_max(A) (for Katz's α): largest of A + d_max·I (spec ⊂ [0, 2d_max], so a
 //!   bipartite graph's −λ_max cannot tie in magnitude).
 //!
+//! Lanczos stops when the Ritz residual ‖Op u − θu‖ = β_k|s_k| is below 10⁻¹¹ of the
+//! spectrum's width; some eigenvalue then lies within that distance of θ (Kahan), and
+//! the Ritz value approaches the top one from below. The top eigenvalue of the small
+//! tridiagonal matrix comes from Sturm-count bisection and its eigenvector from inverse
+//! iteration just above it (where T − θI is definite, so no pivoting is needed). faer
+//! 0.24's Krylov–Schur solver gave the same values but took 50–150 ms per problem at
+//! N = 1,000 (mean degree 28), ten times this iteration.
+//!
 //! Both paths are called only on connected graphs with n ≥ 2 (the callers return 0 for
 //! a disconnected graph, as NetworkX's `algebraic_connectivity` does).
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::matrix_free::LinOp;
-use faer::matrix_free::eigen::{PartialEigenParams, partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch};
-use faer::{Mat, MatMut, MatRef, Par, Side};
+use faer::{Mat, Side};
 
 use crate::error::{Error, Result};
 use crate::graph::Graph;
@@ -27,8 +32,11 @@ use crate::graph::Graph;
 /// Largest n for which [`Solver::Auto`] uses the dense decomposition.
 pub const DENSE_MAX: usize = 200;
 
-/// Restart limit of the partial solver.
-const MAX_RESTARTS: usize = 2000;
+/// Restart limit of the Lanczos iteration.
+const MAX_RESTARTS: usize = 200;
+
+/// Largest Krylov basis kept before an explicit restart (memory: this many vectors).
+const MAX_BASIS: usize = 240;
 
 /// Which eigen-solver to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -97,37 +105,6 @@ impl GraphOp<'_> {
     }
 }
 
-impl LinOp<f64> for GraphOp<'_> {
-    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> faer::dyn_stack::StackReq {
-        faer::dyn_stack::StackReq::EMPTY
-    }
-    fn nrows(&self) -> usize {
-        self.g.node_count()
-    }
-    fn ncols(&self) -> usize {
-        self.g.node_count()
-    }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
-        let n = self.g.node_count();
-        let mut x = vec![0.0; n];
-        let mut y = vec![0.0; n];
-        for c in 0..rhs.ncols() {
-            for i in 0..n {
-                x[i] = rhs[(i, c)];
-            }
-            self.project(&mut x);
-            self.apply_vec(&x, &mut y);
-            self.project(&mut y);
-            for i in 0..n {
-                out[(i, c)] = y[i];
-            }
-        }
-    }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
-        self.apply(out, rhs, par, stack);
-    }
-}
-
 /// Weighted (or unit) degree and D^-½ with the NetworkX convention 0 for degree 0.
 fn inv_sqrt_degrees(g: &Graph, weighted: bool) -> (Vec<f64>, Vec<f64>) {
     let d: Vec<f64> =
@@ -151,31 +128,124 @@ fn start_vector(n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn largest_sparse(op: &GraphOp<'_>, scale: f64, what: &'static str) -> Result<f64> {
-    let n = op.g.node_count();
-    let mut v0 = start_vector(n);
-    op.project(&mut v0);
-    let v0 = faer::Col::<f64>::from_fn(n, |i| v0[i]);
-    let params = PartialEigenParams { min_dim: 32, max_dim: 80, max_restarts: MAX_RESTARTS, ..Default::default() };
-    let par = Par::Seq;
-    let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch(op, 1, par, params));
-    let mut vecs = Mat::<f64>::zeros(n, 1);
-    let mut vals = [0.0f64];
-    let tol = scale * 1e-11;
-    let info = partial_self_adjoint_eigen(
-        vecs.as_mut(),
-        &mut vals,
-        op,
-        v0.as_ref(),
-        tol,
-        par,
-        MemStack::new(&mut mem),
-        params,
-    );
-    if info.n_converged_eigen < 1 {
-        return Err(Error::EigenNotConverged { what, nodes: n, restarts: MAX_RESTARTS });
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Number of eigenvalues of the symmetric tridiagonal (diagonal `a`, off-diagonal `b`)
+/// below `x` (Sturm count through the LDLᵀ pivots).
+fn count_below(a: &[f64], b: &[f64], x: f64) -> usize {
+    let mut count = 0;
+    let mut d = 1.0;
+    for (i, &ai) in a.iter().enumerate() {
+        let off = if i == 0 { 0.0 } else { b[i - 1] * b[i - 1] / d };
+        d = ai - x - off;
+        if d == 0.0 {
+            d = -f64::MIN_POSITIVE;
+        }
+        if d < 0.0 {
+            count += 1;
+        }
     }
-    Ok(vals[0])
+    count
+}
+
+/// Top eigenvalue θ of the tridiagonal and its unit eigenvector.
+fn top_ritz(a: &[f64], b: &[f64]) -> (f64, Vec<f64>) {
+    let k = a.len();
+    let radius = |i: usize| (if i > 0 { b[i - 1].abs() } else { 0.0 }) + (if i + 1 < k { b[i].abs() } else { 0.0 });
+    let mut lo = (0..k).map(|i| a[i] - radius(i)).fold(f64::INFINITY, f64::min);
+    let mut hi = (0..k).map(|i| a[i] + radius(i)).fold(f64::NEG_INFINITY, f64::max);
+    let width = (hi - lo).max(f64::MIN_POSITIVE);
+    while hi - lo > 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(width * 1e-3) {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if count_below(a, b, mid) == k { hi = mid } else { lo = mid }
+    }
+    let theta = hi;
+    // Inverse iteration just above θ: T − σI is negative definite, so the Thomas
+    // elimination needs no pivoting.
+    let sigma = theta + 1e-10 * width;
+    let mut y = vec![1.0; k];
+    for _ in 0..3 {
+        let mut diag: Vec<f64> = a.iter().map(|&ai| ai - sigma).collect();
+        let mut rhs = y.clone();
+        for i in 1..k {
+            let l = b[i - 1] / diag[i - 1];
+            diag[i] -= l * b[i - 1];
+            rhs[i] -= l * rhs[i - 1];
+        }
+        y[k - 1] = rhs[k - 1] / diag[k - 1];
+        for i in (0..k - 1).rev() {
+            y[i] = (rhs[i] - b[i] * y[i + 1]) / diag[i];
+        }
+        let norm = dot(&y, &y).sqrt();
+        y.iter_mut().for_each(|v| *v /= norm);
+    }
+    (theta, y)
+}
+
+/// Largest eigenvalue of `op`, whose spectrum lies in [0, `scale`], by Lanczos with
+/// full reorthogonalisation (classical Gram–Schmidt, twice) and explicit restarts from
+/// the Ritz vector when the basis reaches [`MAX_BASIS`].
+fn largest_sparse(op: &GraphOp<'_>, scale: f64, what: &'static str) -> Result<f64> {
+    largest_sparse_with(op, scale, what, MAX_BASIS)
+}
+
+fn largest_sparse_with(op: &GraphOp<'_>, scale: f64, what: &'static str, max_basis: usize) -> Result<f64> {
+    let n = op.g.node_count();
+    let kmax = n.min(max_basis);
+    let tol = scale * 1e-11;
+    let mut start = start_vector(n);
+    op.project(&mut start);
+    let mut basis: Vec<f64> = Vec::with_capacity(kmax * n);
+    let mut w = vec![0.0; n];
+    let mut x = vec![0.0; n];
+    for _ in 0..MAX_RESTARTS {
+        let norm = dot(&start, &start).sqrt();
+        basis.clear();
+        basis.extend(start.iter().map(|v| v / norm));
+        let (mut alpha, mut beta) = (Vec::with_capacity(kmax), Vec::with_capacity(kmax));
+        for j in 0..kmax {
+            x.copy_from_slice(&basis[j * n..(j + 1) * n]);
+            op.project(&mut x);
+            op.apply_vec(&x, &mut w);
+            op.project(&mut w);
+            for pass in 0..2 {
+                for i in 0..=j {
+                    let q = &basis[i * n..(i + 1) * n];
+                    let h = dot(q, &w);
+                    if pass == 0 && i == j {
+                        alpha.push(h);
+                    }
+                    w.iter_mut().zip(q).for_each(|(wv, qv)| *wv -= h * qv);
+                }
+            }
+            let b = dot(&w, &w).sqrt();
+            let k = j + 1;
+            let last = k == kmax || b <= 1e-3 * tol;
+            if last || (k >= 8 && k % 4 == 0) {
+                let (theta, s) = top_ritz(&alpha, &beta);
+                if b * s[k - 1].abs() <= tol || b <= 1e-3 * tol {
+                    return Ok(theta);
+                }
+                if last {
+                    // Restart from the Ritz vector.
+                    start.fill(0.0);
+                    for (i, &si) in s.iter().enumerate() {
+                        start.iter_mut().zip(&basis[i * n..(i + 1) * n]).for_each(|(u, q)| *u += si * q);
+                    }
+                    op.project(&mut start);
+                    break;
+                }
+            }
+            beta.push(b);
+            basis.extend(w.iter().map(|v| v / b));
+        }
+    }
+    Err(Error::EigenNotConverged { what, nodes: n, restarts: MAX_RESTARTS })
 }
 
 fn dense_eigenvalues(m: Mat<f64>, what: &'static str) -> Result<Vec<f64>> {
@@ -255,4 +325,44 @@ pub fn adjacency_max(g: &Graph, solver: Solver) -> Result<f64> {
     let dmax = (0..n).map(|v| g.degree(v)).max().unwrap_or(0) as f64;
     let op = GraphOp { g, kind: Kind::Adjacency, shift: dmax, dinv: vec![], deflate: None };
     Ok(largest_sparse(&op, 2.0 * dmax, "adjacency spectral radius")? - dmax)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ring of `n` nodes plus chords (i, i·7 + 3 mod n): connected, irregular.
+    fn ring_with_chords(n: u32) -> Graph {
+        let mut edges: Vec<(u32, u32)> = (0..n).map(|i| (i, (i + 1) % n)).collect();
+        for i in 0..n {
+            let j = (i * 7 + 3) % n;
+            let (a, b) = (i.min(j), i.max(j));
+            if a != b && b != a + 1 && !(a == 0 && b == n - 1) && !edges.contains(&(a, b)) && !edges.contains(&(b, a)) {
+                edges.push((a, b));
+            }
+        }
+        Graph::new(n as usize, &edges, None).unwrap()
+    }
+
+    /// A basis far smaller than needed forces many explicit restarts; the value found
+    /// still equals the dense one.
+    #[test]
+    fn restarted_lanczos_matches_the_dense_spectrum() {
+        let g = ring_with_chords(90);
+        let dense = adjacency_max(&g, Solver::Dense).unwrap();
+        let dmax = (0..g.node_count()).map(|v| g.degree(v)).max().unwrap() as f64;
+        let op = GraphOp { g: &g, kind: Kind::Adjacency, shift: dmax, dinv: vec![], deflate: None };
+        for basis in [6, 12, 40, 90] {
+            let sparse = largest_sparse_with(&op, 2.0 * dmax, "test", basis).unwrap() - dmax;
+            assert!((sparse - dense).abs() < 1e-8 * dense, "basis {basis}: {sparse} vs dense {dense}");
+        }
+        let c = 2.0 * dmax;
+        let u = vec![1.0 / (g.node_count() as f64).sqrt(); g.node_count()];
+        let op = GraphOp { g: &g, kind: Kind::Laplacian, shift: c, dinv: vec![], deflate: Some(u) };
+        let dense = fiedler_value(&g, Solver::Dense).unwrap();
+        for basis in [6, 12, 40] {
+            let sparse = c - largest_sparse_with(&op, c, "test", basis).unwrap();
+            assert!((sparse - dense).abs() < 1e-8 * (1.0 + dense), "basis {basis}: {sparse} vs dense {dense}");
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! Property tests: invariance under node relabelling, modularity against its
-//! definition, the fused BFS against rustworkx-core, dense against sparse eigen-solvers,
-//! exact transport certified by duality.
+//! definition, the fused BFS and the eigenvector/Katz iterations against rustworkx-core,
+//! dense against sparse eigen-solvers, exact transport certified by duality.
 
 mod common;
 
@@ -153,6 +153,29 @@ proptest! {
         for v in 0..g.node_count() {
             prop_assert!((a.nodes.betweenness[v] - bc[v].unwrap()).abs() < 1e-12);
             prop_assert!((a.nodes.closeness[v] - cc[v].unwrap()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn centralities_match_rustworkx(g in random_graph()) {
+        use rustworkx_core::centrality::{eigenvector_centrality, katz_centrality};
+        use rustworkx_core::petgraph::graph::UnGraph;
+        let mut pg = UnGraph::<(), ()>::from_edges(g.edges().iter().map(|&(i, j)| (i, j)));
+        while pg.node_count() < g.node_count() {
+            pg.add_node(());
+        }
+        let one = |_| Ok::<f64, std::convert::Infallible>(1.0);
+        let lambda = spectral::adjacency_max(&g, Solver::Auto).unwrap();
+        let alpha = if lambda > 0.0 { analysis::centrality::KATZ_ALPHA_FRACTION / lambda } else { 0.0 };
+        let ev = analysis::centrality::eigenvector(&g);
+        let kz = analysis::centrality::katz(&g, lambda);
+        let rev = eigenvector_centrality(&pg, one, Some(10_000), Some(1e-6)).unwrap();
+        let rkz = katz_centrality(&pg, one, Some(alpha), None, Some(1.0), None, Some(1e-6)).unwrap();
+        if let (Some(rev), Some(rkz)) = (rev, rkz) {
+            for v in 0..g.node_count() {
+                prop_assert!((ev[v] - rev[v]).abs() < 1e-12, "eigenvector {}: {} vs {}", v, ev[v], rev[v]);
+                prop_assert!((kz[v] - rkz[v]).abs() < 1e-12, "katz {}: {} vs {}", v, kz[v], rkz[v]);
+            }
         }
     }
 
