@@ -386,9 +386,10 @@ fn max_flow(m: usize, n: usize, wm: usize, wn: usize, c: &[u8], crumb: f64, ws: 
         let mut v = s_node;
         loop {
             if v == t_node {
-                augment(m, wm, wn, crumb, ws);
-                ws.path.clear();
-                v = s_node;
+                // Go on from the tail of the first arc the augmentation saturated.
+                let e = augment(m, wm, wn, crumb, ws);
+                v = ws.path[e] as usize;
+                ws.path.truncate(e);
                 continue;
             }
             let step = if v == s_node {
@@ -440,7 +441,8 @@ fn kill(m: usize, wm: usize, wn: usize, v: usize, ws: &mut TransportWorkspace) {
 /// Pushes the bottleneck capacity along `ws.path` (S, i, j, i', j', ..., the last sink)
 /// to T and removes what it saturates: an exhausted source or sink, a flow that fell
 /// to zero (the bottleneck is left at exactly 0, as x − x = 0 in floating point).
-fn augment(m: usize, wm: usize, wn: usize, crumb: f64, ws: &mut TransportWorkspace) {
+/// Returns the position in the path of the tail of the first saturated arc.
+fn augment(m: usize, wm: usize, wn: usize, crumb: f64, ws: &mut TransportWorkspace) -> usize {
     let path = std::mem::take(&mut ws.path);
     debug_assert!(path.len() >= 3 && path.len() % 2 == 1);
     let first = path[1] as usize;
@@ -451,13 +453,16 @@ fn augment(m: usize, wm: usize, wn: usize, crumb: f64, ws: &mut TransportWorkspa
         let (j, i) = (path[k] as usize - m, path[k + 1] as usize);
         theta = theta.min(ws.flow[j * m + i]);
     }
+    let mut saturated = usize::MAX;
     ws.left_a[first] -= theta;
     if ws.left_a[first] <= crumb {
         kill(m, wm, wn, first, ws);
+        saturated = 0;
     }
     ws.left_b[last] -= theta;
     if ws.left_b[last] <= crumb {
         kill(m, wm, wn, m + last, ws);
+        saturated = saturated.min(path.len() - 1);
     }
     for k in (1..path.len()).step_by(2) {
         let (i, j) = (path[k] as usize, path[k + 1] as usize - m);
@@ -469,8 +474,12 @@ fn augment(m: usize, wm: usize, wn: usize, crumb: f64, ws: &mut TransportWorkspa
             *f -= theta;
             if *f <= crumb {
                 clear(&mut ws.holds[j * wm..(j + 1) * wm], i2);
+                saturated = saturated.min(k + 1);
             }
         }
     }
     ws.path = path;
+    // The bottleneck is exactly 0 afterwards; should rounding leave it a crumb above,
+    // restart from S.
+    if saturated == usize::MAX { 0 } else { saturated }
 }

@@ -1,7 +1,9 @@
-"""Single-thread timings of python-igraph (and optionally NetworkX) on periodic random
-geometric graphs like the criterion benches' (density 1, mean degree 28).
+"""Single-thread CPU timings of python-igraph (and with --networkx, NetworkX on the full
+set of descriptors the analysis computes, less Ollivier-Ricci, which NetworkX lacks) on
+periodic random geometric graphs like the criterion benches' (density 1, mean degree 28).
 
-    python crates/analysis/benches/reference/igraph_timing.py 1000 5000 [--networkx]
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 \
+        python crates/analysis/benches/reference/igraph_timing.py 1000 5000 [--networkx]
 """
 import sys, time
 import numpy as np
@@ -42,19 +44,43 @@ for arg in [a for a in sys.argv[1:] if not a.startswith("--")]:
     print(f"N={n:6d} igraph total {total:9.4f} s  ({g.ecount()} edges)")
     if "--networkx" in sys.argv:
         import networkx as nx
+        import scipy.sparse.linalg as sla
         G = nx.Graph(); G.add_nodes_from(range(n)); G.add_weighted_edges_from((int(a), int(b), x) for (a, b), x in zip(pairs, w))
+        def lcc_path():
+            # A subgraph view would slow NetworkX down several times over: copy it.
+            H = G if nx.is_connected(G) else G.subgraph(max(nx.connected_components(G), key=len)).copy()
+            return nx.average_shortest_path_length(H)
+        def louvain_all():
+            # The analysis default: 5 seeds, weighted and unweighted, and the modularity of each.
+            for s in range(5):
+                for wt in ("weight", None):
+                    c = nx.community.louvain_communities(G, weight=wt, seed=s)
+                    nx.community.modularity(G, c, weight=wt)
+        def katz():
+            lam = sla.eigsh(nx.to_scipy_sparse_array(G, weight=None, dtype=float), k=1, which="LA")[0][0]
+            return nx.katz_centrality(G, alpha=0.9 / lam, beta=1.0, weight=None, max_iter=1000)
+        def gap(weight):
+            ev = np.linalg.eigvalsh(nx.normalized_laplacian_matrix(G, weight=weight).toarray())
+            return ev[1]
         rows = {
             "betweenness": lambda: nx.betweenness_centrality(G),
             "closeness": lambda: nx.closeness_centrality(G),
-            "avg_shortest_path": lambda: nx.average_shortest_path_length(G),
+            "avg_shortest_path (largest component)": lcc_path,
             "clustering": lambda: nx.average_clustering(G),
             "weighted clustering": lambda: nx.average_clustering(G, weight="weight"),
-            "louvain (one seed)": lambda: nx.community.louvain_communities(G, weight="weight", seed=1),
+            "triangles": lambda: sum(nx.triangles(G).values()) // 3,
+            "assortativity": lambda: nx.degree_assortativity_coefficient(G),
+            "components": lambda: [len(c) for c in nx.connected_components(G)],
+            "rich club (unnormalised)": lambda: nx.rich_club_coefficient(G, normalized=False),
+            "louvain (5 seeds x 2 weightings + modularity)": louvain_all,
             "eigenvector": lambda: nx.eigenvector_centrality(G, max_iter=1000),
+            "katz (alpha = 0.9 / lambda_max)": katz,
             "algebraic_connectivity": lambda: nx.algebraic_connectivity(G, weight=None),
+            "spectral gap (dense, unweighted)": lambda: gap(None),
+            "spectral gap (dense, weighted)": lambda: gap("weight"),
         }
         total = 0.0
         for name, f in rows.items():
             s = t(f); total += s
-            print(f"N={n:6d} networkx {name:34s} {s:9.4f} s")
-        print(f"N={n:6d} networkx total (subset) {total:9.4f} s")
+            print(f"N={n:6d} networkx {name:44s} {s:9.4f} s")
+        print(f"N={n:6d} networkx total (full set without Ollivier-Ricci) {total:9.4f} s")
