@@ -9,9 +9,7 @@
 
 use crate::graph::Graph;
 
-/// NetworkX's `max_iter` for eigenvector centrality.
-pub const EIGENVECTOR_MAX_ITER: usize = 100;
-/// Retry limit when NetworkX's 100 iterations are not enough.
+/// Iteration limit here, where NetworkX's 100 iterations are not enough.
 pub const EIGENVECTOR_RETRY_ITER: usize = 10_000;
 /// NetworkX's `max_iter` for Katz centrality.
 pub const KATZ_MAX_ITER: usize = 1000;
@@ -39,8 +37,8 @@ fn l2_normalise(x: &mut [f64]) {
 
 /// NetworkX `eigenvector_centrality(G)` (unweighted): power iteration on A + I from
 /// the all-ones vector scaled to sum 1, L2-normalised each step, stopping when
-/// Σ|x − x_prev| < n·1e-6. NetworkX raises after 100 iterations; here the iteration is
-/// retried up to 10,000 before giving NaN for every node (same fixed point, so
+/// Σ|x − x_prev| < n·1e-6. NetworkX raises after 100 iterations; here the iteration
+/// goes on up to 10,000 before giving NaN for every node (same fixed point, so
 /// converged values agree with NetworkX's to its tolerance). An edgeless graph gives
 /// 1/√n everywhere, as in NetworkX.
 pub fn eigenvector(g: &Graph) -> Vec<f64> {
@@ -48,18 +46,18 @@ pub fn eigenvector(g: &Graph) -> Vec<f64> {
     if n == 0 {
         return vec![];
     }
+    // NetworkX stops after 100 iterations; iterating on instead of restarting gives
+    // the same sequence, so a graph that converges within 100 gets NetworkX's answer.
     let mut ax = vec![0.0; n];
-    for max_iter in [EIGENVECTOR_MAX_ITER, EIGENVECTOR_RETRY_ITER] {
-        let mut x = vec![1.0 / n as f64; n];
-        let mut last = vec![0.0; n];
-        for _ in 0..max_iter {
-            last.copy_from_slice(&x);
-            adjacency_times(g, &last, &mut ax);
-            x.iter_mut().zip(&ax).for_each(|(xv, a)| *xv += a);
-            l2_normalise(&mut x);
-            if l1_change(&x, &last) < n as f64 * TOL {
-                return x;
-            }
+    let mut x = vec![1.0 / n as f64; n];
+    let mut last = vec![0.0; n];
+    for _ in 0..EIGENVECTOR_RETRY_ITER {
+        last.copy_from_slice(&x);
+        adjacency_times(g, &last, &mut ax);
+        x.iter_mut().zip(&ax).for_each(|(xv, a)| *xv += a);
+        l2_normalise(&mut x);
+        if l1_change(&x, &last) < n as f64 * TOL {
+            return x;
         }
     }
     vec![f64::NAN; n]

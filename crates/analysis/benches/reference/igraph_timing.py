@@ -35,8 +35,9 @@ for arg in [a for a in sys.argv[1:] if not a.startswith("--")]:
         "louvain (one seed)": lambda: g.community_multilevel(weights="weight"),
         "eigenvector": lambda: g.eigenvector_centrality(),
         "components": lambda: g.connected_components(),
-        "laplacian spectrum (dense, numpy)": lambda: np.linalg.eigvalsh(np.array(g.laplacian(normalized="symmetric"))),
     }
+    if n <= 5000:  # O(n^3) and n^2 memory: hours and 3 GB at n = 20,000
+        rows["laplacian spectrum (dense, numpy)"] = lambda: np.linalg.eigvalsh(np.array(g.laplacian(normalized="symmetric")))
     total = 0.0
     for name, f in rows.items():
         s = t(f); total += s
