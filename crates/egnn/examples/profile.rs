@@ -1,8 +1,7 @@
 //! Where the time of one training step goes, at N particles (default 1000), width 64:
-//! `cargo run --release -p egnn --example profile -- [N]`. Prints medians of repeated runs
-//! of the step's parts and of its elementary operations at the step's shapes.
-
-use std::time::Instant;
+//! `cargo run --release -p egnn --example profile -- [N [K]]` (with K: only K training
+//! steps, for `perf record`). Prints medians of repeated runs
+//! (wall time) of the step's parts and of its elementary operations at the step's shapes.
 
 use burn::module::Module as _;
 use burn::nn::LinearConfig;
@@ -14,11 +13,12 @@ use egnn::optim::clip_global_norm;
 use egnn::train::{TrainingConfig, device, egnn_loss};
 use egnn::{EgnnConfig, GraphBatch, Scaling};
 
+/// Median wall time in ms of `reps` runs of `f` after one warm-up run.
 fn median(mut f: impl FnMut(), reps: usize) -> f64 {
     f();
     let mut t: Vec<f64> = (0..reps)
         .map(|_| {
-            let t0 = Instant::now();
+            let t0 = std::time::Instant::now();
             f();
             t0.elapsed().as_secs_f64() * 1e3
         })
@@ -41,13 +41,29 @@ fn main() {
     let reps = (20_000 / n).clamp(5, 50);
     let mut model = config.model.init(&ad);
     let mut optim = config.optimizer();
+    if let Some(k) = std::env::args().nth(2).and_then(|a| a.parse::<usize>().ok()) {
+        // `profile N K`: K training steps only (for `perf record` and
+        // `benches/reference/alternate.py`), printing each step's wall time in ms.
+        for _ in 0..k {
+            let t0 = std::time::Instant::now();
+            let loss = egnn_loss(&model, &batch, &config, false);
+            let mut grads = GradientsParams::from_grads(loss.backward(), &model);
+            clip_global_norm(&model, &mut grads, 1.0);
+            model = optim.step(1e-3, model.clone(), grads);
+            println!("step_ms {:.3}", t0.elapsed().as_secs_f64() * 1e3);
+        }
+        return;
+    }
     println!("N = {n}, E = {e} directed edges, width 64, {reps} repetitions (median ms)");
+    let mut optim_ms = Vec::new();
     let step = median(
         || {
             let loss = egnn_loss(&model, &batch, &config, false);
             let mut grads = GradientsParams::from_grads(loss.backward(), &model);
             clip_global_norm(&model, &mut grads, 1.0);
+            let t0 = std::time::Instant::now();
             model = optim.step(1e-3, model.clone(), grads);
+            optim_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         },
         reps,
     );
@@ -79,7 +95,29 @@ fn main() {
     println!(
         "train step {step:.2}  forward (autodiff) {fwd:.2}  forward+backward {fwd_bwd:.2}  clip {clip:.2}  forward (no autodiff) {fwd_plain:.2}"
     );
-    println!("optimizer step ≈ {:.2}", step - fwd_bwd - clip.max(0.0));
+    // The same step with burn's own AdamW (ModuleOptimizer), for comparison.
+    let mut burn_optim = burn::optim::AdamWConfig::new().with_weight_decay(1e-4).with_epsilon(1e-8).init();
+    let mut burn_optim_ms = Vec::new();
+    let burn_step = median(
+        || {
+            let loss = egnn_loss(&model, &batch, &config, false);
+            let mut grads = GradientsParams::from_grads(loss.backward(), &model);
+            clip_global_norm(&model, &mut grads, 1.0);
+            let t0 = std::time::Instant::now();
+            model = burn_optim.step(1e-3, model.clone(), grads);
+            burn_optim_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        },
+        reps,
+    );
+    let mid = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "optimizer call alone: egnn::adamw::AdamW {:.2}, burn's AdamW {:.2}; train step with burn's AdamW {burn_step:.2}",
+        mid(optim_ms),
+        mid(burn_optim_ms)
+    );
 
     let d = device();
     let x = Tensor::<2>::random([e, 64], burn::tensor::Distribution::Normal(0.0, 1.0), &d);

@@ -18,8 +18,10 @@
 //! ## Training ([`train`], [`optim`])
 //!
 //! Loss on pair labels and per-particle labels (Huber for the first `huber_epochs`, then
-//! MSE), AdamW with decoupled weight decay, *global* gradient-norm clipping
-//! ([`optim::clip_global_norm`]; burn's own clips per tensor), cosine annealing with warm
+//! MSE), AdamW with decoupled weight decay ([`adamw::AdamW`]: burn's AdamW formulas bit
+//! for bit, in one pass over plain slices instead of burn's per-tensor machinery),
+//! *global* gradient-norm clipping ([`optim::clip_global_norm`]; burn's own clips per
+//! tensor), cosine annealing with warm
 //! restarts ([`optim::CosineWarmRestarts`], a burn `LrScheduler`) with optional optimizer
 //! resets at each restart, input/output scaling fitted on the training split only
 //! ([`data::Scaling`]), early stopping on the validation loss, checkpoints every epoch
@@ -48,7 +50,7 @@
 //!   topological loss with `select` on it), `edge_force [E, 2]`, `interaction`,
 //!   `propulsion`, `force [N, 2]` and the final node features `[N, W]`.
 //! * Losses and training pieces: [`train::data_loss`] (MSE / 2×Huber on scaled residuals),
-//!   [`train::egnn_loss`], [`TrainingConfig::optimizer`] (AdamW),
+//!   [`train::egnn_loss`], [`TrainingConfig::optimizer`] ([`adamw::AdamW`]),
 //!   [`TrainingConfig::scheduler`], [`optim::CosineWarmRestarts::restarted`] (reset the
 //!   optimizer when it is true), [`optim::clip_global_norm`], [`train::shuffled`]
 //!   (deterministic epoch order), [`train::Checkpoint`] (load a trained EGNN with
@@ -110,6 +112,7 @@
 
 #![warn(missing_docs)]
 
+pub mod adamw;
 pub mod data;
 pub mod error;
 pub mod metrics;

@@ -22,7 +22,7 @@
 //! dir/split.json           the snapshot indices of each set
 //! dir/latest               name of the newest complete epoch folder (renamed atomically)
 //! dir/epoch-NNNNNN/        model.bpk (last weights), best.bpk (best validation weights),
-//!                          optimizer.bpk, scheduler.bpk, state.json
+//!                          optimizer.bin (AdamW moments), scheduler.bpk, state.json
 //! ```
 //!
 //! An epoch folder is complete before `latest` points at it, so an interrupted write never
@@ -32,10 +32,11 @@ use std::path::{Path, PathBuf};
 
 use burn::lr_scheduler::{LrScheduler, LrSchedulerRecord};
 use burn::module::Module;
-use burn::optim::{AdamWConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::GradientsParams;
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::adamw::AdamW;
 use crate::data::{GraphBatch, Scaling, Snapshot, Split};
 use crate::error::Error;
 use crate::model::{Egnn, EgnnConfig};
@@ -151,10 +152,10 @@ impl TrainingConfig {
         Ok(())
     }
 
-    /// The AdamW optimizer of this configuration (no per-tensor clipping: see
-    /// [`clip_global_norm`]).
-    pub fn optimizer(&self) -> ModuleOptimizer {
-        AdamWConfig::new().with_weight_decay(self.weight_decay as f32).with_epsilon(self.adam_epsilon as f32).init()
+    /// The AdamW optimizer of this configuration ([`AdamW`]: burn's AdamW formulas, one
+    /// pass over all parameters; no per-tensor clipping: see [`clip_global_norm`]).
+    pub fn optimizer(&self) -> AdamW {
+        AdamW::new(self.weight_decay as f32, self.adam_epsilon as f32)
     }
 
     /// The learning-rate schedule, with cycles of `restart_period` epochs of
@@ -498,7 +499,7 @@ impl Checkpoint {
         dir: &Path,
         model: &Egnn,
         best: &Egnn,
-        optim: &ModuleOptimizer,
+        optim: &AdamW,
         scheduler: &CosineWarmRestarts,
         state: &TrainingState,
     ) -> crate::Result<()> {
@@ -512,8 +513,7 @@ impl Checkpoint {
         model.clone().save_file(&p).map_err(|e| ck_err(&p, e))?;
         let p = ed.join("best.bpk");
         best.clone().save_file(&p).map_err(|e| ck_err(&p, e))?;
-        let p = ed.join("optimizer.bpk");
-        optim.save(&p).map_err(|e| ck_err(&p, e))?;
+        optim.save(&ed.join("optimizer.bin"))?;
         let p = ed.join("scheduler.bpk");
         scheduler.to_record().save(&p).map_err(|e| ck_err(&p, e))?;
         write_atomic(&ed.join("state.json"), to_json(state).as_bytes())?;
@@ -568,14 +568,13 @@ impl Checkpoint {
     fn load_training(
         &self,
         template: &Egnn,
-        optim: ModuleOptimizer,
+        optim: AdamW,
         mut scheduler: CosineWarmRestarts,
         base: &Device,
-    ) -> crate::Result<(Egnn, ModuleOptimizer, CosineWarmRestarts, Egnn, TrainingState)> {
+    ) -> crate::Result<(Egnn, AdamW, CosineWarmRestarts, Egnn, TrainingState)> {
         let p = self.epoch_dir.join("model.bpk");
         let model = template.clone().try_load_file(&p).map_err(|e| ck_err(&p, e))?;
-        let p = self.epoch_dir.join("optimizer.bpk");
-        let optim = optim.load(&p).map_err(|e| ck_err(&p, e))?;
+        let optim = optim.load(&self.epoch_dir.join("optimizer.bin"))?;
         let p = self.epoch_dir.join("scheduler.bpk");
         scheduler.load_record(LrSchedulerRecord::load(&p).map_err(|e| ck_err(&p, e))?);
         let p = self.epoch_dir.join("best.bpk");
