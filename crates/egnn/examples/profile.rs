@@ -27,6 +27,16 @@ fn median(mut f: impl FnMut(), reps: usize) -> f64 {
     t[reps / 2]
 }
 
+/// User + system CPU time of this process in seconds (`/proc/self/stat`, Linux; 100 Hz
+/// ticks), NaN elsewhere.
+fn process_cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> = after.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    // Fields after the command: state(skipped as non-numeric), ppid, ..., utime = 14th, stime = 15th.
+    if f.len() > 12 { (f[10] + f[11]) / 100.0 } else { f64::NAN }
+}
+
 fn main() {
     let n: usize = std::env::args().nth(1).map_or(1000, |a| a.parse().unwrap());
     let scene = shared::Scene::default();
@@ -43,7 +53,9 @@ fn main() {
     let mut optim = config.optimizer();
     if let Some(k) = std::env::args().nth(2).and_then(|a| a.parse::<usize>().ok()) {
         // `profile N K`: K training steps only (for `perf record` and
-        // `benches/reference/alternate.py`), printing each step's wall time in ms.
+        // `benches/reference/alternate.py`), printing each step's wall time in ms and at
+        // the end the mean wall and process CPU time (all threads) per step.
+        let (w0, c0) = (std::time::Instant::now(), process_cpu_s());
         for _ in 0..k {
             let t0 = std::time::Instant::now();
             let loss = egnn_loss(&model, &batch, &config, false);
@@ -52,6 +64,12 @@ fn main() {
             model = optim.step(1e-3, model.clone(), grads);
             println!("step_ms {:.3}", t0.elapsed().as_secs_f64() * 1e3);
         }
+        let per = |x: f64| x / k as f64 * 1e3;
+        println!(
+            "per step: wall {:.1} ms, process cpu {:.1} ms",
+            per(w0.elapsed().as_secs_f64()),
+            per(process_cpu_s() - c0)
+        );
         return;
     }
     println!("N = {n}, E = {e} directed edges, width 64, {reps} repetitions (median ms)");

@@ -263,8 +263,42 @@ pub struct TrainedModel {
 }
 
 /// The CPU device used for training and inference (burn's pure-Rust flex backend).
+///
+/// The first call also applies [`keep_freed_memory`].
 pub fn device() -> Device {
+    keep_freed_memory();
     Device::flex()
+}
+
+/// Makes glibc's `malloc` keep freed blocks of up to 32 MiB for reuse instead of returning
+/// them to the kernel (Linux with glibc only; elsewhere, and after the first call, it does
+/// nothing).
+///
+/// Every new flex tensor buffer is a fresh allocation (a matmul output of `[E, 64]` is
+/// 7 MB at N = 1 000), and by default glibc serves blocks that size with `mmap` or trims
+/// them off the heap top once freed, so each training step faulted its activations in
+/// again: about 10 000 page faults per step at N = 1 000, ~10% of the step on this VM.
+/// `M_MMAP_THRESHOLD` = 32 MiB (glibc's maximum) serves them from the heap and
+/// `M_TRIM_THRESHOLD` = 1 GiB keeps the freed heap mapped; the price is that the process
+/// keeps up to that much freed memory for reuse rather than handing it back.
+pub fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            unsafe extern "C" {
+                fn mallopt(param: i32, value: i32) -> i32;
+            }
+            const M_TRIM_THRESHOLD: i32 = -1;
+            const M_MMAP_THRESHOLD: i32 = -3;
+            // SAFETY: mallopt only changes glibc allocator parameters; both values are in
+            // the documented ranges. A zero return (rejected value) leaves the defaults.
+            unsafe {
+                mallopt(M_MMAP_THRESHOLD, 32 << 20);
+                mallopt(M_TRIM_THRESHOLD, 1 << 30);
+            }
+        });
+    }
 }
 
 /// Options of [`train`] beyond the configuration.
