@@ -12,7 +12,8 @@
 //!
 //! k̄ is the training split's mean degree (a fixed normaliser). W_r h_i and W_s h_j are
 //! computed per node and gathered per edge, which equals a linear layer on the
-//! concatenation [h_i, h_j, a_ij] at a fraction of the cost. The outputs, from the last
+//! concatenation [h_i, h_j, a_ij] at a fraction of the cost; in the first layer, where all
+//! h⁰_i are equal, W_r h⁰ + W_s h⁰ is a single row added to every edge. The outputs, from the last
 //! layer's messages:
 //!
 //! ```text
@@ -91,11 +92,31 @@ impl EgnnLayer {
     /// # Shapes
     /// h `[N, W]` → (h `[N, W]`, m `[E, W]`).
     fn forward(&self, h: Tensor<2>, batch: &GraphBatch, inv_degree: f64) -> (Tensor<2>, Tensor<2>) {
-        let [n, w] = h.dims();
         let hr = self.receiver.forward(h.clone()).select(0, batch.receivers.clone());
         let hs = self.sender.forward(h.clone()).select(0, batch.senders.clone());
         let m = relu(hr + hs + self.attributes.forward(batch.edge_features.clone()));
-        let m = relu(self.message.forward(m));
+        self.update(h, m, batch, inv_degree)
+    }
+
+    /// The first layer, where every particle has the same features h⁰ `[1, W]`: W_r h_i +
+    /// W_s h_j + b₁ is one row for all edges, added by broadcasting instead of two gathers
+    /// (and, in the backward pass, one column sum instead of two scatter-adds). Same
+    /// values as [`Self::forward`] on h⁰ expanded to `[N, W]`.
+    ///
+    /// # Shapes
+    /// h⁰ `[1, W]` → (h `[N, W]`, m `[E, W]`).
+    fn forward_uniform(&self, h0: Tensor<2>, batch: &GraphBatch, inv_degree: f64) -> (Tensor<2>, Tensor<2>) {
+        let node = self.receiver.forward(h0.clone()) + self.sender.forward(h0.clone());
+        let m = relu(self.attributes.forward(batch.edge_features.clone()) + node);
+        self.update(h0, m, batch, inv_degree)
+    }
+
+    /// The second message linear, the aggregation and the residual node update; `h` is
+    /// `[N, W]`, or `[1, W]` when all particles share it (broadcast).
+    fn update(&self, h: Tensor<2>, pre: Tensor<2>, batch: &GraphBatch, inv_degree: f64) -> (Tensor<2>, Tensor<2>) {
+        let n = batch.num_nodes();
+        let w = h.dims()[1];
+        let m = relu(self.message.forward(pre));
         let agg = Tensor::<2>::zeros([n, w], &h.device()).select_assign(
             0,
             batch.receivers.clone(),
@@ -103,8 +124,8 @@ impl EgnnLayer {
             IndexingUpdateOp::Add,
         );
         let agg = agg.mul_scalar(inv_degree);
-        let u = relu(self.node_self.forward(h.clone()) + self.node_aggregate.forward(agg));
-        (h + self.node_out.forward(u), m)
+        let u = relu(self.node_aggregate.forward(agg) + self.node_self.forward(h.clone()));
+        (self.node_out.forward(u) + h, m)
     }
 }
 
@@ -158,12 +179,13 @@ impl Egnn {
         let w = self.width();
         let device = batch.edge_features.device();
         let inv_degree = 1.0 / batch.scaling.mean_degree;
-        let mut h = self.embedding.val().expand([n, w]);
-        let mut m = Tensor::<2>::zeros([2 * p, w], &device);
-        for layer in &self.layers {
-            let (h_new, m_new) = layer.forward(h, batch, inv_degree);
-            h = h_new;
-            m = m_new;
+        let h0 = self.embedding.val();
+        let (mut h, mut m) = match self.layers.first() {
+            Some(first) => first.forward_uniform(h0, batch, inv_degree),
+            None => (h0.expand([n, w]), Tensor::<2>::zeros([2 * p, w], &device)),
+        };
+        for layer in self.layers.iter().skip(1) {
+            (h, m) = layer.forward(h, batch, inv_degree);
         }
         let phi = self.force_out.forward(relu(self.force_hidden.forward(m)));
         let forward = phi.clone().slice(0..p);
