@@ -17,8 +17,12 @@
 //!
 //! # The route (steps named as in Ripser, Bauer 2021)
 //!
-//! 1. Sort the edges (step 2 above) and build sorted adjacency rows by two counting sorts;
-//!    duplicates show up as equal neighbours in a row.
+//! 1. Sort the edges (step 2 above; a stable radix sort on the weight's bits, so ties keep
+//!    id order). Graphs of at least 4,096 nodes get internal vertex labels in breadth-first
+//!    order, so that the rows merged together lie close in memory (pairings depend only on
+//!    edge ranks; every bar names input ids). Build the adjacency rows, sorted by
+//!    neighbour, by one scatter and a sort per row; duplicates show up as equal neighbours
+//!    in a row.
 //! 2. H0 by Kruskal: a union-find over the edges in rank order; an edge joining two
 //!    components kills the younger one (the component whose oldest vertex has the larger
 //!    id: the elder rule, exactly what the standard reduction pairs). These forest edges are
@@ -26,11 +30,15 @@
 //! 3. Triangles are enumerated once by merging sorted neighbour lists. Each triangle
 //!    proposes itself to its latest edge; an edge that receives at least one proposal forms
 //!    an *apparent pair* with the earliest proposer (zero length: both enter at that edge's
-//!    weight). One pass, no reduction.
+//!    weight). One pass, no reduction; the proposals are kept per arc of the two rows being
+//!    merged (in cache) and moved to the edges at the end.
 //! 4. The other edges' coboundary columns are reduced in cohomology (Ripser's
 //!    anti-transposed reduction), from the latest edge to the earliest. A column whose
 //!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
-//!    Otherwise the column is reduced with a binary heap of triangle keys. An apparent
+//!    Otherwise the working column is a sorted vector of triangle keys, and an addition is
+//!    one merge that drops the keys present twice; a working column longer than 256 keys
+//!    is finished with a binary heap instead (an addition then costs the added column's
+//!    length, not the working column's). An apparent
 //!    edge's coboundary is recomputed from the adjacency rows whenever it is added, never
 //!    stored; the reduced columns of the other pivots (a few per cent of the edges) are
 //!    kept, sorted, so adding one is a copy rather than a re-enumeration of a whole
@@ -44,6 +52,15 @@ use crate::error::{Error, Result};
 
 /// "No value" in the per-rank arrays.
 const NONE: u32 = u32::MAX;
+
+/// A working column longer than this is finished with a binary heap rather than by
+/// merges (a merge costs the working column's length, a heap addition the added column's
+/// length times a logarithm; the switch point was set by timing the benchmark graphs).
+const HEAP_SWITCH_LEN: usize = 256;
+
+/// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
+/// in cache whatever their order).
+const RELABEL_MIN_NODES: usize = 4096;
 
 /// A weighted graph, borrowed: node count and edges as three columns (edge id = row).
 ///
@@ -199,6 +216,16 @@ struct Column {
     len: u32,
 }
 
+/// The pivots whose latest edge is one rank: the apparent pair's middle rank, and the
+/// first stored column with such a pivot (its middle rank and index; further ones, rare,
+/// are in the hash map). One cache line answers most lookups.
+#[derive(Debug, Clone, Copy)]
+struct PivotSlot {
+    apparent: u32,
+    stored_mid: u32,
+    stored_col: u32,
+}
+
 /// Who owns a pivot: an apparent pair's edge (coboundary recomputed) or a stored column.
 #[derive(Debug, Clone, Copy)]
 enum Owner {
@@ -206,24 +233,45 @@ enum Owner {
     Stored(Column),
 }
 
+/// Switch points between equivalent code paths (the constants above; tests move them to
+/// check that every path gives the same diagram).
+#[derive(Debug, Clone, Copy)]
+struct Tuning {
+    relabel_min_nodes: usize,
+    heap_switch_len: usize,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Self { relabel_min_nodes: RELABEL_MIN_NODES, heap_switch_len: HEAP_SWITCH_LEN }
+    }
+}
+
 /// Scratch buffers reused across graphs (no allocation per graph once warm).
 #[derive(Default)]
 pub struct Workspace {
+    tuning: Tuning,
     sort: Vec<(u64, u32)>,
+    sort_tmp: Vec<(u64, u32)>,
     rank_edge: Vec<u32>,
     ends: Vec<[u32; 2]>,
     wr: Vec<f64>,
+    label: Vec<u32>,
+    vertex: Vec<u32>,
+    lends: Vec<[u32; 2]>,
     start: Vec<u32>,
+    fwd: Vec<u32>,
     fill: Vec<u32>,
-    tmp_src: Vec<u32>,
-    tmp_rank: Vec<u32>,
+    packed: Vec<u64>,
     nbr: Vec<u32>,
     arank: Vec<u32>,
     parent: Vec<u32>,
     forest: Vec<bool>,
-    apparent: Vec<u32>,
+    best: Vec<u32>,
+    slots: Vec<PivotSlot>,
     cof: Vec<u64>,
     work: Vec<u64>,
+    next: Vec<u64>,
     heap: BinaryHeap<Reverse<u64>>,
     pivots: PivotMap,
     cols: Vec<Column>,
@@ -298,7 +346,8 @@ impl Workspace {
         Ok((diagram, [t0, t1 - t0, t2 - t1, t3 - t2]))
     }
 
-    /// Validates the graph, sorts the edges into ranks and builds the adjacency rows.
+    /// Validates the graph, sorts the edges into ranks, orders the vertices for locality
+    /// and builds the adjacency rows.
     fn load(&mut self, g: GraphRef<'_>) -> Result<()> {
         let m = g.w.len();
         if g.i.len() != m || g.j.len() != m {
@@ -337,7 +386,8 @@ impl Workspace {
             let bits = (w + 0.0).to_bits();
             self.sort.push((!bits, k as u32));
         }
-        self.sort.sort_unstable();
+        // Stable by key, and the edges were pushed in id order: ties stay in id order.
+        radix_sort(&mut self.sort, &mut self.sort_tmp);
 
         self.rank_edge.clear();
         self.ends.clear();
@@ -348,10 +398,41 @@ impl Workspace {
             self.ends.push([a.min(b), a.max(b)]);
             self.wr.push(f64::from_bits(!bits));
         }
-
-        // Adjacency rows sorted by neighbour id, by two counting sorts: arcs bucketed by
-        // target, then scattered by source in target order.
         let n = g.nodes;
+        let relabel = n >= self.tuning.relabel_min_nodes;
+        if relabel {
+            self.breadth_first_order(n);
+        } else {
+            self.identity_order(n);
+        }
+        if let Err(e) = self.build_rows(n) {
+            if !relabel {
+                return Err(e);
+            }
+            // Report the same duplicate as a scan in input order would.
+            self.identity_order(n);
+            self.build_rows(n)?;
+            unreachable!("a duplicate edge is found in any vertex order");
+        }
+        Ok(())
+    }
+
+    /// Local vertex labels equal to the input ids.
+    fn identity_order(&mut self, n: usize) {
+        self.label.clear();
+        self.label.extend(0..n as u32);
+        self.vertex.clear();
+        self.vertex.extend(0..n as u32);
+        self.lends.clear();
+        self.lends.extend_from_slice(&self.ends);
+    }
+
+    /// Local labels in breadth-first order (each component from its smallest id), so that
+    /// neighbours get nearby labels and the adjacency rows merged together lie close in
+    /// memory. Only the memory layout depends on it: every pairing is made on edge ranks,
+    /// and bars name input ids.
+    fn breadth_first_order(&mut self, n: usize) {
+        let m = self.ends.len();
         self.start.clear();
         self.start.resize(n + 1, 0);
         for &[a, b] in &self.ends {
@@ -361,38 +442,89 @@ impl Workspace {
         for v in 0..n {
             self.start[v + 1] += self.start[v];
         }
-        let arcs = 2 * m;
-        self.tmp_src.resize(arcs, 0);
-        self.tmp_rank.resize(arcs, 0);
-        self.nbr.resize(arcs, 0);
-        self.arank.resize(arcs, 0);
+        self.nbr.resize(2 * m, 0);
         self.fill.clear();
         self.fill.extend_from_slice(&self.start[..n]);
-        for (r, &[a, b]) in self.ends.iter().enumerate() {
-            for (src, tgt) in [(a, b), (b, a)] {
-                let slot = self.fill[tgt as usize] as usize;
-                self.fill[tgt as usize] += 1;
-                self.tmp_src[slot] = src;
-                self.tmp_rank[slot] = r as u32;
+        for &[a, b] in &self.ends {
+            self.nbr[self.fill[a as usize] as usize] = b;
+            self.fill[a as usize] += 1;
+            self.nbr[self.fill[b as usize] as usize] = a;
+            self.fill[b as usize] += 1;
+        }
+        self.label.clear();
+        self.label.resize(n, NONE);
+        self.vertex.clear();
+        let mut head = 0;
+        for s in 0..n {
+            if self.label[s] != NONE {
+                continue;
+            }
+            self.label[s] = self.vertex.len() as u32;
+            self.vertex.push(s as u32);
+            while head < self.vertex.len() {
+                let v = self.vertex[head] as usize;
+                head += 1;
+                for a in self.start[v] as usize..self.start[v + 1] as usize {
+                    let x = self.nbr[a] as usize;
+                    if self.label[x] == NONE {
+                        self.label[x] = self.vertex.len() as u32;
+                        self.vertex.push(x as u32);
+                    }
+                }
             }
         }
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.start[..n]);
-        for tgt in 0..n {
-            for slot in self.start[tgt] as usize..self.start[tgt + 1] as usize {
-                let src = self.tmp_src[slot] as usize;
-                let at = self.fill[src] as usize;
-                self.fill[src] += 1;
-                self.nbr[at] = tgt as u32;
-                self.arank[at] = self.tmp_rank[slot];
-            }
+        self.lends.clear();
+        let label = &self.label;
+        self.lends.extend(self.ends.iter().map(|&[a, b]| [label[a as usize], label[b as usize]]));
+    }
+
+    /// Adjacency rows in local labels, sorted by neighbour, by two counting sorts: arcs
+    /// bucketed by target, then scattered by source in target order. Duplicates show up as
+    /// equal neighbours in a row.
+    fn build_rows(&mut self, n: usize) -> Result<()> {
+        let m = self.lends.len();
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for &[a, b] in &self.lends {
+            self.start[a as usize + 1] += 1;
+            self.start[b as usize + 1] += 1;
         }
         for v in 0..n {
+            self.start[v + 1] += self.start[v];
+        }
+        // One scatter by source of (target, rank) packed in a u64, then each row sorted
+        // by target: a single pass of scattered writes, the sorts stay in cache.
+        let arcs = 2 * m;
+        self.packed.clear();
+        self.packed.resize(arcs, 0);
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..n]);
+        for (r, &[a, b]) in self.lends.iter().enumerate() {
+            for (src, tgt) in [(a, b), (b, a)] {
+                let slot = self.fill[src as usize] as usize;
+                self.fill[src as usize] += 1;
+                self.packed[slot] = (tgt as u64) << 32 | r as u64;
+            }
+        }
+        self.nbr.resize(arcs, 0);
+        self.arank.resize(arcs, 0);
+        for v in 0..n {
+            let row = &mut self.packed[self.start[v] as usize..self.start[v + 1] as usize];
+            row.sort_unstable();
+        }
+        for (k, &p) in self.packed.iter().enumerate() {
+            self.nbr[k] = (p >> 32) as u32;
+            self.arank[k] = p as u32;
+        }
+        // `fwd[v]`: the first arc of row v to a larger label.
+        self.fwd.clear();
+        for v in 0..n {
             let (s, e) = (self.start[v] as usize, self.start[v + 1] as usize);
+            self.fwd.push((s + self.nbr[s..e].partition_point(|&x| x <= v as u32)) as u32);
             for a in s + 1..e {
                 if self.nbr[a] == self.nbr[a - 1] {
                     let (x, y) = (self.rank_edge[self.arank[a - 1] as usize], self.rank_edge[self.arank[a] as usize]);
-                    let (lo, hi) = (v as u32, self.nbr[a]);
+                    let (lo, hi) = (self.vertex[v], self.vertex[self.nbr[a] as usize]);
                     return Err(Error::DuplicateEdge {
                         edge: x.max(y) as usize,
                         first: x.min(y) as usize,
@@ -413,13 +545,14 @@ impl Workspace {
         self.forest.clear();
         self.forest.resize(self.ends.len(), false);
         for r in 0..self.ends.len() {
-            let [a, b] = self.ends[r];
+            let [a, b] = self.lends[r];
             let (ra, rb) = (find(&mut self.parent, a), find(&mut self.parent, b));
             if ra == rb {
                 continue;
             }
-            // The root is the component's oldest vertex (smallest id); the younger dies.
-            let (old, young) = (ra.min(rb), ra.max(rb));
+            // The root is the component's oldest vertex (smallest input id); the younger
+            // dies.
+            let (old, young) = if self.vertex[ra as usize] < self.vertex[rb as usize] { (ra, rb) } else { (rb, ra) };
             self.parent[young as usize] = old;
             self.forest[r] = true;
             d.stats.forest_edges += 1;
@@ -431,7 +564,7 @@ impl Workspace {
                     birth: 1.0,
                     death: w,
                     essential: false,
-                    creator: Simplex::Vertex(young),
+                    creator: Simplex::Vertex(self.vertex[young as usize]),
                     destroyer: Some(Simplex::Edge(e)),
                     birth_edge: None,
                     death_edge: Some(e),
@@ -439,7 +572,8 @@ impl Workspace {
             }
         }
         for v in 0..n as u32 {
-            if self.parent[v as usize] == v {
+            let l = self.label[v as usize];
+            if self.parent[l as usize] == l {
                 d.stats.components += 1;
                 d.bars.push(Bar {
                     dim: 0,
@@ -455,50 +589,60 @@ impl Workspace {
         }
     }
 
-    /// Enumerates every triangle once (u < v < x, merging the rows of u and v above v);
-    /// each proposes itself to its latest edge, which keeps the earliest proposer.
+    /// Enumerates every triangle once (u < v < x in local labels, merging the rows of u
+    /// and v above v); each proposes itself to its latest edge, which keeps the earliest
+    /// proposer. The proposals are collected per arc (all three arcs of a triangle lie in
+    /// the two rows being merged, so the writes stay in cache) and moved to the edges once
+    /// at the end.
     fn apparent_pairs(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let m = self.ends.len();
-        self.apparent.clear();
-        self.apparent.resize(m, NONE);
         let n = d.nodes;
+        self.best.clear();
+        self.best.resize(2 * m, NONE);
+        let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
+        let best = &mut self.best[..];
         let mut triangles = 0u64;
         for u in 0..n {
-            let (su, eu) = (self.start[u] as usize, self.start[u + 1] as usize);
-            let row_u = &self.nbr[su..eu];
-            let first = su + row_u.partition_point(|&x| x <= u as u32);
-            for a in first..eu {
-                let v = self.nbr[a] as usize;
-                let r_uv = self.arank[a];
-                let (sv, ev) = (self.start[v] as usize, self.start[v + 1] as usize);
-                let mut b = sv + self.nbr[sv..ev].partition_point(|&x| x <= v as u32);
+            let eu = start[u + 1] as usize;
+            for a in fwd[u] as usize..eu {
+                let v = nbr[a] as usize;
+                let r_uv = ar[a];
+                let (mut b, ev) = (fwd[v] as usize, start[v + 1] as usize);
                 let mut c = a + 1;
                 while c < eu && b < ev {
-                    let (x, y) = (self.nbr[c], self.nbr[b]);
-                    if x < y {
-                        c += 1;
-                    } else if x > y {
-                        b += 1;
-                    } else {
+                    let (x, y) = (nbr[c], nbr[b]);
+                    if x == y {
                         triangles += 1;
-                        let (hi, mid) = max_mid(r_uv, self.arank[c], self.arank[b]);
-                        let slot = &mut self.apparent[hi as usize];
-                        if mid < *slot {
-                            *slot = mid;
-                        }
-                        c += 1;
-                        b += 1;
+                        let (rc, rb) = (ar[c], ar[b]);
+                        // The latest edge's arc and the middle rank.
+                        let (arc, mid) = if r_uv > rc {
+                            if r_uv > rb { (a, rc.max(rb)) } else { (b, r_uv) }
+                        } else if rc > rb {
+                            (c, r_uv.max(rb))
+                        } else {
+                            (b, rc)
+                        };
+                        best[arc] = best[arc].min(mid);
                     }
+                    c += (x <= y) as usize;
+                    b += (y <= x) as usize;
                 }
             }
         }
         d.stats.triangles = triangles;
+        self.slots.clear();
+        self.slots.resize(m, PivotSlot { apparent: NONE, stored_mid: NONE, stored_col: NONE });
+        for u in 0..n {
+            for a in fwd[u] as usize..start[u + 1] as usize {
+                self.slots[ar[a] as usize].apparent = self.best[a];
+            }
+        }
         for r in 0..m {
-            if self.apparent[r] != NONE {
+            if self.slots[r].apparent != NONE {
                 d.stats.apparent_pairs += 1;
                 if opt.keep_zero_length {
                     let e = self.rank_edge[r];
-                    let t = self.triangle(key(r as u32, self.apparent[r]));
+                    let t = self.triangle(key(r as u32, self.slots[r].apparent));
                     d.bars.push(Bar {
                         dim: 1,
                         birth: self.wr[r],
@@ -516,105 +660,92 @@ impl Workspace {
 
     /// Pushes the keys of every triangle containing edge `r` (merge of the full rows).
     fn cofacets(&self, r: u32, out: &mut Vec<u64>) {
-        let [u, v] = self.ends[r as usize];
+        let [u, v] = self.lends[r as usize];
         let (mut a, ea) = (self.start[u as usize] as usize, self.start[u as usize + 1] as usize);
         let (mut b, eb) = (self.start[v as usize] as usize, self.start[v as usize + 1] as usize);
         while a < ea && b < eb {
             let (x, y) = (self.nbr[a], self.nbr[b]);
-            if x < y {
-                a += 1;
-            } else if x > y {
-                b += 1;
-            } else {
+            if x == y {
                 let (hi, mid) = max_mid(r, self.arank[a], self.arank[b]);
                 out.push(key(hi, mid));
-                a += 1;
-                b += 1;
             }
+            a += (x <= y) as usize;
+            b += (y <= x) as usize;
         }
     }
 
     /// The column that owns pivot `t`, if any.
     fn owner(&self, t: u64) -> Option<Owner> {
         let (hi, mid) = ((t >> 32) as u32, t as u32);
-        if self.apparent[hi as usize] == mid {
+        let slot = self.slots[hi as usize];
+        if slot.apparent == mid {
             return Some(Owner::Apparent(hi));
+        }
+        if slot.stored_mid == mid {
+            return Some(Owner::Stored(self.cols[slot.stored_col as usize]));
+        }
+        if slot.stored_mid == NONE {
+            return None;
         }
         self.pivots.get(&t).map(|&c| Owner::Stored(self.cols[c as usize]))
     }
 
+    /// Records that stored column `c` has pivot `t`.
+    fn set_pivot(&mut self, t: u64, c: u32) {
+        let (hi, mid) = ((t >> 32) as usize, t as u32);
+        let slot = &mut self.slots[hi];
+        if slot.stored_mid == NONE {
+            slot.stored_mid = mid;
+            slot.stored_col = c;
+        } else {
+            self.pivots.insert(t, c);
+        }
+    }
+
     /// The cohomology reduction of the columns left after clearing and apparent pairs,
-    /// latest edge first. The working column is a binary heap of triangle keys (added
-    /// columns are pushed, equal keys cancel when popped). The coboundary of an apparent
-    /// edge is recomputed from the adjacency rows each time it is added; the reduced
-    /// columns of the few other pivots are kept, sorted.
+    /// latest edge first. The working column is a sorted vector of triangle keys; adding a
+    /// column is one merge that drops the keys present in both (mod 2). The coboundary of
+    /// an apparent edge is recomputed from the adjacency rows (and sorted) each time it is
+    /// added; the reduced columns of the few other pivots are kept, sorted.
     fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.pivots.clear();
         self.cols.clear();
         self.r_data.clear();
         let first_h1 = d.bars.len();
         let mut work = std::mem::take(&mut self.work);
-        let mut heap = std::mem::take(&mut self.heap);
+        let mut next = std::mem::take(&mut self.next);
         let mut scratch = std::mem::take(&mut self.cof);
+        let mut heap = std::mem::take(&mut self.heap);
         for r in (0..self.ends.len() as u32).rev() {
-            if self.forest[r as usize] || self.apparent[r as usize] != NONE {
+            if self.forest[r as usize] || self.slots[r as usize].apparent != NONE {
                 continue;
             }
             work.clear();
             self.cofacets(r, &mut work);
-            let first = work.iter().min().copied();
+            work.sort_unstable();
             let mut additions = 0u64;
-            let pivot = match first {
-                None => None,
-                Some(t) if self.owner(t).is_none() => Some(t),
-                Some(_) => {
-                    heap.clear();
-                    heap.extend(work.iter().map(|&t| Reverse(t)));
-                    loop {
-                        let Some(t) = pop_pivot(&mut heap) else { break None };
-                        let Some(owner) = self.owner(t) else {
-                            // The rest of the heap, sorted with pairs cancelled, is the
-                            // reduced column (its pivot first).
-                            heap.push(Reverse(t));
-                            let mut rest = std::mem::take(&mut heap).into_vec();
-                            rest.sort_unstable();
-                            work.clear();
-                            cancel_pairs(rest.iter().map(|x| x.0), &mut work);
-                            rest.clear();
-                            heap = BinaryHeap::from(rest);
-                            break Some(t);
-                        };
-                        additions += 1;
-                        // Re-inserting t makes the added column's pivot cancel it.
-                        heap.push(Reverse(t));
-                        match owner {
-                            Owner::Apparent(hi) => {
-                                d.stats.apparent_additions += 1;
-                                scratch.clear();
-                                self.cofacets(hi, &mut scratch);
-                                d.stats.merged_entries += scratch.len() as u64;
-                                heap.extend(scratch.iter().map(|&t| Reverse(t)));
-                            }
-                            Owner::Stored(c) => {
-                                let col = &self.r_data[c.start as usize..(c.start + c.len) as usize];
-                                d.stats.merged_entries += col.len() as u64;
-                                heap.extend(col.iter().map(|&t| Reverse(t)));
-                            }
-                        }
-                    }
+            let pivot = loop {
+                let Some(&t) = work.first() else { break None };
+                let Some(owner) = self.owner(t) else { break Some(t) };
+                if work.len() > self.tuning.heap_switch_len {
+                    break self.reduce_with_heap(&mut work, &mut heap, &mut scratch, &mut additions, &mut d.stats);
                 }
+                additions += 1;
+                let added = self.added_column(owner, &mut scratch, &mut d.stats);
+                // Both start with t, which cancels.
+                merge_mod2(&work[1..], &added[1..], &mut next);
+                std::mem::swap(&mut work, &mut next);
             };
             d.stats.column_additions += additions;
             if additions > 0 {
                 d.stats.reduced_columns += 1;
             } else if pivot.is_some() {
                 d.stats.emergent_pairs += 1;
-                work.sort_unstable();
             }
             if let Some(t) = pivot {
                 let start = self.r_data.len() as u32;
                 self.r_data.extend_from_slice(&work);
-                self.pivots.insert(t, self.cols.len() as u32);
+                self.set_pivot(t, self.cols.len() as u32);
                 self.cols.push(Column { start, len: work.len() as u32 });
             }
             let e = self.rank_edge[r as usize];
@@ -653,8 +784,65 @@ impl Workspace {
         }
         d.bars[first_h1..].reverse();
         self.work = work;
-        self.heap = heap;
+        self.next = next;
         self.cof = scratch;
+        self.heap = heap;
+    }
+
+    /// The keys of the column that owns a pivot: an apparent edge's coboundary
+    /// (recomputed into `scratch` and sorted) or a stored reduced column.
+    fn added_column<'s>(&'s self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
+        let added = match owner {
+            Owner::Apparent(hi) => {
+                stats.apparent_additions += 1;
+                scratch.clear();
+                self.cofacets(hi, scratch);
+                scratch.sort_unstable();
+                &scratch[..]
+            }
+            Owner::Stored(c) => &self.r_data[c.start as usize..(c.start + c.len) as usize],
+        };
+        stats.merged_entries += added.len() as u64;
+        added
+    }
+
+    /// Finishes the reduction of a long working column (sorted, in `work`, its pivot
+    /// owned) with a binary heap: an addition then costs its own length times a logarithm
+    /// instead of the working column's length. Leaves the reduced column in `work` and
+    /// returns its pivot.
+    fn reduce_with_heap(
+        &self,
+        work: &mut Vec<u64>,
+        heap: &mut BinaryHeap<Reverse<u64>>,
+        scratch: &mut Vec<u64>,
+        additions: &mut u64,
+        stats: &mut Stats,
+    ) -> Option<u64> {
+        heap.clear();
+        heap.extend(work.iter().map(|&t| Reverse(t)));
+        loop {
+            let Some(t) = pop_pivot(heap) else {
+                work.clear();
+                return None;
+            };
+            let Some(owner) = self.owner(t) else {
+                // The rest of the heap, sorted (ascending keys) with pairs cancelled, is the
+                // reduced column (its pivot first).
+                heap.push(Reverse(t));
+                let mut rest = std::mem::take(heap).into_vec();
+                rest.sort_unstable_by_key(|x| x.0);
+                work.clear();
+                cancel_pairs(rest.iter().map(|x| x.0), work);
+                rest.clear();
+                *heap = BinaryHeap::from(rest);
+                return Some(t);
+            };
+            *additions += 1;
+            // Re-inserting t makes the added column's pivot cancel it.
+            heap.push(Reverse(t));
+            let added = self.added_column(owner, scratch, stats);
+            heap.extend(added.iter().map(|&t| Reverse(t)));
+        }
     }
 
     /// The triangle with key `t`, by its node ids.
@@ -665,6 +853,40 @@ impl Workspace {
         let mut v = [a, b, x];
         v.sort_unstable();
         Simplex::Triangle(v)
+    }
+}
+
+/// Stable least-significant-digit radix sort of `v` by its `u64` key (8-bit digits for
+/// short inputs, 11-bit ones for long), skipping digits on which all keys agree.
+fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
+    let bits = if v.len() < 1 << 16 { 8 } else { 11 };
+    let buckets = 1usize << bits;
+    let passes = 64_usize.div_ceil(bits);
+    let mut counts = vec![0u32; buckets * passes];
+    for &(k, _) in v.iter() {
+        for p in 0..passes {
+            counts[p * buckets + ((k >> (p * bits)) as usize & (buckets - 1))] += 1;
+        }
+    }
+    tmp.clear();
+    tmp.resize(v.len(), (0, 0));
+    for p in 0..passes {
+        let c = &mut counts[p * buckets..(p + 1) * buckets];
+        if c.iter().any(|&x| x as usize == v.len()) {
+            continue;
+        }
+        let mut sum = 0;
+        for x in c.iter_mut() {
+            let k = *x;
+            *x = sum;
+            sum += k;
+        }
+        for &(k, id) in v.iter() {
+            let d = (k >> (p * bits)) as usize & (buckets - 1);
+            tmp[c[d] as usize] = (k, id);
+            c[d] += 1;
+        }
+        std::mem::swap(v, tmp);
     }
 }
 
@@ -715,6 +937,25 @@ fn cancel_pairs(v: impl Iterator<Item = u64>, out: &mut Vec<u64>) {
     }
 }
 
+/// `out` = the sorted keys in exactly one of the sorted, duplicate-free `a` and `b` (their
+/// sum mod 2). Branch-free: the smaller head is written every step, and kept unless the
+/// heads were equal.
+fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
+    out.clear();
+    out.resize(a.len() + b.len(), 0);
+    let (mut i, mut j, mut k) = (0, 0, 0);
+    while i < a.len() && j < b.len() {
+        let (x, y) = (a[i], b[j]);
+        out[k] = x.min(y);
+        k += (x != y) as usize;
+        i += (x <= y) as usize;
+        j += (y <= x) as usize;
+    }
+    out.truncate(k);
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -727,17 +968,80 @@ mod tests {
     }
 
     #[test]
-    fn cancel_pairs_keeps_odd_counts() {
+    fn merge_mod2_drops_common_keys() {
         let mut out = Vec::new();
-        cancel_pairs([1, 1, 2, 3, 3, 3, 4, 4].into_iter(), &mut out);
-        assert_eq!(out, vec![2, 3]);
+        merge_mod2(&[1, 3, 4, 8], &[2, 3, 8, 9, 10], &mut out);
+        assert_eq!(out, vec![1, 2, 4, 9, 10]);
+        merge_mod2(&[], &[5], &mut out);
+        assert_eq!(out, vec![5]);
+        merge_mod2(&[5, 6], &[5, 6], &mut out);
+        assert!(out.is_empty());
     }
 
     #[test]
-    fn pop_pivot_cancels_mod_2() {
-        let mut h: BinaryHeap<_> = [5u64, 3, 3, 3, 7, 5].into_iter().map(Reverse).collect();
-        assert_eq!(pop_pivot(&mut h), Some(3));
-        assert_eq!(pop_pivot(&mut h), Some(7));
-        assert_eq!(pop_pivot(&mut h), None);
+    fn radix_sort_is_stable_and_sorts_by_key() {
+        let mut rng = crate::generate::SplitMix64::new(3);
+        for len in [0, 1, 5, 300, 70_000] {
+            let mut v: Vec<(u64, u32)> = (0..len).map(|k| (rng.below(50) << (rng.below(4) * 16), k)).collect();
+            let mut expected = v.clone();
+            expected.sort_unstable();
+            radix_sort(&mut v, &mut Vec::new());
+            assert_eq!(v, expected, "length {len}");
+        }
+    }
+
+    fn geometric(
+        n: usize,
+        degree: f64,
+        kind: crate::generate::WeightKind,
+        seed: u64,
+    ) -> crate::generate::GeometricGraph {
+        crate::generate::random_geometric_graph(n, degree, kind, seed)
+    }
+
+    #[test]
+    fn every_vertex_order_and_column_representation_gives_the_same_pairs() {
+        use crate::generate::WeightKind;
+        let keep = PersistenceOptions { keep_zero_length: true };
+        let paths = [(usize::MAX, HEAP_SWITCH_LEN), (0, HEAP_SWITCH_LEN), (0, 0), (usize::MAX, usize::MAX), (0, 8)];
+        for (n, degree, kind, seed) in [
+            (300, 28.0, WeightKind::Uniform, 1),
+            (300, 28.0, WeightKind::Smooth, 2),
+            (5000, 12.0, WeightKind::Uniform, 3),
+        ] {
+            let g = geometric(n, degree, kind, seed);
+            let mut results = Vec::new();
+            for (relabel_min_nodes, heap_switch_len) in paths {
+                let mut ws =
+                    Workspace { tuning: Tuning { relabel_min_nodes, heap_switch_len }, ..Workspace::default() };
+                let d = ws.compute(g.as_ref(), &keep).unwrap();
+                // The workspace, reused, gives the same again.
+                assert_eq!(ws.compute(g.as_ref(), &keep).unwrap(), d);
+                results.push(d);
+            }
+            let long = results[0].stats.column_additions;
+            assert!(long > 0 && results.iter().all(|d| d.bars == results[0].bars), "n = {n} seed {seed}");
+        }
+    }
+
+    #[test]
+    fn a_duplicate_is_reported_alike_in_every_vertex_order() {
+        let g = geometric(5000, 8.0, crate::generate::WeightKind::Uniform, 4);
+        let (mut i, mut j, mut w) = (g.i.clone(), g.j.clone(), g.w.clone());
+        for k in [4000, 17, 9000] {
+            i.push(g.j[k]);
+            j.push(g.i[k]);
+            w.push(0.5);
+        }
+        let graph = GraphRef::new(g.nodes, &i, &j, &w);
+        let errors: Vec<String> = [0, usize::MAX]
+            .into_iter()
+            .map(|relabel_min_nodes| {
+                let mut ws =
+                    Workspace { tuning: Tuning { relabel_min_nodes, ..Tuning::default() }, ..Workspace::default() };
+                ws.compute(graph, &PersistenceOptions::default()).unwrap_err().to_string()
+            })
+            .collect();
+        assert_eq!(errors[0], errors[1]);
     }
 }
