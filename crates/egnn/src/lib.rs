@@ -89,26 +89,56 @@
 //! ## Performance
 //!
 //! One training step (forward, backward, global clipping, AdamW), one snapshot, width 64,
-//! 3 layers, mean degree 27.5, release build, one thread (`RAYON_NUM_THREADS=1`), criterion
-//! medians of `cargo bench -p egnn --bench step -- --warm-up-time 1 --measurement-time 3`
-//! and the PyTorch 2.15 reference of the same model (`benches/reference/egnn_step.py`, one
-//! thread) measured in the same session on this 2-core machine (other jobs running, so
-//! ±30%):
+//! 3 layers, mean degree 27.5, release build (the `bench` profile, i.e. `release` with
+//! line tables), one thread (`RAYON_NUM_THREADS=1`), against the PyTorch 2.15 reference of
+//! the same model (`benches/reference/egnn_step.py`, one thread, its own random graph of
+//! the same density) on this 2-core VM, 2026-12-12 16:00 UTC, with other agents' builds
+//! running (load average 2.5–5). Single runs of either side varied by up to 2× under that
+//! load, so the main figure is `benches/reference/alternate.py`, which alternates rounds of
+//! PyTorch steps and burn steps (`examples/profile N K`) in one session and reports the
+//! ratio of the medians over all steps:
 //!
-//! | N | directed edges | burn-flex step | PyTorch step | ratio |
-//! |---|---|---|---|---|
-//! | 100 | 2 718 | 11.8 ms | 12.1–14.7 ms | 0.8–1.0 |
-//! | 1 000 | 27 586 | 126 ms (quiet rerun; 194 ms under load) | 98–105 ms | 1.2–1.3 |
-//! | 10 000 | 274 870 | 2.07 s | 2.05 s | 1.0 |
+//! | N | directed edges (burn / torch) | burn-flex step | PyTorch step | ratio | rounds × steps |
+//! |---|---|---|---|---|---|
+//! | 100 | 2 718 / 2 706 | 11.8 ms | 21.7 ms | 0.54 | 8 × 30 |
+//! | 1 000 | 27 586 / 27 906 | 162 ms | 184 ms | 0.88 (every round 0.84–0.94) | 8 × 8 |
+//! | 10 000 | 274 870 / 279 430 | 1.88 s | 2.20 s | 0.86 | 3 × 3 |
 //!
-//! Where the time goes at N = 1 000 (`cargo run --release -p egnn --example profile`):
-//! the forward pass costs 31 ms without autodiff but 72 ms on the autodiff device (graph
-//! bookkeeping and saved activations), the backward 27 ms, the AdamW update about 27 ms
-//! (burn's per-parameter dispatch over the 37 parameter tensors: the update itself is
-//! 92 098 numbers); the global clip is under 1 ms. Elementary operations at the step's
-//! shapes: [E, 64]×[64, 64] matmul 3.8 ms, ReLU 0.56 ms, gather 0.62 ms, scatter-add
-//! 0.42 ms. Fusing the per-layer linears into fewer, wider parameter tensors is the next
-//! lever for the optimizer share.
+//! Criterion medians (`cargo bench -p egnn --bench step -- --warm-up-time 1
+//! --measurement-time 3 'train_step/(100|1000)$'`), each run followed by `egnn_step.py
+//! 100 1000`, three times: N = 1 000 burn 121 / 137 / 136 ms vs PyTorch 187 / 149 / 146 ms;
+//! N = 100 burn 10.0 / 9.1 / 16.6 ms vs 26.6 / 22.9 / 15.6 ms. Before the three changes
+//! below, the same alternation gave 1.13–1.22 at N = 1 000 (load 5).
+//!
+//! What changed the ratio, found with `perf record --call-graph dwarf` on `examples/profile
+//! 1000 15`:
+//!
+//! * Page faults. Every new flex buffer is a fresh allocation (zeroed, then copied once to
+//!   align it), and glibc served the 7 MB `[E, 64]` buffers from `mmap` or trimmed them
+//!   off the heap after each step: ~10 000 page faults per step. [`train::device`] now
+//!   sets glibc's mmap and trim thresholds ([`train::keep_freed_memory`]): 205k → 31k
+//!   faults over 20 steps, ratio 1.13–1.22 → 1.05.
+//! * The first layer, where all h⁰_i are equal, adds W_r h⁰ + W_s h⁰ as one broadcast row
+//!   instead of two gathers (and two scatter-adds in the backward); the `[E, W]` zeros that
+//!   seeded m are gone: 1.05 → 1.01 on the same loaded box (0.88 in the table above was a
+//!   later, less loaded session).
+//! * [`adamw::AdamW`] updates all parameters in one pass: the optimizer call takes 0.45 ms
+//!   vs 0.79 ms for burn's AdamW. The earlier estimate of ~27 ms for burn's optimizer was
+//!   a difference of noisy totals, not a measurement; the optimizer was never the problem.
+//!
+//! Where the time goes now (perf, N = 1 000): matmuls 56% (forward 20%, backward 36%; the
+//! 12 `[E, 64]`-sized products of the message and force-head linears, about 4 ms each,
+//! plus ~12% of the step in flex's zero-then-copy allocation of their outputs), ReLU and
+//! adds ~15%, gathers and scatter-adds ~10% (gathers of ≥ 4 MB run on a rayon worker).
+//! The rest of PyTorch's time goes into the same matmuls (MKL, 38% of its step) and into
+//! slower index and ReLU-backward kernels. The profile's "forward (autodiff)" figure
+//! (≈ 2× the plain forward) overstates the forward: a forward on the autodiff device
+//! without a backward keeps faulting in new memory (25k page faults per call vs ~1k per
+//! full step). `cargo run --release -p egnn --example profile` also prints elementary
+//! operations at the step's shapes (quieter moment, load 2.4): `[E, 64]×[64, 64]` linear
+//! 5.6 ms, ReLU 0.61 ms, add 0.57 ms, gather 0.44 ms, scatter-add 0.50 ms, weight-gradient
+//! matmul 3.9 ms. Remaining levers are inside burn-flex (zeroed + copied allocations,
+//! AVX2-only gemm kernels), not in this crate.
 
 #![warn(missing_docs)]
 
