@@ -37,15 +37,14 @@
 //!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
 //!    Otherwise the working column is a sorted vector of triangle keys, and an addition is
 //!    one merge that drops the keys present twice; a working column longer than 256 keys
-//!    is finished with a binary heap instead (an addition then costs the added column's
+//!    is finished with a radix heap instead (an addition then costs the added column's
 //!    length, not the working column's). An apparent
 //!    edge's coboundary is recomputed from the adjacency rows whenever it is added, never
 //!    stored; the reduced columns of the other pivots (a few per cent of the edges) are
 //!    kept, sorted, so adding one is a copy rather than a re-enumeration of a whole
 //!    reduction-matrix column.
 
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::error::{Error, Result};
@@ -272,7 +271,7 @@ pub struct Workspace {
     cof: Vec<u64>,
     work: Vec<u64>,
     next: Vec<u64>,
-    heap: BinaryHeap<Reverse<u64>>,
+    heap: RadixHeap,
     pivots: PivotMap,
     cols: Vec<Column>,
     r_data: Vec<u64>,
@@ -813,35 +812,34 @@ impl Workspace {
     fn reduce_with_heap(
         &self,
         work: &mut Vec<u64>,
-        heap: &mut BinaryHeap<Reverse<u64>>,
+        heap: &mut RadixHeap,
         scratch: &mut Vec<u64>,
         additions: &mut u64,
         stats: &mut Stats,
     ) -> Option<u64> {
-        heap.clear();
-        heap.extend(work.iter().map(|&t| Reverse(t)));
+        heap.reset(work[0]);
+        for &t in work.iter() {
+            heap.push(t);
+        }
         loop {
-            let Some(t) = pop_pivot(heap) else {
+            let Some(t) = heap.pop_odd() else {
                 work.clear();
                 return None;
             };
             let Some(owner) = self.owner(t) else {
-                // The rest of the heap, sorted (ascending keys) with pairs cancelled, is the
-                // reduced column (its pivot first).
-                heap.push(Reverse(t));
-                let mut rest = std::mem::take(heap).into_vec();
-                rest.sort_unstable_by_key(|x| x.0);
+                // The pivot and the rest of the heap, sorted with pairs cancelled, are the
+                // reduced column.
                 work.clear();
-                cancel_pairs(rest.iter().map(|x| x.0), work);
-                rest.clear();
-                *heap = BinaryHeap::from(rest);
+                work.push(t);
+                heap.drain_mod2(work);
                 return Some(t);
             };
             *additions += 1;
-            // Re-inserting t makes the added column's pivot cancel it.
-            heap.push(Reverse(t));
+            // The added column starts with t, which cancels the one left by pop_odd.
             let added = self.added_column(owner, scratch, stats);
-            heap.extend(added.iter().map(|&t| Reverse(t)));
+            for &x in &added[1..] {
+                heap.push(x);
+            }
         }
     }
 
@@ -914,26 +912,86 @@ fn key(hi: u32, mid: u32) -> u64 {
     ((hi as u64) << 32) | mid as u64
 }
 
-/// Pops the smallest key that occurs an odd number of times (mod-2 cancellation).
-fn pop_pivot(heap: &mut BinaryHeap<Reverse<u64>>) -> Option<u64> {
-    loop {
-        let Reverse(t) = heap.pop()?;
-        if heap.peek() == Some(&Reverse(t)) {
-            heap.pop();
-            continue;
-        }
-        return Some(t);
-    }
+/// A radix heap of triangle keys (Ahuja, Mehlhorn, Orlin & Tarjan 1990). It relies on the
+/// keys being monotone, which the reduction guarantees: every key pushed is at least the
+/// last pivot popped (an added column starts at that pivot). Bucket b holds the keys whose
+/// highest bit differing from `last` is bit b − 1, so bucket 0 holds the copies of `last`
+/// and the mod-2 cancellation is the parity of its length. A push is O(1); a pop moves the
+/// keys of one bucket into lower ones.
+#[derive(Debug, Default)]
+struct RadixHeap {
+    last: u64,
+    buckets: Vec<Vec<u64>>,
 }
 
-/// Appends the entries of the sorted sequence `v` that occur an odd number of times.
-fn cancel_pairs(v: impl Iterator<Item = u64>, out: &mut Vec<u64>) {
-    for x in v {
-        if out.last() == Some(&x) {
-            out.pop();
-        } else {
-            out.push(x);
+impl RadixHeap {
+    /// Empties the heap for keys of at least `floor`.
+    fn reset(&mut self, floor: u64) {
+        if self.buckets.is_empty() {
+            self.buckets.resize_with(65, Vec::new);
         }
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        self.last = floor;
+    }
+
+    #[inline]
+    fn bucket(&self, x: u64) -> usize {
+        (64 - (x ^ self.last).leading_zeros()) as usize
+    }
+
+    #[inline]
+    fn push(&mut self, x: u64) {
+        debug_assert!(x >= self.last, "radix heap keys must not decrease");
+        let b = self.bucket(x);
+        self.buckets[b].push(x);
+    }
+
+    /// Removes the smallest key that occurs an odd number of times, with all its copies
+    /// and every smaller key (those occur an even number of times), and returns it.
+    fn pop_odd(&mut self) -> Option<u64> {
+        loop {
+            if self.buckets[0].is_empty() {
+                let i = (1..self.buckets.len()).find(|&i| !self.buckets[i].is_empty())?;
+                let mut keys = std::mem::take(&mut self.buckets[i]);
+                self.last = keys.iter().copied().min().expect("bucket is not empty");
+                // All of them share `last`'s bits from b − 1 up: they land below i.
+                for &x in &keys {
+                    let b = self.bucket(x);
+                    self.buckets[b].push(x);
+                }
+                keys.clear();
+                self.buckets[i] = keys;
+            }
+            let copies = self.buckets[0].len();
+            self.buckets[0].clear();
+            if copies % 2 == 1 {
+                return Some(self.last);
+            }
+        }
+    }
+
+    /// Appends every remaining key that occurs an odd number of times to `out`, sorted,
+    /// and empties the heap.
+    fn drain_mod2(&mut self, out: &mut Vec<u64>) {
+        let from = out.len();
+        for b in &mut self.buckets {
+            out.append(b);
+        }
+        out[from..].sort_unstable();
+        let mut k = from;
+        let mut i = from;
+        while i < out.len() {
+            if i + 1 < out.len() && out[i] == out[i + 1] {
+                i += 2;
+            } else {
+                out[k] = out[i];
+                k += 1;
+                i += 1;
+            }
+        }
+        out.truncate(k);
     }
 }
 
@@ -976,6 +1034,23 @@ mod tests {
         assert_eq!(out, vec![5]);
         merge_mod2(&[5, 6], &[5, 6], &mut out);
         assert!(out.is_empty());
+    }
+
+    #[test]
+    fn radix_heap_pops_odd_keys_in_order_and_drains_mod_2() {
+        let mut h = RadixHeap::default();
+        h.reset(3);
+        for x in [5u64, 3, 3, 3, 7, 5, 1 << 40, 9, 9, 9] {
+            h.push(x);
+        }
+        assert_eq!(h.pop_odd(), Some(3));
+        assert_eq!(h.pop_odd(), Some(7));
+        h.push(8);
+        h.push(1 << 40);
+        let mut out = vec![1];
+        h.drain_mod2(&mut out);
+        assert_eq!(out, vec![1, 8, 9]);
+        assert_eq!(h.pop_odd(), None);
     }
 
     #[test]
