@@ -22,20 +22,32 @@
 //! Used (the route of Ripser, U. Bauer, J. Appl. Comput. Topol. 5, 2021, specialised to
 //! dimension ≤ 2 of a flag complex given as a graph):
 //!
+//! * **Radix sort of the edges** (stable, 11-bit digits on the weight's bits, digits on
+//!   which all keys agree skipped), so equal weights stay in edge-id order.
+//! * **Vertex labels in breadth-first order** for graphs of at least 4,096 nodes: the
+//!   adjacency rows merged together then lie close in memory (the benchmark graphs number
+//!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
+//!   bar names input ids, so the diagram is unchanged (a unit test runs both orders).
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
 //! * **Triangles by merging sorted neighbour lists**: one pass enumerates each triangle
-//!   once (u < v < x) from rows built by two counting sorts.
+//!   once (u < v < x) from rows built by one scatter and a sort per row.
 //! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest
 //!   edge; an edge keeps the earliest proposer, which is then both its first cofacet and a
 //!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
-//!   all H1 pairs and need no column at all.
+//!   all H1 pairs and need no column at all. The proposals are kept per arc of the two
+//!   rows being merged (in cache) and moved to the edges once at the end.
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
-//!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise a
-//!   heap reduction runs. The coboundary of an apparent edge is recomputed from the
-//!   adjacency rows whenever it is added (never stored). The reduced columns of the
-//!   other pivots (1.5 to 10 % of the edges on the benchmark graphs) are stored sorted,
-//!   instead of Ripser's reduction-matrix columns, so adding one is a copy.
+//!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
+//!   is reduced. The working column is a sorted vector and an addition one merge mod 2;
+//!   past 256 keys (the essential and long-lived classes) the column moves to a radix heap
+//!   (the keys pushed never fall below the last pivot, so a monotone queue suffices and
+//!   cancellation is the parity of its lowest bucket). The coboundary of an apparent edge
+//!   is recomputed from the adjacency rows whenever it is added (never stored). The
+//!   reduced columns of the other pivots (1.5 to 10 % of the edges on the benchmark
+//!   graphs) are stored sorted, instead of Ripser's reduction-matrix columns, so adding
+//!   one is a copy. A pivot lookup reads one slot per latest edge (its apparent partner and
+//!   its first stored pivot), a hash map only for further pivots with the same latest edge.
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!
@@ -54,29 +66,36 @@
 //! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box
 //! at density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
 //! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
-//! --example persistence_cputime` (median of blocks, on-CPU time of the thread); giotto-ph 0.2.4
-//! (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and GUDHI 3.13:
-//! `benches/reference/compare.py` (`time.process_time()`), same machine and session. The
-//! machine was a shared 2-core box under a load average of about 15 while this was
-//! measured, which inflates wall times about fivefold (criterion's wall-clock medians in
-//! `benches/persistence.rs` were 3.9 ms at N = 120 smooth against 0.72 ms of CPU time),
-//! so CPU time is reported; it too is likely inflated by the contention.
+//! --example persistence_cputime` (release profile, opt-level 3; median of blocks, on-CPU
+//! time of the thread); giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`,
+//! `collapse_edges=False`, best of 3, 1 at N = 100,000) and GUDHI 3.13:
+//! `benches/reference/compare.py` (`time.process_time()`), run back to back with ours on
+//! the same machine, a shared 2-core box with a load average of about 4 (other builds and
+//! benchmarks running), so every number is inflated and noisy (±15 % between repeats).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ratio | uniform: ours | giotto-ph | ratio |
 //! |---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.72 | 3.1 | 4.3× | 1.9 | 9.2 (GUDHI 4.9) | 2.5× |
-//! | 1,000 | 13,861 | 75,942 | 4.0 | 18 | 4.5× | 22 | 116 | 5.3× |
-//! | 20,000 | 279,899 | 1,527,954 | 130 | 394 | 3.0× | 465 | 1,876 | 4.0× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 1,047 | 2,974 | 2.8× | 2,933 | 11,857 | 4.0× |
+//! | 120 | 1,617 | 8,221 | 0.69 | 3.2 (GUDHI 6.1) | 4.7× | 1.85 | 8.7 (GUDHI 4.9) | 4.7× (2.7× GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 5.3 | 17 | 3.2× | 23 | 113 (GUDHI 55) | 5.0× (2.4× GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 134 | 422 | 3.2× | 425 | 1,903 | 4.5× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 721 | 3,233 | 4.5× | 2,599 | 12,555 | 4.8× |
 //!
-//! The reference timings (fastest of GUDHI, ripser, giotto-ph: 1.6 / 3.7 ms at
-//! N = 120, 0.49 / 2.3 s at 20,000, 3.9 / 16 s at 100,000) put us 2–5.5× ahead: **the 10×
-//! target is not met.** Where the time goes (release, `compute_timed`): at N = 100,000
-//! smooth, sorting and adjacency 0.8 s, the triangle pass 1.7 s, the reduction 1.0 s (wall,
-//! under load); with uniform weights the reduction dominates (7.3 of 9.8 s: 135,000
-//! columns, 1.07 million additions). Next steps, not done: relabel vertices in a
-//! locality-preserving order for the triangle pass, a radix sort of the edges, and
-//! shorter reductions for the essential and long-lived classes.
+//! Against the previous route in the same session (binaries built from both, run
+//! alternately), the radix sort, breadth-first labels and per-arc proposals took
+//! N = 100,000 smooth from 1.1–1.4 s to 0.75 s and uniform from 3.3–4.1 s to 2.8–3.3 s;
+//! below N = 1,000 the change is within noise. The reference timings (fastest of
+//! GUDHI, ripser, giotto-ph on the filer's machine: 1.6 / 3.7 ms at N = 120, 0.49 / 2.3 s at
+//! 20,000, 3.9 / 16 s at 100,000) put us 2–6× ahead: **the 10× target is not met.** Where
+//! the time goes (`--example persistence_phases`, wall clock, min of 3, same load): at
+//! N = 100,000 smooth, load (sort, labels, rows) 0.23–0.46 s, the triangle pass
+//! 0.13–0.21 s, the reduction 0.36–0.52 s; with uniform weights the reduction dominates
+//! (2.3–3.6 of 2.7–4.1 s: 135,000 columns, 1.07 million additions, 42 million keys
+//! merged); at N = 120 the reduction is 0.42 of 0.67 ms smooth (two thirds of its
+//! additions go to the two essential torus classes) and 1.36 of 1.6 ms uniform. Next steps,
+//! not done: a cache of the sorted coboundaries of apparent edges that are added often
+//! (each is re-merged from the rows every time), a shorter route to the essential
+//! classes (their columns are reduced to zero key by key), and fewer passes over the
+//! edges in the load step.
 //!
 //! # Crates
 //!

@@ -52,9 +52,10 @@ use crate::error::{Error, Result};
 /// "No value" in the per-rank arrays.
 const NONE: u32 = u32::MAX;
 
-/// A working column longer than this is finished with a binary heap rather than by
-/// merges (a merge costs the working column's length, a heap addition the added column's
-/// length times a logarithm; the switch point was set by timing the benchmark graphs).
+/// A working column longer than this is finished with a radix heap rather than by merges
+/// (a merge costs the working column's length, a heap addition about the added column's;
+/// the switch point was set by timing the benchmark graphs: 64 and 256 were alike, and
+/// both well ahead of merges only).
 const HEAP_SWITCH_LEN: usize = 256;
 
 /// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
@@ -477,9 +478,8 @@ impl Workspace {
         self.lends.extend(self.ends.iter().map(|&[a, b]| [label[a as usize], label[b as usize]]));
     }
 
-    /// Adjacency rows in local labels, sorted by neighbour, by two counting sorts: arcs
-    /// bucketed by target, then scattered by source in target order. Duplicates show up as
-    /// equal neighbours in a row.
+    /// Adjacency rows in local labels, sorted by neighbour (ties, which are duplicates, by
+    /// rank). Duplicates show up as equal neighbours in a row.
     fn build_rows(&mut self, n: usize) -> Result<()> {
         let m = self.lends.len();
         self.start.clear();
@@ -806,8 +806,8 @@ impl Workspace {
     }
 
     /// Finishes the reduction of a long working column (sorted, in `work`, its pivot
-    /// owned) with a binary heap: an addition then costs its own length times a logarithm
-    /// instead of the working column's length. Leaves the reduced column in `work` and
+    /// owned) with a radix heap: an addition then costs about its own length instead of the
+    /// working column's. Leaves the reduced column in `work` and
     /// returns its pivot.
     fn reduce_with_heap(
         &self,
