@@ -28,6 +28,10 @@
 //!   adjacency rows merged together then lie close in memory (the benchmark graphs number
 //!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
 //!   bar names input ids, so the diagram is unchanged (a unit test runs both orders).
+//! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
+//!   adjacency also as bit rows and an n × n table of arcs, so common neighbours (the
+//!   triangles of the pass below, the coboundaries recomputed in the reduction) come from
+//!   a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
 //! * **Triangles by merging sorted neighbour lists**: one pass enumerates each triangle
@@ -75,7 +79,7 @@
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ratio | uniform: ours | giotto-ph | ratio |
 //! |---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.69 | 3.2 (GUDHI 6.1) | 4.7× | 1.85 | 8.7 (GUDHI 4.9) | 4.7× (2.7× GUDHI) |
+//! | 120 | 1,617 | 8,221 | 0.51 | 3.2 (GUDHI 6.1) | 6.3× | 1.47 | 8.7 (GUDHI 4.9) | 5.9× (3.3× GUDHI) |
 //! | 1,000 | 13,861 | 75,942 | 5.3 | 17 | 3.2× | 23 | 113 (GUDHI 55) | 5.0× (2.4× GUDHI) |
 //! | 20,000 | 279,899 | 1,527,954 | 134 | 422 | 3.2× | 425 | 1,903 | 4.5× |
 //! | 100,000 | 1,400,711 | 7,665,490 | 721 | 3,233 | 4.5× | 2,599 | 12,555 | 4.8× |
@@ -83,15 +87,17 @@
 //! Against the previous route in the same session (binaries built from both, run
 //! alternately), the radix sort, breadth-first labels and per-arc proposals took
 //! N = 100,000 smooth from 1.1–1.4 s to 0.75 s and uniform from 3.3–4.1 s to 2.8–3.3 s;
-//! below N = 1,000 the change is within noise. The reference timings (fastest of
+//! at N = 1,000 the change is within noise; at N = 120 the bit rows took smooth from
+//! 0.68–0.77 to 0.50–0.52 ms and uniform from 1.66–1.76 to 1.41–1.53 ms (N = 120 row of the
+//! table: the bit-row build, with the reference timed minutes earlier). The reference timings (fastest of
 //! GUDHI, ripser, giotto-ph on the filer's machine: 1.6 / 3.7 ms at N = 120, 0.49 / 2.3 s at
 //! 20,000, 3.9 / 16 s at 100,000) put us 2–6× ahead: **the 10× target is not met.** Where
 //! the time goes (`--example persistence_phases`, wall clock, min of 3, same load): at
 //! N = 100,000 smooth, load (sort, labels, rows) 0.23–0.46 s, the triangle pass
 //! 0.13–0.21 s, the reduction 0.36–0.52 s; with uniform weights the reduction dominates
 //! (2.3–3.6 of 2.7–4.1 s: 135,000 columns, 1.07 million additions, 42 million keys
-//! merged); at N = 120 the reduction is 0.42 of 0.67 ms smooth (two thirds of its
-//! additions go to the two essential torus classes) and 1.36 of 1.6 ms uniform. Next steps,
+//! merged); at N = 120 the reduction is 0.34 of 0.51 ms smooth (two thirds of its
+//! additions go to the two essential torus classes) and 1.3 of 1.5 ms uniform. Next steps,
 //! not done: a cache of the sorted coboundaries of apparent edges that are added often
 //! (each is re-merged from the rows every time), a shorter route to the essential
 //! classes (their columns are reduced to zero key by key), and fewer passes over the

@@ -58,6 +58,11 @@ const NONE: u32 = u32::MAX;
 /// both well ahead of merges only).
 const HEAP_SWITCH_LEN: usize = 256;
 
+/// Graphs with at most this many nodes also get their adjacency as bit rows and a dense
+/// node-pair table of arcs (n² entries, 256 KiB at this size), so that common neighbours
+/// are found by a word-wise AND instead of a merge of two rows.
+const BITSET_MAX_NODES: usize = 256;
+
 /// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
 /// in cache whatever their order).
 const RELABEL_MIN_NODES: usize = 4096;
@@ -239,11 +244,16 @@ enum Owner {
 struct Tuning {
     relabel_min_nodes: usize,
     heap_switch_len: usize,
+    bitset_max_nodes: usize,
 }
 
 impl Default for Tuning {
     fn default() -> Self {
-        Self { relabel_min_nodes: RELABEL_MIN_NODES, heap_switch_len: HEAP_SWITCH_LEN }
+        Self {
+            relabel_min_nodes: RELABEL_MIN_NODES,
+            heap_switch_len: HEAP_SWITCH_LEN,
+            bitset_max_nodes: BITSET_MAX_NODES,
+        }
     }
 }
 
@@ -261,6 +271,9 @@ pub struct Workspace {
     lends: Vec<[u32; 2]>,
     start: Vec<u32>,
     fwd: Vec<u32>,
+    words: usize,
+    bits: Vec<u64>,
+    arc_at: Vec<u32>,
     fill: Vec<u32>,
     packed: Vec<u64>,
     nbr: Vec<u32>,
@@ -533,6 +546,22 @@ impl Workspace {
                 }
             }
         }
+        self.words = 0;
+        self.bits.clear();
+        self.arc_at.clear();
+        if n <= self.tuning.bitset_max_nodes {
+            let words = n.div_ceil(64);
+            self.words = words;
+            self.bits.resize(n * words, 0);
+            self.arc_at.resize(n * n, NONE);
+            for u in 0..n {
+                for a in self.start[u] as usize..self.start[u + 1] as usize {
+                    let x = self.nbr[a] as usize;
+                    self.bits[u * words + x / 64] |= 1 << (x % 64);
+                    self.arc_at[u * n + x] = a as u32;
+                }
+            }
+        }
         Ok(())
     }
 
@@ -601,30 +630,55 @@ impl Workspace {
         let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
         let best = &mut self.best[..];
         let mut triangles = 0u64;
-        for u in 0..n {
-            let eu = start[u + 1] as usize;
-            for a in fwd[u] as usize..eu {
-                let v = nbr[a] as usize;
-                let r_uv = ar[a];
-                let (mut b, ev) = (fwd[v] as usize, start[v + 1] as usize);
-                let mut c = a + 1;
-                while c < eu && b < ev {
-                    let (x, y) = (nbr[c], nbr[b]);
-                    if x == y {
-                        triangles += 1;
-                        let (rc, rb) = (ar[c], ar[b]);
-                        // The latest edge's arc and the middle rank.
-                        let (arc, mid) = if r_uv > rc {
-                            if r_uv > rb { (a, rc.max(rb)) } else { (b, r_uv) }
-                        } else if rc > rb {
-                            (c, r_uv.max(rb))
-                        } else {
-                            (b, rc)
-                        };
-                        best[arc] = best[arc].min(mid);
+        // The latest edge's arc and the middle rank of triangle (arcs a, c, b).
+        let latest = |a: usize, c: usize, b: usize| {
+            let (r_uv, rc, rb) = (ar[a], ar[c], ar[b]);
+            if r_uv > rc {
+                if r_uv > rb { (a, rc.max(rb)) } else { (b, r_uv) }
+            } else if rc > rb {
+                (c, r_uv.max(rb))
+            } else {
+                (b, rc)
+            }
+        };
+        if self.words > 0 {
+            let (words, bits, arc_at) = (self.words, &self.bits[..], &self.arc_at[..]);
+            for u in 0..n {
+                for a in fwd[u] as usize..start[u + 1] as usize {
+                    let v = nbr[a] as usize;
+                    let first = (v + 1) / 64;
+                    for w in first..words {
+                        let mut common = bits[u * words + w] & bits[v * words + w];
+                        if w == first {
+                            common &= u64::MAX << ((v + 1) % 64);
+                        }
+                        while common != 0 {
+                            let x = w * 64 + common.trailing_zeros() as usize;
+                            common &= common - 1;
+                            triangles += 1;
+                            let (arc, mid) = latest(a, arc_at[u * n + x] as usize, arc_at[v * n + x] as usize);
+                            best[arc] = best[arc].min(mid);
+                        }
                     }
-                    c += (x <= y) as usize;
-                    b += (y <= x) as usize;
+                }
+            }
+        } else {
+            for u in 0..n {
+                let eu = start[u + 1] as usize;
+                for a in fwd[u] as usize..eu {
+                    let v = nbr[a] as usize;
+                    let (mut b, ev) = (fwd[v] as usize, start[v + 1] as usize);
+                    let mut c = a + 1;
+                    while c < eu && b < ev {
+                        let (x, y) = (nbr[c], nbr[b]);
+                        if x == y {
+                            triangles += 1;
+                            let (arc, mid) = latest(a, c, b);
+                            best[arc] = best[arc].min(mid);
+                        }
+                        c += (x <= y) as usize;
+                        b += (y <= x) as usize;
+                    }
                 }
             }
         }
@@ -660,6 +714,22 @@ impl Workspace {
     /// Pushes the keys of every triangle containing edge `r` (merge of the full rows).
     fn cofacets(&self, r: u32, out: &mut Vec<u64>) {
         let [u, v] = self.lends[r as usize];
+        if self.words > 0 {
+            let (n, words) = (self.start.len() - 1, self.words);
+            let (u, v) = (u as usize, v as usize);
+            for w in 0..words {
+                let mut common = self.bits[u * words + w] & self.bits[v * words + w];
+                while common != 0 {
+                    let x = w * 64 + common.trailing_zeros() as usize;
+                    common &= common - 1;
+                    let (ru, rv) =
+                        (self.arank[self.arc_at[u * n + x] as usize], self.arank[self.arc_at[v * n + x] as usize]);
+                    let (hi, mid) = max_mid(r, ru, rv);
+                    out.push(key(hi, mid));
+                }
+            }
+            return;
+        }
         let (mut a, ea) = (self.start[u as usize] as usize, self.start[u as usize + 1] as usize);
         let (mut b, eb) = (self.start[v as usize] as usize, self.start[v as usize + 1] as usize);
         while a < ea && b < eb {
@@ -1078,7 +1148,15 @@ mod tests {
     fn every_vertex_order_and_column_representation_gives_the_same_pairs() {
         use crate::generate::WeightKind;
         let keep = PersistenceOptions { keep_zero_length: true };
-        let paths = [(usize::MAX, HEAP_SWITCH_LEN), (0, HEAP_SWITCH_LEN), (0, 0), (usize::MAX, usize::MAX), (0, 8)];
+        let paths = [
+            (usize::MAX, HEAP_SWITCH_LEN, 0),
+            (0, HEAP_SWITCH_LEN, 0),
+            (0, 0, 0),
+            (usize::MAX, usize::MAX, 0),
+            (0, 8, 0),
+            (usize::MAX, HEAP_SWITCH_LEN, usize::MAX),
+            (0, 0, usize::MAX),
+        ];
         for (n, degree, kind, seed) in [
             (300, 28.0, WeightKind::Uniform, 1),
             (300, 28.0, WeightKind::Smooth, 2),
@@ -1086,9 +1164,9 @@ mod tests {
         ] {
             let g = geometric(n, degree, kind, seed);
             let mut results = Vec::new();
-            for (relabel_min_nodes, heap_switch_len) in paths {
-                let mut ws =
-                    Workspace { tuning: Tuning { relabel_min_nodes, heap_switch_len }, ..Workspace::default() };
+            for (relabel_min_nodes, heap_switch_len, bitset_max_nodes) in paths {
+                let tuning = Tuning { relabel_min_nodes, heap_switch_len, bitset_max_nodes };
+                let mut ws = Workspace { tuning, ..Workspace::default() };
                 let d = ws.compute(g.as_ref(), &keep).unwrap();
                 // The workspace, reused, gives the same again.
                 assert_eq!(ws.compute(g.as_ref(), &keep).unwrap(), d);
