@@ -7,8 +7,11 @@
 //! once and until it has used 2 s of CPU (at most 5 runs; fast parts in blocks of
 //! 100 ms); the median is printed.
 //!
-//! `cargo run --profile dev -p analysis --example descriptors_cputime -- [N,N,...]`
+//! `cargo run --profile dev -p analysis --example descriptors_cputime -- [N,N,...] [DIR]`
 //! (with `CARGO_PROFILE_DEV_PACKAGE_ANALYSIS_OPT_LEVEL=3`, as the criterion numbers).
+//! With DIR, each graph is also written to `DIR/rgg_N.csv` (`i,j,w` per line), so that
+//! `igraph_timing.py --edges DIR` times the references on the very same graphs: how
+//! many power iterations eigenvector centrality needs, for one, depends on the draw.
 
 use std::hint::black_box;
 
@@ -53,9 +56,18 @@ fn main() {
         .nth(1)
         .map(|s| s.split(',').map(|x| x.parse().expect("N")).collect())
         .unwrap_or(vec![1_000, 5_000]);
+    let dir = std::env::args().nth(2).map(std::path::PathBuf::from);
     println!("n,edges,part,median_cpu_ms");
     for n in sizes {
         let g = rgg::random_geometric(n, 42);
+        if let Some(dir) = &dir {
+            let mut csv = String::new();
+            for (&(i, j), w) in g.edges().iter().zip(g.weights()) {
+                csv.push_str(&format!("{i},{j},{w:e}\n"));
+            }
+            std::fs::create_dir_all(dir).expect("edge list directory");
+            std::fs::write(dir.join(format!("rgg_{n}.csv")), csv).expect("edge list written");
+        }
         let comps = paths::components(&g, false);
         let cfg = AnalysisConfig::default();
         let lambda = spectral::adjacency_max(&g, Solver::Auto).expect("λ_max");

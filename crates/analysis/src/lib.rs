@@ -66,17 +66,27 @@
 //!   length together ([`paths`]). rustworkx-core's betweenness agrees to 1e-12 (a
 //!   property test) but runs its own BFS, uses a lock shared by threads (so its float
 //!   sums depend on scheduling) and its closeness is a hash-map BFS about 6× slower;
-//!   the fused BFS replaces three passes with one and is deterministic.
-//! * Eigenvector and Katz centrality: rustworkx-core (power iterations identical to
-//!   NetworkX's). λ_max for Katz, λ₂ of both Laplacians: faer 0.24, dense
-//!   self-adjoint decomposition up to n = 200, above it faer's Krylov–Schur partial
-//!   solver on shifted, deflated matrix-free operators ([`spectral`]); a test checks
-//!   dense against sparse to 1e-8.
+//!   the fused BFS replaces three passes with one and is deterministic. (A branch-free
+//!   variant of both passes was tried and was no faster.)
+//! * Eigenvector and Katz centrality: NetworkX's power iterations written on the
+//!   compressed rows ([`centrality`]). rustworkx-core has the same iterations line for
+//!   line, but builds a petgraph graph per call and took about ten times as long at
+//!   N = 1,000; it is kept as the reference in a property test (agreement to 1e-12).
+//! * λ₂ of both Laplacians and λ_max for Katz's α: faer 0.24's dense self-adjoint
+//!   decomposition up to n = 200; above it a Lanczos iteration written here
+//!   ([`spectral`]: full reorthogonalisation, Sturm bisection on the tridiagonal,
+//!   restarts from the Ritz vector) on shifted, deflated matrix-free operators. faer's
+//!   Krylov–Schur solver gave the same values at 5–10 times the cost (64–116 ms per
+//!   eigenvalue at N = 1,000 against 3–16 ms). Tests check dense against sparse to 1e-8
+//!   (the values agree to about 1e-13), with forced restarts too.
 //! * Louvain written here after NetworkX's code ([`community`]); no maintained Rust
 //!   crate implements it with NetworkX's rules.
-//! * Ollivier–Ricci with an exact transportation simplex written here ([`transport`]):
-//!   no maintained exact optimal-transport crate in f64 exists, and entropic (Sinkhorn)
-//!   solvers are biased. Its optimality is certified by LP duality in a property test.
+//! * Ollivier–Ricci with an exact transport solver written here ([`transport`]): no
+//!   maintained exact optimal-transport crate in f64 exists, and entropic (Sinkhorn)
+//!   solvers are biased. The hop metric makes every cost 1, 2 or 3, so the primal-dual
+//!   (successive shortest path) method needs two max flows and one shortest-path search
+//!   per edge; its optimality is certified by LP duality in property tests. It replaced
+//!   a transportation simplex (about 17 pivots per edge) at a fifth of the time.
 //! * The ablation statistics ([`stats`]: mean ± sd, paired t-test, paired Cohen's d)
 //!   take the Student t distribution from statrs, a maintained crate whose regularised
 //!   incomplete beta function gives scipy's `ttest_rel` p values to 1e-10 (tested);
@@ -94,27 +104,43 @@
 //!
 //! # Performance
 //!
-//! Criterion (`cargo bench -p analysis --bench descriptors`), periodic random geometric
-//! graphs at density 1 and mean degree 28 (N = 1,000: 14k edges), one rayon thread,
-//! median of 10 samples. Measured on the shared 2-core machine under a load average of
-//! about 15 (other builds running), in the dev profile with this crate at opt-level 3
-//! (`cargo bench --profile dev`, `CARGO_PROFILE_DEV_PACKAGE_ANALYSIS_OPT_LEVEL=3`),
-//! so these are upper bounds, not quiet-machine numbers:
+//! CPU milliseconds, one rayon thread, on periodic random geometric graphs at density 1
+//! and mean degree 28 (`benches/support/rgg.rs`; N = 1,000 / 5,000 / 20,000 have 14.0k
+//! / 70.1k / 280k edges): `examples/descriptors_cputime.rs` (median of up to 5 runs,
+//! fast parts in 100 ms blocks), dev profile with this crate at opt-level 3
+//! (`CARGO_PROFILE_DEV_PACKAGE_ANALYSIS_OPT_LEVEL=3 cargo run --profile dev -p analysis
+//! --example descriptors_cputime -- 1000,5000 DIR`; the criterion bench `descriptors`
+//! covers the same parts at 1,000 and 5,000). python-igraph 1.0 ran right after on the
+//! very same graphs (`OMP_NUM_THREADS=1 benches/reference/igraph_timing.py 1000 5000
+//! --edges DIR`); at N = 20,000 on a NumPy draw of the same kind (one session, igraph
+//! after ours). The machine was shared with two other agents' builds (load average
+//! 4–6), so every number is inflated, ours and the references' alike:
 //!
-//! | part | N = 1,000 | N = 5,000 |
-//! |---|---|---|
-//! | full analysis (all descriptors, nodes, edges) | 9.2 s | 49.7 s |
-//! | fused BFS: betweenness + closeness + mean path | 0.71 s | – |
-//! | Ollivier–Ricci, every edge | 3.4 s | – |
-//! | triangles + clustering (both) | 22 ms | – |
-//! | Louvain, one seed, weighted | 5.7 ms | – |
-//! | algebraic connectivity (sparse) | 262 ms | – |
-//! | spectral gap (sparse) | 150 ms | – |
-//! | λ_max + eigenvector + Katz | 240 ms | – |
+//! | part | N = 1,000 | igraph | N = 5,000 | igraph | N = 20,000 | igraph |
+//! |---|---|---|---|---|---|---|
+//! | **full analysis** (every descriptor, node and edge metric) | **590** | – | **9,677** | – | **189,640** | – |
+//! | fused BFS: betweenness + closeness + mean path | 238 | 265 (173 + 44 + 48) | 6,504 | 9,813 | 135,949 | 263,655 |
+//! | Ollivier–Ricci, every edge (exact W₁) | 268 | – | 1,775 | – | 6,439 | – |
+//! | triangles + clustering (unweighted and Onnela) | 5.8 | 19 (1.2 + 3.7 + 14.2) | 33 | 151 | 234 | 508 |
+//! | Louvain, one seed, weighted | 1.6 | 6.6 | 11 | 77 | 109 | 449 |
+//! | algebraic connectivity | 10.5 | – | 350 | – | 9,947 | – |
+//! | spectral gap, unweighted / weighted | 11.0 / 12.7 | 151 (dense spectrum) | 261 / 369 | 22,032 (dense) | 5,820 / 7,538 | – |
+//! | λ_max (for Katz) | 3.5 | – | 34 | – | 133 | – |
+//! | eigenvector centrality | 2.8 | 4.1 | **61** | **34** | 40 | 165 |
+//! | Katz centrality | 2.6 | – | 12 | – | 51 | – |
 //!
-//! The reference (its machine, full set, CPU seconds): NetworkX 13 s / 342 s,
-//! python-igraph 0.3 s / 9.7 s at N = 1,000 / 5,000. Not yet re-measured quietly here;
-//! N = 20,000 not yet measured.
+//! NetworkX 3.6.1 on the full set less Ollivier–Ricci (which it lacks; `--networkx`),
+//! same session, NumPy-drawn graph: 18.8 s at N = 1,000, so the whole analysis here,
+//! curvature included, is 32× faster (58× on the same set without it). The issue's
+//! reference machine gave NetworkX 342 s and about 7,900 s at N = 5,000 and 20,000,
+//! 35× and 42× the times above.
+//!
+//! Against the targets (every part at least igraph's speed, the whole set 30× NetworkX's):
+//! met everywhere but eigenvector centrality at N = 5,000, which keeps NetworkX's power
+//! iteration on A + I so as to reproduce NetworkX's values: on that graph it needs 473
+//! products (98 at 1,000, 57 at 20,000), where igraph calls ARPACK. The Lanczos iteration
+//! restarts from one Ritz vector, so at N = 20,000 its O(k²n) reorthogonalisation makes
+//! the three Laplacian eigenvalues 23 s; a thick restart is the next step there.
 #![warn(missing_docs)]
 
 pub mod centrality;

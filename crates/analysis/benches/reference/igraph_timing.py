@@ -3,7 +3,10 @@ set of descriptors the analysis computes, less Ollivier-Ricci, which NetworkX la
 periodic random geometric graphs like the criterion benches' (density 1, mean degree 28).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 \
-        python crates/analysis/benches/reference/igraph_timing.py 1000 5000 [--networkx]
+        python crates/analysis/benches/reference/igraph_timing.py 1000 5000 [--networkx] [--edges DIR]
+
+With --edges DIR the graphs are read from DIR/rgg_N.csv (written by the Rust example
+descriptors_cputime), so both sides time the same graphs.
 """
 import sys, time
 import numpy as np
@@ -21,8 +24,14 @@ def rgg(n, seed=42):
 def t(f):
     t0 = time.process_time(); f(); return time.process_time() - t0
 
-for arg in [a for a in sys.argv[1:] if not a.startswith("--")]:
-    n, pairs, w = rgg(int(arg))
+def load(n, path):
+    data = np.loadtxt(path, delimiter=",", ndmin=2)
+    return n, data[:, :2].astype(np.int64), data[:, 2]
+
+edges_dir = sys.argv[sys.argv.index("--edges") + 1] if "--edges" in sys.argv else None
+sizes = [a for i, a in enumerate(sys.argv[1:], 1) if not a.startswith("--") and sys.argv[i - 1] != "--edges"]
+for arg in sizes:
+    n, pairs, w = load(int(arg), f"{edges_dir}/rgg_{arg}.csv") if edges_dir else rgg(int(arg))
     g = ig.Graph(n=n, edges=pairs.tolist()); g.es["weight"] = w
     rows = {
         "betweenness": lambda: g.betweenness(),
