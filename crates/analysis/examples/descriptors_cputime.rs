@@ -20,6 +20,9 @@ use analysis::{AnalysisConfig, Solver, analyse, centrality, clustering, communit
 #[path = "../benches/support/rgg.rs"]
 mod rgg;
 
+/// One timed part of the analysis.
+type Part<'a> = Box<dyn Fn() + 'a>;
+
 fn cpu_ns() -> u64 {
     let mut total = 0;
     for task in std::fs::read_dir("/proc/self/task").expect("Linux /proc") {
@@ -71,7 +74,7 @@ fn main() {
         let comps = paths::components(&g, false);
         let cfg = AnalysisConfig::default();
         let lambda = spectral::adjacency_max(&g, Solver::Auto).expect("λ_max");
-        let parts: Vec<(&str, Box<dyn Fn()>)> = vec![
+        let parts: Vec<(&str, Part)> = vec![
             ("full", Box::new(|| drop(black_box(analyse(&g, None, None, &cfg).expect("analysis"))))),
             ("betweenness+closeness+avg_shortest_path", Box::new(|| drop(black_box(paths::path_metrics(&g, &comps))))),
             ("ollivier_ricci", Box::new(|| drop(black_box(ricci::ollivier_ricci(&g, 0.5).expect("ricci"))))),
