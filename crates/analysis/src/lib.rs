@@ -130,10 +130,10 @@
 //! | Katz centrality | 2.6 | – | 12 | – | 51 | – |
 //!
 //! NetworkX 3.6.1 on the full set less Ollivier–Ricci (which it lacks; `--networkx`),
-//! same session, NumPy-drawn graph: 18.8 s at N = 1,000, so the whole analysis here,
-//! curvature included, is 32× faster (58× on the same set without it). The issue's
-//! reference machine gave NetworkX 342 s and about 7,900 s at N = 5,000 and 20,000,
-//! 35× and 42× the times above.
+//! same session, NumPy-drawn graphs: 18.8 s at N = 1,000 and 451 s at 5,000, so the
+//! whole analysis here, curvature included, is 32× and 47× faster (58× and 57× on the
+//! same set without it). The reference machine gave NetworkX about 7,900 s at
+//! N = 20,000, 42× the time above.
 //!
 //! Against the targets (every part at least igraph's speed, the whole set 30× NetworkX's):
 //! met everywhere but eigenvector centrality at N = 5,000, which keeps NetworkX's power
