@@ -262,6 +262,36 @@ pub struct TrainedModel {
     pub state: TrainingState,
 }
 
+/// burn's device RNG is global to the process; [`seeded_init`] holds this lock between
+/// seeding it and drawing the initial weights.
+static DEVICE_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Reads every float parameter once, which draws the lazily initialised ones.
+struct Materialise;
+
+impl burn::module::ModuleVisitor for Materialise {
+    fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
+        let _ = param.val();
+    }
+}
+
+/// Seeds burn's process-global device RNG with `seed`, builds the model with `init` and
+/// draws all its initial weights, while no other training in the process can seed or
+/// draw from that RNG. burn initialises parameters lazily, on first use, so without the
+/// explicit draw here the weights would be drawn during the first forward pass, outside
+/// any lock, interleaved with other threads' draws. Concurrent trainings (test threads,
+/// the EGNN baseline beside the refined model, ablation jobs) thus each see only their
+/// own seed. Every model initialisation in this workspace goes through here, also those
+/// whose weights a checkpoint then replaces (their draws would otherwise advance the RNG
+/// between another thread's seeding and drawing).
+pub fn seeded_init<M: Module>(device: &Device, seed: u64, init: impl FnOnce() -> M) -> M {
+    let _guard = DEVICE_RNG.lock().unwrap_or_else(|e| e.into_inner());
+    device.seed(seed);
+    let model = init();
+    model.visit(&mut Materialise);
+    model
+}
+
 /// The CPU device used for training and inference (burn's pure-Rust flex backend).
 ///
 /// The first call also applies [`keep_freed_memory`].
@@ -388,8 +418,7 @@ pub fn train(
         &base,
     );
 
-    ad.seed(config.seed);
-    let mut model = config.model.init(&ad);
+    let mut model = seeded_init(&ad, config.seed, || config.model.init(&ad));
     let mut optim = config.optimizer();
     let mut scheduler = config.scheduler(steps_per_epoch)?;
     let mut state = TrainingState {
@@ -595,7 +624,8 @@ impl Checkpoint {
     pub fn load_best(&self, device: &Device) -> crate::Result<TrainedModel> {
         let config = self.config()?;
         let p = self.epoch_dir.join("best.bpk");
-        let model = config.model.init(device).try_load_file(&p).map_err(|e| ck_err(&p, e))?;
+        let model =
+            seeded_init(device, 0, || config.model.init(device)).try_load_file(&p).map_err(|e| ck_err(&p, e))?;
         Ok(TrainedModel { model, scaling: self.scaling()?, config, split: self.split()?, state: self.state()? })
     }
 
@@ -613,7 +643,7 @@ impl Checkpoint {
         scheduler.load_record(LrSchedulerRecord::load(&p).map_err(|e| ck_err(&p, e))?);
         let p = self.epoch_dir.join("best.bpk");
         let config = self.config()?;
-        let best = config.model.init(base).try_load_file(&p).map_err(|e| ck_err(&p, e))?;
+        let best = seeded_init(base, 0, || config.model.init(base)).try_load_file(&p).map_err(|e| ck_err(&p, e))?;
         Ok((model, optim, scheduler, best, self.state()?))
     }
 }

@@ -29,7 +29,6 @@
 //! it seeds burn's device RNG (which is global to the process).
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::time::Instant;
 
 use burn::lr_scheduler::LrScheduler;
@@ -47,11 +46,6 @@ use crate::error::{Error, Result};
 use crate::fourier::FourierMap;
 use crate::loss::{TopoStats, physics, topo_term};
 use crate::model::{Joint, JointConfig, RefinementConfig};
-
-/// burn's device RNG is global to the process; weight initialisation holds this lock
-/// between seeding and drawing so concurrent trainings (tests, ablation jobs) each see
-/// only their own seed.
-static INIT: Mutex<()> = Mutex::new(());
 
 /// A structural penalty on the predicted force network (ablation conditions (iii)–(v);
 /// definitions in [`crate::loss::structure`]). The persistent-homology term is separate
@@ -653,11 +647,7 @@ impl<'o> Session<'o> {
             )
         });
         let features = fourier.as_ref().map_or(0, FourierMap::outputs);
-        let model = {
-            let _guard = INIT.lock().unwrap_or_else(|e| e.into_inner());
-            ad.seed(config.seed);
-            config.model.init(features, &ad)
-        };
+        let model = egnn::train::seeded_init(&ad, config.seed, || config.model.init(features, &ad));
         let state = TrainingState {
             epochs_done: 0,
             steps: 0,
@@ -920,6 +910,9 @@ pub fn load(dir: &Path) -> Result<Trained> {
     let state: TrainingState = read_json(&dir.join("state.json"))?;
     let features = fourier.as_ref().map_or(0, FourierMap::outputs);
     let path = dir.join("best.bpk");
-    let model = config.model.init(features, &device()).try_load_file(&path).map_err(|e| Error::checkpoint(&path, e))?;
+    let device = device();
+    let model = egnn::train::seeded_init(&device, 0, || config.model.init(features, &device))
+        .try_load_file(&path)
+        .map_err(|e| Error::checkpoint(&path, e))?;
     Ok(Trained { model, config, scaling, physics, fourier, split, state, trace: Vec::new() })
 }
