@@ -70,16 +70,17 @@
 //!
 //! Paper scene (`data/scenes/paper.toml`: 100 particles, 60 recorded steps, split by step
 //! 36/12/12), trained with the scene's settings (width 64, 3 layers, 200 epochs, batch 4),
-//! held-out test steps; data from `simulate` + `graph` on 2026-12-12, command
-//! `cargo run -p egnn --example fit -- DIR data/scenes/paper.toml` (best epoch 148):
+//! held-out test steps: the EGNN baseline of `cargo xtask pipeline` in a fresh clone at
+//! b540cb4 on 2026-12-12 (`out/paper/pinn/table1.md`, 187 epochs, best 146; the same
+//! training as `cargo run -p egnn --example fit -- DIR data/scenes/paper.toml`):
 //!
 //! | quantity | value |
 //! |---|---|
-//! | pair-force R² | 0.99858 |
-//! | per-particle R² (EGNN alone: no fluid stress) | 0.99640 |
-//! | per-particle RMSE / MAE / median AE | 0.0473 / 0.0339 / 0.0259 |
-//! | MAPE (19 of 2400 components below the 1% floor left out) | 13.6 % |
-//! | max error ‖·‖ / x / y | 0.423 / 0.298 / 0.341 |
+//! | pair-force R² | 0.99864 |
+//! | per-particle R² (EGNN alone: no fluid stress) | 0.99656 |
+//! | per-particle RMSE / MAE / median AE | 0.0462 / 0.0347 / 0.0279 |
+//! | MAPE (components below the 1% floor left out) | 13.5 % |
+//! | max error ‖·‖ / x / y | 0.373 / 0.294 / 0.290 |
 //!
 //! Equivariance of an untrained width-32 model on 40 random particles (tests/equivariance.rs):
 //! rotations and reflections 1.0e-7 relative, periodic lattice symmetries, translations and

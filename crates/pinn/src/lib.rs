@@ -18,7 +18,7 @@
 //! * [`loss`]: momentum balance and dissipation terms, and the topological loss assembled
 //!   in burn from the topology crate's persistence pairing, so its gradient flows into the
 //!   EGNN (equal to the topology crate's analytic gradient: a test).
-//! * [`train`]: AdamW, global clipping, SGDR with optimizer resets, Huber→MSE switch,
+//! * [`mod@train`]: AdamW, global clipping, SGDR with optimizer resets, Huber→MSE switch,
 //!   early stopping, divergence detection that names the term and keeps the best
 //!   checkpoint, and per-part timings (EGNN, refinement, persistence, backward, optimizer).
 //! * [`predict`]: prediction tables and the regression and topology-aware metrics.
@@ -51,31 +51,32 @@
 //!
 //! Paper scene (`data/scenes/paper.toml`: 100 particles, 60 recorded steps split by step
 //! 36/12/12, width 64, 3 layers, 200 epochs, patience 40, λ_phys 0.1, λ_topo 0.05), test
-//! split (held-out steps), from `cargo xtask pipeline --out /tmp/paper-run` on
-//! 2026-12-12 (`/tmp/paper-run/pinn/table1.md`):
+//! split (held-out steps), from `cargo xtask pipeline` in a fresh clone at b540cb4 on
+//! 2026-12-12 (`out/paper/pinn/table1.md`):
 //!
 //! | run | epochs (best) | per-particle R² | pair R² | RMSE | MAE | dominant H0 | mean H1 | H1 bars > ε |
 //! |---|---|---|---|---|---|---|---|---|
-//! | EGNN alone | 189 (148), early stop | 0.99640 | 0.99858 | 0.0473 | 0.0339 | 0.908 | 0.034 | 58.3 |
-//! | full (EGNN + refinement + L_phys + L_topo) | 63 (22), early stop | 0.63627 | 0.70255 | 0.4754 | 0.2570 | 0.473 | 0.136 | 46.7 |
+//! | EGNN alone | 187 (146), early stop | 0.99656 | 0.99864 | 0.0462 | 0.0347 | 0.908 | 0.035 | 57.6 |
+//! | full (EGNN + refinement + L_phys + L_topo) | 58 (17), early stop | 0.66184 | 0.69750 | 0.4584 | 0.2273 | 0.454 | 0.126 | 47.4 |
 //!
-//! The study reports R² 0.9951 for its full model; here the EGNN alone reaches 0.9964
+//! The study reports R² 0.9951 for its full model; here the EGNN alone reaches 0.9966
 //! and the full model misses the 0.995 target by far. Why, from the runs of
 //! `cargo run -p pinn --example condition -- /tmp/paper-run data/scenes/paper.toml <condition> <λ> 60`
-//! (60 epochs each, same seed and split):
+//! (60 epochs each, same seed and split; run before b540cb4 changed the order in which
+//! initial weights are drawn, so individual values would now differ a little):
 //!
 //! | condition | R² | pair R² |
 //! |---|---|---|
 //! | EGNN alone | 0.9029 | 0.9251 |
 //! | EGNN + refinement, λ_phys = 0.1, no L_topo | 0.8568 | 0.9043 |
 //! | EGNN + refinement, λ_phys = 0, no L_topo | 0.8799 | 0.9306 |
-//! | full, λ_topo = 0.05 | 0.6363 | 0.7026 |
+//! | full, λ_topo = 0.05, 200 epochs (Table 1 then) | 0.6363 | 0.7026 |
 //!
 //! * The topological term dominates the loss: the ground-truth force networks have a
 //!   mean L_topo of 65 per snapshot (the topology stage's summary), so λ_topo = 0.05 puts
 //!   a weight of about 3 on it against a data loss of order 0.1–1. Training drives L_topo
 //!   from 6.5 to 2.7 and reshapes the network as the prior asks (dominant H0 lifetime
-//!   0.91 → 0.47, mean H1 lifetime 0.034 → 0.136), at the cost of the forces. The λ sweep
+//!   0.91 → 0.45, mean H1 lifetime 0.035 → 0.126 in Table 1), at the cost of the forces. The λ sweep
 //!   of the ablation charts the trade-off.
 //! * The dissipation hinge is biased on these data: the recorded velocities include the
 //!   Brownian displacement, so the labels themselves have a hinge of 0.351 (training
@@ -86,15 +87,14 @@
 //!
 //! ## Performance
 //!
-//! Same pipeline run (2 cores, shared with other builds: load average 5–7, so upper
-//! bounds): the `pinn` stage took 335.9 s, the EGNN baseline 202.9 s for 189 epochs
-//! (1.07 s per epoch) and the full model 128.4 s for 63 epochs (2.04 s per epoch). Where
-//! the full model's time went (`state.json` timings): backward pass 52.9%, EGNN forward
-//! 30.5%, validation 7.5%, **persistence 5.5%** (2268 diagrams, 3.1 ms each, including
-//! the normalisation and the loss's CPU part), refinement forward 1.5%, batches 1.3%,
-//! AdamW 0.8%. On a quieter machine (the 60-epoch `condition` run above) an epoch of the
-//! full model took 1.19 s: EGNN 0.341 s, refinement 0.022 s, persistence 0.057 s (4.8%),
-//! backward 0.665 s, optimizer 0.013 s, validation 0.095 s.
+//! Same pipeline run (2 cores, shared with other builds: load average about 4, so upper
+//! bounds): the `pinn` stage took 196.5 s, the EGNN baseline 143.3 s for 187 epochs
+//! (0.77 s per epoch) and the full model 51.4 s for 58 epochs (0.89 s per epoch). Where
+//! the full model's time went (`state.json` timings): backward pass 55.5%, EGNN forward
+//! 28.4%, validation 8.0%, **persistence 2.8%** (2088 diagrams, 0.69 ms each, including
+//! the normalisation and the loss's CPU part), refinement forward 2.2%, batches 1.8%,
+//! AdamW 1.3%. (An earlier run, before the topology and EGNN-step speed-ups: 335.9 s for
+//! the stage, persistence 3.1 ms per diagram, 5.5% of the full model's training.)
 
 #![warn(missing_docs)]
 
