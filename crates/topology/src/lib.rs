@@ -9,7 +9,7 @@
 //! weights are its birth and death**, so a learning crate can gather its own tensors at
 //! those edges (this crate has no machine-learning dependency).
 //!
-//! * [`persistence`] / [`persistence_batch`] / [`Workspace`] — the diagram.
+//! * [`persistence()`] / [`persistence_batch`] / [`Workspace`] — the diagram.
 //! * [`topo_loss`] / [`topo_loss_batch`] — L_topo = L_0 + L_1 from raw weights, with
 //!   dL/dw̃ (normalised) and dL/dw (raw) per edge and the per-bar terms.
 //! * [`summarise`] — Betti curves, dominant H0 lifetime, H1 lifetimes, counts above ε.

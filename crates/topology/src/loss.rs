@@ -19,7 +19,7 @@
 //! Each birth and death value is one edge's weight, so with the pairing held fixed
 //! ∂l/∂w̃_birth_edge = 1 and ∂l/∂w̃_death_edge = −1, and dL/dl = −2l for the top βk* bars,
 //! +2l for the others. Ties in the weights make L only piecewise smooth: the fixed,
-//! deterministic tie-breaking of [`crate::persistence`] selects one consistent
+//! deterministic tie-breaking of [`crate::persistence()`] selects one consistent
 //! subgradient. Through the normalisation, with g = dL/dw̃ and R = b − a,
 //!
 //! ```text
