@@ -10,7 +10,7 @@
 use crate::graph::Graph;
 
 /// Iteration limit here, where NetworkX's 100 iterations are not enough.
-pub const EIGENVECTOR_RETRY_ITER: usize = 10_000;
+pub const EIGENVECTOR_MAX_ITER: usize = 10_000;
 /// NetworkX's `max_iter` for Katz centrality.
 pub const KATZ_MAX_ITER: usize = 1000;
 /// NetworkX's tolerance (per node) for both power iterations.
@@ -51,7 +51,7 @@ pub fn eigenvector(g: &Graph) -> Vec<f64> {
     let mut ax = vec![0.0; n];
     let mut x = vec![1.0 / n as f64; n];
     let mut last = vec![0.0; n];
-    for _ in 0..EIGENVECTOR_RETRY_ITER {
+    for _ in 0..EIGENVECTOR_MAX_ITER {
         last.copy_from_slice(&x);
         adjacency_times(g, &last, &mut ax);
         x.iter_mut().zip(&ax).for_each(|(xv, a)| *xv += a);

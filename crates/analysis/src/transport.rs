@@ -102,6 +102,11 @@ fn first_common(a: &[u64], b: &[u64]) -> Option<usize> {
     })
 }
 
+/// Lowest index set in `bits`.
+fn first(bits: &[u64]) -> Option<usize> {
+    bits.iter().enumerate().find_map(|(w, &x)| (x != 0).then(|| w * 64 + x.trailing_zeros() as usize))
+}
+
 /// Indices set in `bits`.
 fn ones(bits: &[u64]) -> impl Iterator<Item = usize> + '_ {
     bits.iter().enumerate().flat_map(|(w, &x)| {
@@ -393,7 +398,7 @@ fn max_flow(m: usize, n: usize, wm: usize, wn: usize, c: &[u8], crumb: f64, ws: 
                 continue;
             }
             let step = if v == s_node {
-                first_common(&ws.src_at[..wm], &ws.src_at[..wm]) // the first live level-1 source
+                first(&ws.src_at[..wm]) // the first live level-1 source
             } else if v < m {
                 let l = (ws.level[v] as usize - 1) / 2;
                 first_common(&ws.admit[v * wn..(v + 1) * wn], &ws.snk_at[l * wn..(l + 1) * wn]).map(|j| m + j)
