@@ -446,15 +446,7 @@ impl Workspace {
     /// and bars name input ids.
     fn breadth_first_order(&mut self, n: usize) {
         let m = self.ends.len();
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for &[a, b] in &self.ends {
-            self.start[a as usize + 1] += 1;
-            self.start[b as usize + 1] += 1;
-        }
-        for v in 0..n {
-            self.start[v + 1] += self.start[v];
-        }
+        row_starts(&mut self.start, &self.ends, n);
         self.nbr.resize(2 * m, 0);
         self.fill.clear();
         self.fill.extend_from_slice(&self.start[..n]);
@@ -495,15 +487,7 @@ impl Workspace {
     /// rank). Duplicates show up as equal neighbours in a row.
     fn build_rows(&mut self, n: usize) -> Result<()> {
         let m = self.lends.len();
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for &[a, b] in &self.lends {
-            self.start[a as usize + 1] += 1;
-            self.start[b as usize + 1] += 1;
-        }
-        for v in 0..n {
-            self.start[v + 1] += self.start[v];
-        }
+        row_starts(&mut self.start, &self.lends, n);
         // One scatter by source of (target, rank) packed in a u64, then each row sorted
         // by target: a single pass of scattered writes, the sorts stay in cache.
         let arcs = 2 * m;
@@ -1082,6 +1066,20 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
     out.truncate(k);
     out.extend_from_slice(&a[i..]);
     out.extend_from_slice(&b[j..]);
+}
+
+/// Compressed-row offsets of the undirected edges `ends` on `n` vertices: `start[v]..start[v + 1]`
+/// holds the arcs out of `v`.
+fn row_starts(start: &mut Vec<u32>, ends: &[[u32; 2]], n: usize) {
+    start.clear();
+    start.resize(n + 1, 0);
+    for &[a, b] in ends {
+        start[a as usize + 1] += 1;
+        start[b as usize + 1] += 1;
+    }
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
 }
 
 #[cfg(test)]
