@@ -26,20 +26,7 @@ def main():
     rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 6
     steps = int(sys.argv[4]) if len(sys.argv) > 4 else 8
     torch.set_num_threads(1)
-    b = ref.batch(n, 7)
-    model = ref.Egnn()
-    opt = torch.optim.AdamW(model.parameters(), lr=1e-3, weight_decay=1e-4)
-
-    def step():
-        pair, force = model(b["n"], b["recv"], b["send"], b["attr"], b["unit"], b["orient"], b["inv_degree"])
-        loss = ((pair - b["pair_target"]) ** 2).mean() + ((force - b["force_target"]) ** 2).mean()
-        opt.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-        opt.step()
-
-    for _ in range(3):
-        step()
+    step, _ = ref.make_step(n)
     env = dict(os.environ, RAYON_NUM_THREADS="1")
 
     def torch_round():

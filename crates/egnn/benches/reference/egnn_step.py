@@ -112,23 +112,30 @@ def batch(n, seed):
     )
 
 
+def make_step(n):
+    """One training step (forward, MSE loss, backward, clip, AdamW) at N = n, warmed up,
+    and its batch."""
+    b = batch(n, 7)
+    model = Egnn()
+    opt = torch.optim.AdamW(model.parameters(), lr=1e-3, weight_decay=1e-4)
+
+    def step():
+        pair, force = model(b["n"], b["recv"], b["send"], b["attr"], b["unit"], b["orient"], b["inv_degree"])
+        loss = ((pair - b["pair_target"]) ** 2).mean() + ((force - b["force_target"]) ** 2).mean()
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+
+    for _ in range(3):
+        step()
+    return step, b
+
+
 def main():
     sizes = [int(a) for a in sys.argv[1:]] or [100, 1000, 10000]
     for n in sizes:
-        b = batch(n, 7)
-        model = Egnn()
-        opt = torch.optim.AdamW(model.parameters(), lr=1e-3, weight_decay=1e-4)
-
-        def step():
-            pair, force = model(b["n"], b["recv"], b["send"], b["attr"], b["unit"], b["orient"], b["inv_degree"])
-            loss = ((pair - b["pair_target"]) ** 2).mean() + ((force - b["force_target"]) ** 2).mean()
-            opt.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-            opt.step()
-
-        for _ in range(3):
-            step()
+        step, b = make_step(n)
         reps = max(5, int(2000 / n))
         times = []
         for _ in range(reps):
