@@ -3,7 +3,8 @@
 //!
 //! rustworkx-core implements the same iterations line for line, but on a petgraph
 //! graph built for each call and with hash-map node weights; at N = 1,000 (mean degree
-//! 28) the pair took about ten times as long as the loops below, which perform the same
+//! 28) λ_max + both centralities took 175 ms with it and 85 ms with the loops below (3–7
+//! ms each; the rest was λ_max, by faer's solver then), which perform the same
 //! arithmetic (only the order of each neighbour sum differs, at round-off). It stays
 //! the cross-check in the tests (`centralities_match_rustworkx`).
 

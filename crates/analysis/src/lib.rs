@@ -70,8 +70,10 @@
 //!   variant of both passes was tried and was no faster.)
 //! * Eigenvector and Katz centrality: NetworkX's power iterations written on the
 //!   compressed rows ([`centrality`]). rustworkx-core has the same iterations line for
-//!   line, but builds a petgraph graph per call and took about ten times as long at
-//!   N = 1,000; it is kept as the reference in a property test (agreement to 1e-12).
+//!   line, but builds a petgraph graph per call: at N = 1,000 the criterion part
+//!   λ_max + eigenvector + Katz went from 175 to 85 ms (λ_max still by faer then), the
+//!   two iterations here taking 3–7 ms each; rustworkx stays the reference in a property
+//!   test (agreement to 1e-12).
 //! * λ₂ of both Laplacians and λ_max for Katz's α: faer 0.24's dense self-adjoint
 //!   decomposition up to n = 200; above it a Lanczos iteration written here
 //!   ([`spectral`]: full reorthogonalisation, Sturm bisection on the tridiagonal,
