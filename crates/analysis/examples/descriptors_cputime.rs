@@ -12,6 +12,8 @@
 //! With DIR, each graph is also written to `DIR/rgg_N.csv` (`i,j,w` per line), so that
 //! `igraph_timing.py --edges DIR` times the references on the very same graphs: how
 //! many power iterations eigenvector centrality needs, for one, depends on the draw.
+//! A third argument times only the parts whose name starts with it (e.g. `eigenvector`;
+//! `-` as DIR writes no graphs).
 
 use std::hint::black_box;
 
@@ -59,7 +61,8 @@ fn main() {
         .nth(1)
         .map(|s| s.split(',').map(|x| x.parse().expect("N")).collect())
         .unwrap_or(vec![1_000, 5_000]);
-    let dir = std::env::args().nth(2).map(std::path::PathBuf::from);
+    let dir = std::env::args().nth(2).filter(|d| d != "-").map(std::path::PathBuf::from);
+    let only = std::env::args().nth(3).unwrap_or_default();
     println!("n,edges,part,median_cpu_ms");
     for n in sizes {
         let g = rgg::random_geometric(n, 42);
@@ -87,7 +90,7 @@ fn main() {
             ("eigenvector", Box::new(|| drop(black_box(centrality::eigenvector(&g))))),
             ("katz", Box::new(|| drop(black_box(centrality::katz(&g, lambda))))),
         ];
-        for (name, f) in parts {
+        for (name, f) in parts.into_iter().filter(|(name, _)| name.starts_with(&only)) {
             println!("{n},{},{name},{:.2}", g.edge_count(), median_ms(f));
         }
     }

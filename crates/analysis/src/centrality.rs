@@ -30,7 +30,7 @@ pub const TOL: f64 = 1e-6;
 /// Katz's α as a fraction of 1/λ_max.
 pub const KATZ_ALPHA_FRACTION: f64 = 0.9;
 
-/// Rows summed side by side in [`SlicedRows`].
+/// Rows summed side by side in the sliced layout of the adjacency products.
 pub const SLICE: usize = 8;
 
 /// The adjacency rows in slices of [`SLICE`] rows of similar degree (sliced ELLPACK).

@@ -52,7 +52,7 @@
 //! | degree, clustering | `degree`, `clustering(G)` (unweighted) |
 //! | closeness | `closeness_centrality(G)`: hops, `wf_improved=True` |
 //! | betweenness | `betweenness_centrality(G)`: normalised (1/((n−1)(n−2))), endpoints excluded |
-//! | eigenvector | `eigenvector_centrality(G)`: unweighted, L2; 100 iterations, then a retry up to 10,000 where NetworkX would raise |
+//! | eigenvector | `eigenvector_centrality(G)`: unweighted, L2; where NetworkX raises after 100 iterations the same iteration goes on, up to 10,000 |
 //! | katz | `katz_centrality(G, alpha=0.9/λ_max, beta=1)`: unweighted, L2 (NetworkX's default α = 0.1 diverges once λ_max > 10) |
 //! | ricci (per edge) | Ollivier–Ricci κ = 1 − W₁(μ_x, μ_y), α = 0.5, μ over neighbours ∝ ‖f‖, hop ground metric, exact W₁ (not in NetworkX) |
 //!
@@ -73,7 +73,9 @@
 //!   line, but builds a petgraph graph per call: at N = 1,000 the criterion part
 //!   λ_max + eigenvector + Katz went from 175 to 85 ms (λ_max still by faer then), the
 //!   two iterations here taking 3–7 ms each; rustworkx stays the reference in a property
-//!   test (agreement to 1e-12).
+//!   test (agreement to 1e-12). The products y = A x run on the rows in slices of 8 of
+//!   similar degree, summed side by side (sliced ELLPACK), which halved the eigenvector
+//!   time at N = 5,000 with the same per-row sums.
 //! * λ₂ of both Laplacians and λ_max for Katz's α: faer 0.24's dense self-adjoint
 //!   decomposition up to n = 200; above it a Lanczos iteration written here
 //!   ([`spectral`]: full reorthogonalisation, Sturm bisection on the tridiagonal,
@@ -128,8 +130,15 @@
 //! | algebraic connectivity | 10.5 | – | 350 | – | 9,947 | – |
 //! | spectral gap, unweighted / weighted | 11.0 / 12.7 | 151 (dense spectrum) | 261 / 369 | 22,032 (dense) | 5,820 / 7,538 | – |
 //! | λ_max (for Katz) | 3.5 | – | 34 | – | 133 | – |
-//! | eigenvector centrality | 2.8 | 4.1 | **61** | **34** | 40 | 165 |
+//! | eigenvector centrality | 1.07 ¹ | 4.3 ¹ | 26.0 ¹ | 33.5 ¹ | 40 | 165 |
 //! | Katz centrality | 2.6 | – | 12 | – | 51 | – |
+//!
+//! ¹ Remeasured after the sliced products (see [`centrality`]); the rest of the table is
+//! from before them. Five rounds alternating `descriptors_cputime -- 1000,5000 DIR
+//! eigenvector` and `igraph_timing.py 1000 5000 --edges DIR --only eigenvector --repeat
+//! 15` on the same graphs, load average 2–3; medians over the rounds (N = 5,000: ours
+//! 25.3–34.6 ms, igraph 31.7–45.9 ms, ratio 0.66–0.81 in every round). Before them, on
+//! the same graph: 56–60 ms.
 //!
 //! NetworkX 3.6.1 on the full set less Ollivier–Ricci (which it lacks; `--networkx`),
 //! same session, NumPy-drawn graphs: 18.8 s at N = 1,000 and 451 s at 5,000, so the
@@ -138,9 +147,10 @@
 //! N = 20,000, 42× the time above.
 //!
 //! Against the targets (every part at least igraph's speed, the whole set 30× NetworkX's):
-//! met everywhere but eigenvector centrality at N = 5,000, which keeps NetworkX's power
-//! iteration on A + I so as to reproduce NetworkX's values: on that graph it needs 473
-//! products (98 at 1,000, 57 at 20,000), where igraph calls ARPACK. The Lanczos iteration
+//! met everywhere; closest is eigenvector centrality at N = 5,000 (0.77 of igraph's
+//! time, median of five rounds), which keeps NetworkX's power iteration on A + I so as to
+//! reproduce NetworkX's values: on that graph it needs 473 products (98 at 1,000, 57 at
+//! 20,000), where igraph calls ARPACK. The Lanczos iteration
 //! restarts from one Ritz vector, so at N = 20,000 its O(k²n) reorthogonalisation makes
 //! the three Laplacian eigenvalues 23 s; a thick restart is the next step there.
 #![warn(missing_docs)]

@@ -6,7 +6,8 @@ periodic random geometric graphs like the criterion benches' (density 1, mean de
         python crates/analysis/benches/reference/igraph_timing.py 1000 5000 [--networkx] [--edges DIR]
 
 With --edges DIR the graphs are read from DIR/rgg_N.csv (written by the Rust example
-descriptors_cputime), so both sides time the same graphs.
+descriptors_cputime), so both sides time the same graphs. --only NAME times the igraph
+rows whose name starts with NAME; --repeat K prints the median of K calls of each.
 """
 import sys, time
 import numpy as np
@@ -28,8 +29,14 @@ def load(n, path):
     data = np.loadtxt(path, delimiter=",", ndmin=2)
     return n, data[:, :2].astype(np.int64), data[:, 2]
 
-edges_dir = sys.argv[sys.argv.index("--edges") + 1] if "--edges" in sys.argv else None
-sizes = [a for i, a in enumerate(sys.argv[1:], 1) if not a.startswith("--") and sys.argv[i - 1] != "--edges"]
+def option(name, default=None):
+    return sys.argv[sys.argv.index(name) + 1] if name in sys.argv else default
+
+edges_dir = option("--edges")
+only = option("--only", "")
+repeat = int(option("--repeat", "1"))
+valued = ("--edges", "--only", "--repeat")
+sizes = [a for i, a in enumerate(sys.argv[1:], 1) if not a.startswith("--") and sys.argv[i - 1] not in valued]
 for arg in sizes:
     n, pairs, w = load(int(arg), f"{edges_dir}/rgg_{arg}.csv") if edges_dir else rgg(int(arg))
     g = ig.Graph(n=n, edges=pairs.tolist()); g.es["weight"] = w
@@ -49,7 +56,9 @@ for arg in sizes:
         rows["laplacian spectrum (dense, numpy)"] = lambda: np.linalg.eigvalsh(np.array(g.laplacian(normalized="symmetric")))
     total = 0.0
     for name, f in rows.items():
-        s = t(f); total += s
+        if not name.startswith(only):
+            continue
+        s = sorted(t(f) for _ in range(repeat))[repeat // 2]; total += s
         print(f"N={n:6d} igraph {name:36s} {s:9.4f} s")
     print(f"N={n:6d} igraph total {total:9.4f} s  ({g.ecount()} edges)")
     if "--networkx" in sys.argv:
