@@ -1,18 +1,22 @@
-//! MLUPS of one fused collide-and-stream step at 128², 512², 2048² in f32 and f64 with 1
-//! and 2 threads, and a large memory copy measured in the same run as the bandwidth bound.
+//! MLUPS of the fused collide-and-stream step at 128², 512², 2048² in f32 and f64 with 1
+//! and 2 threads, for the in-place (AA) and the two-lattice kernel, and a large memory copy
+//! measured in the same run as the bandwidth bound.
 //!
 //! Read the results as: bound (MLUPS) = copy bandwidth / bytes per node, with
-//! [`lbm::Lattice::BYTES_PER_NODE`] = 27 values (9 loads, 9 stores, 9 write-allocate
-//! reads of the destination with ordinary stores). The copy's throughput counts bytes read
-//! plus bytes written (2 × the buffer). `benches/reference/mlups_table.py` turns
+//! [`lbm::Lattice::BYTES_PER_NODE`] = 18 values for the in-place kernel (9 loads and 9
+//! stores to the same lines) and [`lbm::Lattice::BYTES_PER_NODE_TWO_LATTICE`] = 27 values
+//! (plus 9 write-allocate reads of the destination with ordinary stores). The copy's
+//! throughput counts bytes read plus bytes written (2 × the buffer). One iteration is
+//! two steps (both halves of the AA pattern). `benches/reference/mlups_table.py` turns
 //! criterion's estimates into the table of the crate docs.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use lbm::{Lattice, LatticeConfig, Operator, Real, flows};
+use lbm::{Lattice, LatticeConfig, Operator, Real, Streaming, flows};
 use std::hint::black_box;
 
-fn lattice<T: Real>(n: usize) -> Lattice<T> {
-    let mut lat = Lattice::<T>::new(LatticeConfig::new(n, 0.8).with_operator(Operator::Bgk)).expect("valid config");
+fn lattice<T: Real>(n: usize, streaming: Streaming) -> Lattice<T> {
+    let cfg = LatticeConfig::new(n, 0.8).with_operator(Operator::Bgk).with_streaming(streaming);
+    let mut lat = Lattice::<T>::new(cfg).expect("valid config");
     lat.set_equilibrium(|ix, iy| flows::taylor_green(n, 1, 0.02, ix, iy));
     lat
 }
@@ -47,16 +51,18 @@ fn memcpy(c: &mut Criterion) {
 fn step<T: Real>(c: &mut Criterion) {
     let mut g = c.benchmark_group(format!("step_{}", T::NAME));
     for n in [128usize, 512, 2048] {
-        g.throughput(Throughput::Elements((n * n) as u64));
+        g.throughput(Throughput::Elements(2 * (n * n) as u64));
         if n >= 2048 {
             g.sample_size(10);
         }
         for threads in [1usize, 2] {
-            let mut lat = lattice::<T>(n);
-            let p = pool(threads);
-            g.bench_with_input(BenchmarkId::new(format!("{threads}t"), n), &n, |b, _| {
-                p.install(|| b.iter(|| lat.step_once().expect("stable")))
-            });
+            for (name, streaming) in [("aa", Streaming::InPlace), ("two", Streaming::TwoLattice)] {
+                let mut lat = lattice::<T>(n, streaming);
+                let p = pool(threads);
+                g.bench_with_input(BenchmarkId::new(format!("{name}_{threads}t"), n), &n, |b, _| {
+                    p.install(|| b.iter(|| lat.run(2).expect("stable")))
+                });
+            }
         }
     }
     g.finish();

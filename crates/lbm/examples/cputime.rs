@@ -1,9 +1,11 @@
 //! MLUPS per second of *CPU time* of the running thread (from /proc/thread-self/schedstat),
 //! one thread, so that a loaded shared machine (time slicing) does not distort the
-//! kernel's own rate. A large memcpy is measured the same way as the bandwidth bound.
-//! Linux only. Run: `cargo run --release -p lbm --example cputime`.
+//! kernel's own rate. A large memcpy is measured the same way, before and after the
+//! kernels, as the bandwidth bound. The in-place (AA) and two-lattice kernels alternate
+//! size by size so that both see the same load. Linux only.
+//! Run: `cargo run --release -p lbm --example cputime`.
 
-use lbm::{Lattice, LatticeConfig, Operator, Real, flows};
+use lbm::{Lattice, LatticeConfig, Operator, Real, Streaming, flows};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -24,42 +26,69 @@ fn measure(min_cpu_s: f64, mut f: impl FnMut()) -> (f64, f64) {
     (((cpu_ns() - c0) as f64 * 1e-9) / calls as f64, w0.elapsed().as_secs_f64() / calls as f64)
 }
 
-fn step<T: Real>(op: Operator, n: usize, bw: f64) {
-    let mut lat = Lattice::<T>::new(LatticeConfig::new(n, 0.8).with_operator(op)).expect("valid");
+/// Copy bandwidth (bytes read + written per CPU second, and per wall second).
+fn memcpy() -> (f64, f64) {
+    let len = 256 << 20;
+    let src = vec![1u8; len];
+    let mut dst = vec![0u8; len];
+    let (cpu, wall) = measure(2.0, || dst.copy_from_slice(black_box(&src)));
+    (2.0 * len as f64 / cpu, 2.0 * len as f64 / wall)
+}
+
+fn step<T: Real>(op: Operator, n: usize, streaming: Streaming, bw: f64) {
+    let cfg = LatticeConfig::new(n, 0.8).with_operator(op).with_streaming(streaming);
+    let mut lat = Lattice::<T>::new(cfg).expect("valid");
     lat.set_equilibrium(|ix, iy| flows::taylor_green(n, 1, 0.02, ix, iy));
-    let (cpu, wall) = measure(2.0, || lat.step_once().expect("stable"));
-    let mlups = (n * n) as f64 / cpu * 1e-6;
-    let bound = bw / (27 * T::BYTES) as f64 * 1e-6;
+    // An even number of steps per call: the in-place kernel's two halves alternate.
+    let (cpu, wall) = measure(2.0, || lat.run(2).expect("stable"));
+    let mlups = 2.0 * (n * n) as f64 / cpu * 1e-6;
+    let own = bw / lat.bytes_per_node() as f64 * 1e-6;
+    let target = bw / Lattice::<T>::BYTES_PER_NODE as f64 * 1e-6;
+    let scheme = match streaming {
+        Streaming::InPlace => "in place",
+        Streaming::TwoLattice => "two lattices",
+    };
     println!(
-        "| {} | {} | {n}² | {mlups:.0} | {:.0} | {bound:.0} | {:.0}% |",
+        "| {} | {} | {n}² | {scheme} | {mlups:.0} | {:.0} | {own:.0} | {:.0}% | {:.0}% |",
         op.name(),
         T::NAME,
-        (n * n) as f64 / wall * 1e-6,
-        100.0 * mlups / bound
+        2.0 * (n * n) as f64 / wall * 1e-6,
+        100.0 * mlups / own,
+        100.0 * mlups / target
     );
 }
 
 fn main() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     pool.install(|| {
-        let len = 256 << 20;
-        let src = vec![1u8; len];
-        let mut dst = vec![0u8; len];
-        let (cpu, wall) = measure(2.0, || dst.copy_from_slice(black_box(&src)));
-        let bw = 2.0 * len as f64 / cpu;
+        let (bw, wall) = memcpy();
+        println!("memcpy 256 MiB: {:.1} GB/s per CPU second ({:.1} GB/s wall), read + write", bw * 1e-9, wall * 1e-9);
         println!(
-            "memcpy 256 MiB: {:.1} GB/s per CPU second ({:.1} GB/s wall), read + write",
-            bw * 1e-9,
-            2.0 * len as f64 / wall * 1e-9
+            "| operator | precision | N | scheme | MLUPS (CPU time) | MLUPS (wall) | bound of its scheme | fraction | fraction of the 18-value bound |"
         );
-        println!("| operator | precision | N | MLUPS (CPU time) | MLUPS (wall) | bound 27 values/node | fraction |");
-        println!("|---|---|---|---|---|---|---|");
-        for n in [128, 512, 2048] {
-            step::<f32>(Operator::Bgk, n, bw);
-            step::<f64>(Operator::Bgk, n, bw);
+        println!("|---|---|---|---|---|---|---|---|---|");
+        let both = |op: Operator, n: usize, f64_too: bool| {
+            for s in [Streaming::InPlace, Streaming::TwoLattice] {
+                step::<f32>(op, n, s, bw);
+            }
+            if f64_too {
+                for s in [Streaming::InPlace, Streaming::TwoLattice] {
+                    step::<f64>(op, n, s, bw);
+                }
+            }
+        };
+        for n in [128, 512, 1024, 2048] {
+            both(Operator::Bgk, n, true);
         }
         for op in [Operator::Trt { magic: 3.0 / 16.0 }, Operator::Mrt] {
-            step::<f32>(op, 512, bw);
+            both(op, 512, true);
+            both(op, 2048, false);
         }
+        let (bw2, wall2) = memcpy();
+        println!(
+            "memcpy again at the end: {:.1} GB/s per CPU second ({:.1} GB/s wall)",
+            bw2 * 1e-9,
+            wall2 * 1e-9
+        );
     });
 }

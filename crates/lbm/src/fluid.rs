@@ -194,7 +194,7 @@ impl Fluid {
             Collision::Trt => Operator::Trt { magic: config.magic },
             Collision::Mrt => Operator::Mrt,
         };
-        let lc = LatticeConfig { n: config.nodes, tau: units.tau, operator, max_mach: config.max_mach };
+        let lc = LatticeConfig { operator, max_mach: config.max_mach, ..LatticeConfig::new(config.nodes, units.tau) };
         let inner = match config.precision {
             Precision::F32 => Inner::F32(Lattice::new(lc)?),
             Precision::F64 => Inner::F64(Lattice::new(lc)?),

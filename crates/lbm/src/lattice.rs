@@ -1,38 +1,74 @@
-//! The lattice in lattice units: storage, the fused collide-and-stream kernel, the
+//! The lattice in lattice units: storage, the fused collide-and-stream kernels, the
 //! stability guard, and macroscopic fields.
 //!
-//! # Layout and kernel
+//! # Layout and what is stored
 //!
 //! Populations are stored shifted (g_i = f_i − w_i, see [`crate::collision`]) as
 //! struct-of-arrays *per row*: row y holds nine contiguous runs of N values, one per
-//! direction, index `(y·9 + i)·N + x`. A step is one pass over memory (pull scheme): for
-//! each destination node the nine populations are gathered from the upstream nodes
-//! x − c_i of the source lattice (periodic by index wrapping), collided, and written to
-//! the destination lattice. Rows are independent, so rayon splits the destination by rows
-//! (`par_chunks_mut`), and the result is bit-identical for any thread count.
+//! direction, index `(y·9 + i)·N + x`. Every step computes, for every node x,
+//! f*(n+1)(x) = collide(f*_i(n)(x − c_i)): the nine post-collision populations of the
+//! upstream nodes (periodic by index wrapping) are gathered, collided and stored.
 //!
-//! What is stored after step n is the *post-collision* state f*(n) (the pull scheme
-//! streams while reading). Collision conserves ρ and adds F to Σ f c, so the moments of
-//! time n are read off the stored populations at each node: ρ = Σ f*, and
-//! ρu = Σ f* c − F(n)/2 with F(n) the force applied in step n (Guo's half-force, the
-//! other sign). Initial equilibria are fixed points of every operator, so
-//! [`Lattice::set_equilibrium`] stores f*(0) = f^eq directly.
+//! What a lattice holds after step n is the *post-collision* state f*(n). Collision
+//! conserves ρ and adds F to Σ f c, so the moments of time n are read off the stored
+//! populations at each node: ρ = Σ f*, and ρu = Σ f* c − F(n)/2 with F(n) the force
+//! applied in step n (Guo's half-force, the other sign). Initial equilibria are fixed
+//! points of every operator, so [`Lattice::set_equilibrium`] stores f*(0) = f^eq directly.
+//!
+//! # Two streaming schemes ([`Streaming`]), one arithmetic
+//!
+//! * **In place, AA pattern (default).** One lattice. The state alternates between two
+//!   layouts. *Canonical*: slot (x, i) holds f*_i(x). *Swapped*: slot (x, i) holds
+//!   f*_ī(x + c_i), the population that has already streamed into x along ī = −i. From
+//!   a canonical state the step reads slot (x − c_i, i) (the pull gather) and writes
+//!   f*_i(x) to slot (x + c_i, ī), which is the same slot as (x − c_ī, ī): each node
+//!   reads and writes the same nine slots and no other node touches them, so the step is
+//!   in place and needs no write-allocate traffic; the result is swapped. From a swapped
+//!   state each node reads its own slots (slot ī gives f_i(x)) and writes f*_i(x) back to
+//!   its own slot i: the result is canonical again. Both are 18 values of memory traffic
+//!   per node update. Rows are split between rayon tasks; a canonical step hands each
+//!   task the nine row slices its row's nodes own (rows y − 1, y, y + 1).
+//! * **Two lattices, pull scheme.** Gather from the source lattice, write the destination
+//!   (27 values per node with write-allocate). Kept as the reference of the in-place
+//!   kernel and because it keeps the pre-collision populations of time n, which
+//!   [`Lattice::stress_neq`] needs (it returns `None` in place).
+//!
+//! Both schemes gather the same values in the same order and run the same collision, so
+//! populations, fields and guard verdicts are bit-identical (tests/streaming.rs), for any
+//! thread count. Every accessor (node populations, fields, sampling, totals, snapshots,
+//! [`Lattice::poke`]) reads through the layout, so a state after an odd number of
+//! in-place steps is the same physical state as after an even number; snapshots are
+//! always written canonical, and a restore leaves the lattice canonical.
 //!
 //! # Stability guard
 //!
-//! While gathering f(n+1), the kernel checks every node: ρ > 0 and |u|² ≤ Ma_max²/3
-//! (both false for NaN). If a node fails, the freshly written state is discarded and the
-//! lattice keeps state n (whose moments passed the same check one step earlier), and
-//! [`Error::Unstable`] names step n+1 and the first failing node in row-major order. The
-//! first step after an initialisation or a restore also checks the initial state itself.
-//! Three buffers rotate (state n − 1, state n, the one being written) so that the
-//! pre-collision populations of time n stay available for [`Lattice::stress_neq`]; the
-//! rotation costs no copying and no extra traffic per step.
+//! Every step checks every node's pre-collision moments of time n+1: ρ > 0 and
+//! |u|² ≤ Ma_max²/3 (both false for NaN), computed in the kernel's precision exactly as
+//! the collision computes them. If a node fails, the lattice keeps state n (whose moments
+//! passed the same check one step earlier), and [`Error::Unstable`] names step n+1 and
+//! the first failing node in row-major order. The first step after an initialisation or
+//! a restore also checks the initial state itself (in f64).
+//!
+//! * Two lattices: the check runs inside the kernel; on failure the freshly written
+//!   lattice is discarded. Three buffers rotate (state n − 1, state n, the one being
+//!   written) so that the pre-collision populations of time n stay available for
+//!   [`Lattice::stress_neq`]; the rotation costs no copying and no extra traffic.
+//! * In place: the kernel overwrites state n, so the verdict must be known before it
+//!   runs. Each in-place step also returns B = max |g*_i|/w_i of the state it wrote
+//!   (NaN-propagating). Since every population the next step reads is one of those,
+//!   B and a bound on the pending forces bound ρ from below and |u| from above at every
+//!   node (`Lattice::bound_proves_pass`); when that proves the check passes, the step
+//!   runs directly. Otherwise (a fast flow, a fresh or restored state, after
+//!   [`Lattice::poke`]) an exact read-only pass runs the guard's test first (9 more
+//!   values read per node), and the kernel runs only if every node passes. With the
+//!   default Mach limit 0.3 and no force, the bound suffices while B < 0.26, that is for
+//!   lattice speeds up to about 0.06 (B ≈ 3√2 |u| from the diagonal populations); the
+//!   benchmarks' Taylor–Green vortex at u0 = 0.02 always takes the bound.
 
 use rayon::prelude::*;
 
 use crate::collision::{Bgk, Collide, Mrt, Operator, Trt, macroscopic};
-use crate::d2q9::{CX, CY, W, equilibrium};
+use crate::d2q9::{CX, CY, OPP, W, equilibrium};
 use crate::error::{Error, Instability, Result};
 use crate::real::Real;
 
@@ -47,12 +83,35 @@ pub struct LatticeConfig {
     pub operator: Operator,
     /// Largest lattice Mach |u|·√3 the guard accepts, in (0, 1).
     pub max_mach: f64,
+    /// Streaming scheme: in place (AA pattern, the default) or two lattices.
+    pub streaming: Streaming,
+}
+
+/// How a step streams (see the module docs). Both give bit-identical populations, forces
+/// and guard verdicts; they differ in memory traffic and in what they keep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Streaming {
+    /// One lattice, AA pattern: 18 values of memory traffic per node update. The
+    /// pre-collision populations of the current time are not kept, so
+    /// [`Lattice::stress_neq`] returns `None`.
+    #[default]
+    InPlace,
+    /// Pull scheme over two lattices (plus a third for the rollback): 27 values per node
+    /// update with write-allocate. Kept as the reference of the in-place kernel and for
+    /// [`Lattice::stress_neq`].
+    TwoLattice,
 }
 
 impl LatticeConfig {
     /// A BGK lattice of `n` nodes at relaxation time `tau`, Mach limit 0.3.
     pub fn new(n: usize, tau: f64) -> Self {
-        Self { n, tau, operator: Operator::Bgk, max_mach: 0.3 }
+        Self { n, tau, operator: Operator::Bgk, max_mach: 0.3, streaming: Streaming::InPlace }
+    }
+
+    /// The same lattice with another streaming scheme.
+    pub fn with_streaming(mut self, streaming: Streaming) -> Self {
+        self.streaming = streaming;
+        self
     }
 
     /// The same lattice with another operator.
@@ -234,6 +293,14 @@ pub struct Lattice<T: Real> {
     applied_x: Vec<T>,
     applied_y: Vec<T>,
     applied: bool,
+    /// The state has not been checked yet (after construction, an initialisation or a restore).
+    fresh: bool,
+    /// In-place scheme: the state is stored swapped (see the module docs), not canonical.
+    swapped: bool,
+    /// In-place scheme: max_i,x |g*_i(x)|/w_i of the current state, if known and finite.
+    bound: Option<f64>,
+    /// Upper bounds of |F_x|, |F_y| over the pending point forces.
+    force_max: [f64; 2],
 }
 
 /// A force per node for the kernel.
@@ -378,6 +445,283 @@ fn row_kernel_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     row_kernel(src, dst, n, y, op, force, lim)
 }
 
+// ---------------------------------------------------------------------------------------
+// In-place streaming (AA pattern)
+
+/// The larger of `a` and `b`, NaN if either is NaN (so a NaN anywhere survives a reduction).
+#[inline(always)]
+fn max_nan<T: Real>(a: T, b: T) -> T {
+    #[allow(clippy::eq_op)]
+    let a_nan = a != a;
+    if a > b || a_nan { a } else { b }
+}
+
+/// Largest value of `s` with [`max_nan`], in eight independent lanes so that it vectorises.
+fn reduce_max<T: Real>(s: &[T]) -> T {
+    let mut lanes = [T::ZERO; 8];
+    let mut it = s.chunks_exact(8);
+    for c in &mut it {
+        for l in 0..8 {
+            lanes[l] = max_nan(c[l], lanes[l]);
+        }
+    }
+    it.remainder().iter().chain(lanes.iter()).fold(T::ZERO, |m, &v| max_nan(v, m))
+}
+
+/// The guard's look-ahead quantity of one node's post-collision populations:
+/// b = max_i |g*_i| / w_i, made NaN when any g*_i is NaN or infinite (through
+/// s − s with s = Σ g*_i, which `>` alone would drop).
+#[inline(always)]
+fn node_bound<T: Real>(g: &[T; 9]) -> T {
+    let mx = |a: T, b: T| if a > b { a } else { b };
+    let axis = mx(mx(g[1].abs(), g[2].abs()), mx(g[3].abs(), g[4].abs()));
+    let diag = mx(mx(g[5].abs(), g[6].abs()), mx(g[7].abs(), g[8].abs()));
+    let b = mx(mx(g[0].abs() * T::from_f64(2.25), axis * T::from_f64(9.0)), diag * T::from_f64(36.0));
+    let s = ((g[0] + g[1]) + (g[2] + g[3])) + ((g[4] + g[5]) + (g[6] + g[7])) + g[8];
+    b + (s - s)
+}
+
+/// Half of the AA pattern on a canonical state (slot (x, i) holds f*_i(x)): node x reads
+/// f*_i(x − c_i) from slot (x − c_i, i), exactly the pull scheme's gather, collides, and
+/// writes f*_i(x) to slot (x + c_i, ī) (ī the opposite of i). Slot (x − c_i, i) is
+/// slot (x + c_ī, ī): every node reads and writes the same nine slots, and no other node
+/// touches them, so the step is in place. `u[i]` is the row of slot direction i that
+/// row y's nodes use: row y − c_iy. Returns the largest [`node_bound`] of the row.
+#[inline(always)]
+fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
+    u: [&mut [T]; 9],
+    scratch: &mut [T],
+    n: usize,
+    y: usize,
+    op: &C,
+    force: &F,
+) -> T {
+    let [u0, u1, u2, u3, u4, u5, u6, u7, u8] = u;
+    let mut edge = T::ZERO;
+    for x in [0, n - 1] {
+        let (xm, xp) = ((x + n - 1) % n, (x + 1) % n);
+        let mut g = [u0[x], u1[xm], u2[x], u3[xp], u4[x], u5[xm], u6[xp], u7[xp], u8[xm]];
+        let (fx, fy) = force.at(y, x);
+        op.collide(&mut g, fx, fy);
+        (u0[x], u3[xp], u4[x], u1[xm], u2[x], u7[xp], u8[xm], u5[xm], u6[xp]) =
+            (g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8]);
+        edge = max_nan(node_bound(&g), edge);
+    }
+    // Interior nodes x = i + 1: directions with c_x = +1 sit at x − 1 (index i), c_x = −1
+    // at x + 1, c_x = 0 at x; reads and writes of one node share the index.
+    let m = n - 2;
+    let (a0, a2, a4) = (&mut u0[1..n - 1], &mut u2[1..n - 1], &mut u4[1..n - 1]);
+    let (a1, a5, a8) = (&mut u1[..m], &mut u5[..m], &mut u8[..m]);
+    let (a3, a6, a7) = (&mut u3[2..n], &mut u6[2..n], &mut u7[2..n]);
+    let b = &mut scratch[..m];
+    for i in 0..m {
+        let mut g = [a0[i], a1[i], a2[i], a3[i], a4[i], a5[i], a6[i], a7[i], a8[i]];
+        let (fx, fy) = force.at(y, i + 1);
+        op.collide(&mut g, fx, fy);
+        a0[i] = g[0];
+        a3[i] = g[1];
+        a4[i] = g[2];
+        a1[i] = g[3];
+        a2[i] = g[4];
+        a7[i] = g[5];
+        a8[i] = g[6];
+        a5[i] = g[7];
+        a6[i] = g[8];
+        b[i] = node_bound(&g);
+    }
+    max_nan(reduce_max(b), edge)
+}
+
+/// The other half on a swapped state (slot (x, i) holds f*_ī(x + c_i), the population
+/// that streams into x along ī): node x reads its own nine slots, slot ī giving f_i(x),
+/// collides, and writes f*_i(x) to its own slot i, leaving a canonical state.
+#[inline(always)]
+fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
+    row: &mut [T],
+    scratch: &mut [T],
+    n: usize,
+    y: usize,
+    op: &C,
+    force: &F,
+) -> T {
+    let mut rows = row.chunks_exact_mut(n);
+    let s: [&mut [T]; 9] = std::array::from_fn(|_| rows.next().unwrap_or_default());
+    let [s0, s1, s2, s3, s4, s5, s6, s7, s8] = s.map(|r| &mut r[..n]);
+    let b = &mut scratch[..n];
+    for x in 0..n {
+        let mut g = [s0[x], s3[x], s4[x], s1[x], s2[x], s7[x], s8[x], s5[x], s6[x]];
+        let (fx, fy) = force.at(y, x);
+        op.collide(&mut g, fx, fy);
+        s0[x] = g[0];
+        s1[x] = g[1];
+        s2[x] = g[2];
+        s3[x] = g[3];
+        s4[x] = g[4];
+        s5[x] = g[5];
+        s6[x] = g[6];
+        s7[x] = g[7];
+        s8[x] = g[8];
+        b[x] = node_bound(&g);
+    }
+    reduce_max(b)
+}
+
+/// [`push_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn push_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
+    u: [&mut [T]; 9],
+    scratch: &mut [T],
+    n: usize,
+    y: usize,
+    op: &C,
+    force: &F,
+) -> T {
+    push_row(u, scratch, n, y, op, force)
+}
+
+/// [`local_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn local_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
+    row: &mut [T],
+    scratch: &mut [T],
+    n: usize,
+    y: usize,
+    op: &C,
+    force: &F,
+) -> T {
+    local_row(row, scratch, n, y, op, force)
+}
+
+/// One in-place step over the whole lattice `buf` (a push step on a canonical state, a
+/// local step on a swapped one), rows in parallel. Returns the largest [`node_bound`] of
+/// the new state (a max: the same for any split into tasks).
+fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
+    buf: &mut [T],
+    swapped: bool,
+    n: usize,
+    op: &C,
+    force: &F,
+) -> T {
+    let min_rows = (16_384 / n).max(1);
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = false;
+    let bounds: Vec<T> = if swapped {
+        buf.par_chunks_mut(9 * n)
+            .enumerate()
+            .with_min_len(min_rows)
+            .map_init(
+                || vec![T::ZERO; n],
+                |s, (y, row)| {
+                    #[cfg(target_arch = "x86_64")]
+                    if avx2 {
+                        // SAFETY: the CPU supports AVX2, checked above.
+                        return unsafe { local_row_avx2(row, s, n, y, op, force) };
+                    }
+                    let _ = avx2;
+                    local_row(row, s, n, y, op, force)
+                },
+            )
+            .collect()
+    } else {
+        // Row y's nodes own slot directions with c_y = 0 of row y, c_y = +1 of row y − 1
+        // and c_y = −1 of row y + 1: hand each task exactly those nine row slices.
+        let mut slots: Vec<Option<&mut [T]>> = buf.chunks_exact_mut(n).map(Some).collect();
+        let units: Vec<[&mut [T]; 9]> = (0..n)
+            .map(|y| std::array::from_fn(|q| slots[wrap(y, CY[q], n) * 9 + q].take().unwrap_or_default()))
+            .collect();
+        units
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(min_rows)
+            .map_init(
+                || vec![T::ZERO; n],
+                |s, (y, u)| {
+                    #[cfg(target_arch = "x86_64")]
+                    if avx2 {
+                        // SAFETY: the CPU supports AVX2, checked above.
+                        return unsafe { push_row_avx2(u, s, n, y, op, force) };
+                    }
+                    let _ = avx2;
+                    push_row(u, s, n, y, op, force)
+                },
+            )
+            .collect()
+    };
+    bounds.into_iter().fold(T::ZERO, |m, v| max_nan(v, m))
+}
+
+/// The guard's exact test of the step that `buf` is about to take, without writing: row y
+/// passes when every node's pre-collision ρ > 0 and |u|² ≤ `lim`, computed in `T` from
+/// the same populations and forces, in the same order, as the kernel's collision.
+/// `srows[i]` is the row the populations of direction i come from, read at x − `shift[i]`.
+#[inline(always)]
+fn check_row<T: Real, F: ForceField<T>>(
+    srows: [&[T]; 9],
+    shift: [i32; 9],
+    n: usize,
+    y: usize,
+    force: &F,
+    lim: T,
+) -> bool {
+    let half = T::from_f64(0.5);
+    let pass = |g: &[T; 9], x: usize| {
+        let (fx, fy) = force.at(y, x);
+        let (_, rho, ux, uy) = macroscopic(g, fx, fy, half);
+        (rho > T::ZERO) & (ux * ux + uy * uy <= lim)
+    };
+    let mut ok = true;
+    for x in [0, n - 1] {
+        let g: [T; 9] = std::array::from_fn(|q| srows[q][wrap(x, shift[q], n)]);
+        ok &= pass(&g, x);
+    }
+    let m = n - 2;
+    let s: [&[T]; 9] = std::array::from_fn(|q| &srows[q][(1 - shift[q]) as usize..][..m]);
+    for i in 0..m {
+        let g = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], s[6][i], s[7][i], s[8][i]];
+        ok &= pass(&g, i + 1);
+    }
+    ok
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn check_row_avx2<T: Real, F: ForceField<T>>(
+    srows: [&[T]; 9],
+    shift: [i32; 9],
+    n: usize,
+    y: usize,
+    force: &F,
+    lim: T,
+) -> bool {
+    check_row(srows, shift, n, y, force, lim)
+}
+
+/// [`check_row`] for every row of an in-place lattice in either layout.
+fn check_rows<T: Real, F: ForceField<T>>(buf: &[T], swapped: bool, n: usize, force: &F, lim: T) -> Vec<bool> {
+    let min_rows = (16_384 / n).max(1);
+    (0..n)
+        .into_par_iter()
+        .with_min_len(min_rows)
+        .map(|y| {
+            let (srows, shift): ([&[T]; 9], [i32; 9]) = if swapped {
+                (std::array::from_fn(|q| &buf[(y * 9 + OPP[q]) * n..][..n]), [0; 9])
+            } else {
+                (std::array::from_fn(|q| &buf[(wrap(y, CY[q], n) * 9 + q) * n..][..n]), CX)
+            };
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { check_row_avx2(srows, shift, n, y, force, lim) };
+            }
+            check_row(srows, shift, n, y, force, lim)
+        })
+        .collect()
+}
+
 impl<T: Real> Lattice<T> {
     /// A lattice at rest (ρ = 1, u = 0 everywhere).
     pub fn new(cfg: LatticeConfig) -> Result<Self> {
@@ -388,10 +732,11 @@ impl<T: Real> Lattice<T> {
             Operator::Mrt => Kernel::Mrt(Mrt::new(cfg.tau)),
         };
         let len = 9 * cfg.n * cfg.n;
+        let spare = || if cfg.streaming == Streaming::TwoLattice { vec![T::ZERO; len] } else { Vec::new() };
         Ok(Self {
             cfg,
             kernel,
-            bufs: [vec![T::ZERO; len], vec![T::ZERO; len], vec![T::ZERO; len]],
+            bufs: [vec![T::ZERO; len], spare(), spare()],
             cur: 0,
             prev: None,
             step: 0,
@@ -402,6 +747,10 @@ impl<T: Real> Lattice<T> {
             applied_x: vec![T::ZERO; cfg.n * cfg.n],
             applied_y: vec![T::ZERO; cfg.n * cfg.n],
             applied: false,
+            fresh: true,
+            swapped: false,
+            bound: None,
+            force_max: [0.0; 2],
         })
     }
 
@@ -434,6 +783,9 @@ impl<T: Real> Lattice<T> {
             }
         });
         self.prev = None;
+        self.fresh = true;
+        self.swapped = false;
+        self.bound = None;
         self.step = 0;
         if self.applied {
             self.applied_x.fill(T::ZERO);
@@ -459,6 +811,9 @@ impl<T: Real> Lattice<T> {
         self.force_x[k] += T::from_f64(fx);
         self.force_y[k] += T::from_f64(fy);
         self.forced = true;
+        // The largest value a node ever held bounds the final ones.
+        self.force_max[0] = self.force_max[0].max(self.force_x[k].to_f64().abs());
+        self.force_max[1] = self.force_max[1].max(self.force_y[k].to_f64().abs());
     }
 
     /// Discards the pending point forces.
@@ -468,6 +823,7 @@ impl<T: Real> Lattice<T> {
             self.force_y.fill(T::ZERO);
             self.forced = false;
         }
+        self.force_max = [0.0; 2];
     }
 
     /// Total force (lattice units) that the next step applies: pending point forces plus body force.
@@ -503,9 +859,102 @@ impl<T: Real> Lattice<T> {
     /// are applied and cleared. On [`Error::Unstable`] the lattice keeps its current
     /// (checked) state and step count; the pending forces are dropped.
     pub fn step_once(&mut self) -> Result<()> {
-        if self.prev.is_none() {
+        if self.fresh {
             self.check()?;
         }
+        match self.cfg.streaming {
+            Streaming::InPlace => self.step_in_place(),
+            Streaming::TwoLattice => self.step_two_lattice(),
+        }
+    }
+
+    /// True when the look-ahead bound proves that every node passes the guard in the
+    /// coming step, so that the in-place kernel may overwrite the state.
+    ///
+    /// Every pre-collision population of the coming step is a post-collision population
+    /// of the current state, so |g_i| ≤ w_i B with B = max |g*_i|/w_i (`bound`). Then
+    /// δρ = Σ g_i ≥ −B (Σ w_i = 1), |Σ g_i c_ix| ≤ B (2/9 + 4/36) = B/3, likewise for y,
+    /// and |u|² ≤ [(B/3 + F_x/2)² + (B/3 + F_y/2)²]/ρ² with F bounded by the pending
+    /// forces plus the body force. Each factor carries a 1 % margin, far above the
+    /// rounding of the kernel's ten-odd operations in `T` (relative 1e-6 in f32).
+    fn bound_proves_pass(&self, lim: T) -> bool {
+        let Some(b) = self.bound else { return false };
+        let pending = if self.forced { self.force_max } else { [0.0; 2] };
+        let fx = pending[0] + self.body[0].abs();
+        let fy = pending[1] + self.body[1].abs();
+        let rho = 1.0 - 1.01 * b;
+        if !(rho > 0.05 && fx.is_finite() && fy.is_finite()) {
+            return false;
+        }
+        let jx = 1.01 * (b / 3.0 + 0.5 * fx);
+        let jy = 1.01 * (b / 3.0 + 0.5 * fy);
+        1.01 * (jx * jx + jy * jy) <= lim.to_f64() * rho * rho
+    }
+
+    /// One step of the AA pattern (see the module docs). The guard runs before anything is
+    /// overwritten: proven by [`Self::bound_proves_pass`] when it can, else by an exact
+    /// read-only pass ([`check_row`]) over the lattice.
+    fn step_in_place(&mut self) -> Result<()> {
+        let n = self.cfg.n;
+        let lim = T::from_f64(self.cfg.max_mach * self.cfg.max_mach / 3.0);
+        let (bx, by) = (T::from_f64(self.body[0]), T::from_f64(self.body[1]));
+        let swapped = self.swapped;
+        if !self.bound_proves_pass(lim) {
+            let buf = &self.bufs[self.cur];
+            let ok = if self.forced {
+                let planes = Planes { fx: &self.force_x, fy: &self.force_y, n, bx, by };
+                check_rows(buf, swapped, n, &planes, lim)
+            } else if self.body == [0.0; 2] {
+                check_rows(buf, swapped, n, &NoForce, lim)
+            } else {
+                check_rows(buf, swapped, n, &Uniform(bx, by), lim)
+            };
+            if let Some(iy) = ok.iter().position(|r| !r) {
+                let (ix, kind) = self.locate_failure(iy);
+                self.clear_forces();
+                return Err(Error::Unstable { step: self.step + 1, ix, iy, kind });
+            }
+        }
+        let buf = &mut self.bufs[self.cur];
+        macro_rules! go {
+            ($op:expr) => {
+                if self.forced {
+                    let planes = Planes { fx: &self.force_x, fy: &self.force_y, n, bx, by };
+                    in_place_rows(buf, swapped, n, $op, &planes)
+                } else if self.body == [0.0; 2] {
+                    in_place_rows(buf, swapped, n, $op, &NoForce)
+                } else {
+                    in_place_rows(buf, swapped, n, $op, &Uniform(bx, by))
+                }
+            };
+        }
+        let b = match &self.kernel {
+            Kernel::Bgk(op) => go!(op),
+            Kernel::Trt(op) => go!(op),
+            Kernel::Mrt(op) => go!(op),
+        }
+        .to_f64();
+        self.bound = b.is_finite().then_some(b);
+        self.swapped = !swapped;
+        self.finish_step();
+        Ok(())
+    }
+
+    /// Bookkeeping after a successful step: the pending forces become the applied ones.
+    fn finish_step(&mut self) {
+        self.fresh = false;
+        self.step += 1;
+        if self.forced || self.applied {
+            std::mem::swap(&mut self.force_x, &mut self.applied_x);
+            std::mem::swap(&mut self.force_y, &mut self.applied_y);
+            self.applied = self.forced;
+            self.forced = true;
+            self.clear_forces();
+        }
+    }
+
+    /// The pull step over two lattices (the reference scheme).
+    fn step_two_lattice(&mut self) -> Result<()> {
         let n = self.cfg.n;
         let lim = T::from_f64(self.cfg.max_mach * self.cfg.max_mach / 3.0);
         let spare = (0..3).find(|&i| i != self.cur && Some(i) != self.prev).unwrap_or(0);
@@ -537,22 +986,48 @@ impl<T: Real> Lattice<T> {
         }
         self.prev = Some(self.cur);
         self.cur = spare;
-        self.step += 1;
-        // The pending forces become the applied ones of the new state.
-        if self.forced || self.applied {
-            std::mem::swap(&mut self.force_x, &mut self.applied_x);
-            std::mem::swap(&mut self.force_y, &mut self.applied_y);
-            self.applied = self.forced;
-            self.forced = true;
-            self.clear_forces();
-        }
+        self.finish_step();
         Ok(())
     }
 
-    /// The pre-collision populations f(n+1) − w that stream into node (ix, iy) from `buf`.
+    /// The pre-collision populations f(n+1) − w that stream into node (ix, iy) from `buf`
+    /// (stored in the current layout).
     fn gathered(&self, buf: &[T], ix: usize, iy: usize) -> [T; 9] {
         let n = self.cfg.n;
-        std::array::from_fn(|q| buf[(wrap(iy, CY[q], n) * 9 + q) * n + wrap(ix, CX[q], n)])
+        if self.swapped {
+            std::array::from_fn(|q| buf[(iy * 9 + OPP[q]) * n + ix])
+        } else {
+            std::array::from_fn(|q| buf[(wrap(iy, CY[q], n) * 9 + q) * n + wrap(ix, CX[q], n)])
+        }
+    }
+
+    /// Index in the buffer of the stored post-collision population f*_q(ix, iy).
+    fn slot(&self, ix: usize, iy: usize, q: usize) -> usize {
+        let n = self.cfg.n;
+        if self.swapped {
+            // Swapped layout: f*_q(x) has streamed to x + c_q, into slot direction q̄.
+            (wrap(iy, -CY[q], n) * 9 + OPP[q]) * n + wrap(ix, -CX[q], n)
+        } else {
+            (iy * 9 + q) * n + ix
+        }
+    }
+
+    /// The post-collision populations in the canonical layout, index (iy·9 + i)·N + ix.
+    fn canonical(&self) -> Vec<T> {
+        let buf = &self.bufs[self.cur];
+        if !self.swapped {
+            return buf.clone();
+        }
+        let n = self.cfg.n;
+        let mut out = vec![T::ZERO; buf.len()];
+        for iy in 0..n {
+            for q in 0..9 {
+                for ix in 0..n {
+                    out[(iy * 9 + q) * n + ix] = buf[self.slot(ix, iy, q)];
+                }
+            }
+        }
+        out
     }
 
     /// Runs `steps` steps, stopping at the first failure.
@@ -587,9 +1062,8 @@ impl<T: Real> Lattice<T> {
 
     /// The nine stored (post-collision) shifted populations g* = f* − w of node (ix, iy).
     pub fn node_populations(&self, ix: usize, iy: usize) -> [T; 9] {
-        let n = self.cfg.n;
         let buf = &self.bufs[self.cur];
-        std::array::from_fn(|q| buf[(iy * 9 + q) * n + ix])
+        std::array::from_fn(|q| buf[self.slot(ix, iy, q)])
     }
 
     /// (ρ, u_x, u_y) of the current state at node (ix, iy) in f64:
@@ -667,7 +1141,9 @@ impl<T: Real> Lattice<T> {
     /// part, with the bulk relaxation rate for the trace (they coincide for BGK and TRT).
     /// Returns (σ_xx, σ_xy, σ_yy) per node, lattice units, computed from the
     /// pre-collision populations of the current time (streamed from the previous state);
-    /// `None` before the first step after an initialisation or restore.
+    /// `None` before the first step after an initialisation or restore, and always with
+    /// [`Streaming::InPlace`], which overwrites those populations (use
+    /// [`Streaming::TwoLattice`] for this cross-check).
     pub fn stress_neq(&self) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
         let prev = &self.bufs[self.prev?];
         let n = self.cfg.n;
@@ -744,7 +1220,7 @@ impl<T: Real> Lattice<T> {
         Snapshot {
             n: self.cfg.n,
             step: self.step,
-            populations: self.bufs[self.cur].clone(),
+            populations: self.canonical(),
             force_x: self.force_x.clone(),
             force_y: self.force_y.clone(),
             applied_x: self.applied_x.clone(),
@@ -773,19 +1249,37 @@ impl<T: Real> Lattice<T> {
         self.body = snap.body_force;
         self.step = snap.step;
         self.prev = None;
+        self.fresh = true;
+        self.swapped = false;
+        self.bound = None;
+        let max = |p: &[T]| p.iter().fold(0.0f64, |m, v| m.max(v.to_f64().abs()));
+        self.force_max = [max(&self.force_x), max(&self.force_y)];
         Ok(())
     }
 
     /// Overwrites one shifted population of the current state (tests of the guard).
     #[doc(hidden)]
     pub fn poke(&mut self, ix: usize, iy: usize, q: usize, g: T) {
-        let n = self.cfg.n;
-        self.bufs[self.cur][(iy * 9 + q) * n + ix] = g;
+        let k = self.slot(ix, iy, q);
+        self.bufs[self.cur][k] = g;
+        self.bound = None;
     }
 
-    /// Bytes moved per node update by the kernel's model: 9 loads + 9 stores, plus the
+    /// Bytes moved per node update by the in-place kernel's model: 9 loads and 9 stores
+    /// to the same lines, so no write-allocate traffic (18 values).
+    pub const BYTES_PER_NODE: usize = 18 * T::BYTES;
+
+    /// Bytes per node update of the two-lattice kernel: 9 loads + 9 stores, plus the
     /// write-allocate read of the destination line with ordinary stores (27 values).
-    pub const BYTES_PER_NODE: usize = 27 * T::BYTES;
+    pub const BYTES_PER_NODE_TWO_LATTICE: usize = 27 * T::BYTES;
+
+    /// Bytes per node update of this lattice's streaming scheme.
+    pub fn bytes_per_node(&self) -> usize {
+        match self.cfg.streaming {
+            Streaming::InPlace => Self::BYTES_PER_NODE,
+            Streaming::TwoLattice => Self::BYTES_PER_NODE_TWO_LATTICE,
+        }
+    }
 }
 
 /// The guard's verdict on one node's density and u²; `None` when it passes.
@@ -806,4 +1300,86 @@ fn stress_sample(rho: f64, ux: f64, uy: f64, grad: [f64; 4], nu: f64) -> Sample 
     let [dxux, dxuy, dyux, dyuy] = grad;
     let k = rho * nu;
     Sample { rho, ux, uy, sxx: 2.0 * k * dxux, sxy: k * (dxuy + dyux), syy: 2.0 * k * dyuy, vorticity: dxuy - dyux }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flows;
+
+    /// 1/w_i as the kernel multiplies by it.
+    const INV_W: [f64; 9] = [2.25, 9.0, 9.0, 9.0, 9.0, 36.0, 36.0, 36.0, 36.0];
+
+    /// Whenever the look-ahead bound says the coming step passes, the exact check agrees:
+    /// random in-place states of growing amplitude, both layouts, with and without forces,
+    /// in f32 and f64, up to and beyond the point where the bound gives up.
+    fn bound_is_sound<T: Real>() {
+        let n = 6;
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut proven, mut refuted) = (0, 0);
+        for trial in 0..3000 {
+            let amp = 0.6 * (trial % 100) as f64 / 100.0;
+            let mut cfg = LatticeConfig::new(n, 0.7);
+            cfg.max_mach = 0.05 + 0.9 * (trial % 7) as f64 / 7.0;
+            let mut lat = Lattice::<T>::new(cfg).unwrap();
+            // Populations chosen so that |g|/w reaches `amp` at some nodes.
+            for v in lat.bufs[0].iter_mut() {
+                *v = T::from_f64(amp * rand() / 9.0);
+            }
+            let max = lat.bufs[0]
+                .chunks_exact(n)
+                .enumerate()
+                .fold(0.0f64, |m, (r, row)| row.iter().fold(m, |m, v| m.max(v.to_f64().abs() * INV_W[r % 9])));
+            lat.bound = Some(max);
+            lat.swapped = trial % 2 == 1;
+            if trial % 3 == 0 {
+                lat.set_body_force(0.02 * rand(), 0.02 * rand());
+            }
+            if trial % 5 == 0 {
+                lat.add_node_force(1, 2, 0.05 * rand(), 0.05 * rand());
+            }
+            let lim = T::from_f64(cfg.max_mach * cfg.max_mach / 3.0);
+            let (bx, by) = (T::from_f64(lat.body[0]), T::from_f64(lat.body[1]));
+            let planes = Planes { fx: &lat.force_x, fy: &lat.force_y, n, bx, by };
+            let exact = check_rows(&lat.bufs[0], lat.swapped, n, &planes, lim).iter().all(|&r| r);
+            if lat.bound_proves_pass(lim) {
+                assert!(exact, "trial {trial}: the bound passed a failing state");
+                proven += 1;
+            } else if !exact {
+                refuted += 1;
+            }
+        }
+        assert!(proven > 300 && refuted > 300, "{proven} proven, {refuted} failing");
+    }
+
+    #[test]
+    fn look_ahead_bound_is_sound() {
+        bound_is_sound::<f64>();
+        bound_is_sound::<f32>();
+    }
+
+    /// The bound of a state written by the kernel is what the test above assumes:
+    /// max |g*|/w over the lattice.
+    #[test]
+    fn kernel_reports_the_bound_of_its_output() {
+        for streaming_steps in [1, 2] {
+            let n = 9;
+            let mut lat = Lattice::<f64>::new(LatticeConfig::new(n, 0.7)).unwrap();
+            lat.set_equilibrium(|ix, iy| flows::grid_noise(n, 0.05, 3, ix, iy));
+            lat.run(streaming_steps).unwrap();
+            let want = lat.bufs[0]
+                .chunks_exact(n)
+                .enumerate()
+                .fold(0.0f64, |m, (r, row)| row.iter().fold(m, |m, v| m.max(v.abs() * INV_W[r % 9])));
+            assert_eq!(lat.bound, Some(want));
+            lat.poke(2, 3, 5, f64::NAN);
+            assert_eq!(lat.bound, None);
+        }
+    }
 }

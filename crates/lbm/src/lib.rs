@@ -163,5 +163,5 @@ pub mod stage;
 pub use collision::Operator;
 pub use error::{Error, Instability, Result};
 pub use fluid::{Fluid, FluidSnapshot};
-pub use lattice::{Fields, Lattice, LatticeConfig, Sample, Snapshot};
+pub use lattice::{Fields, Lattice, LatticeConfig, Sample, Snapshot, Streaming};
 pub use real::Real;

@@ -35,6 +35,8 @@ pub trait Real:
     fn from_f64(v: f64) -> Self;
     /// Widens to `f64`.
     fn to_f64(self) -> f64;
+    /// Absolute value.
+    fn abs(self) -> Self;
 }
 
 impl Real for f32 {
@@ -50,6 +52,10 @@ impl Real for f32 {
     fn to_f64(self) -> f64 {
         self as f64
     }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f32::abs(self)
+    }
 }
 
 impl Real for f64 {
@@ -64,5 +70,9 @@ impl Real for f64 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
     }
 }

@@ -52,7 +52,7 @@ pub fn taylor_green_error(cfg: &FluidConfig, side: f64, dt: f64) -> Option<f64> 
         Collision::Trt => Operator::Trt { magic: cfg.magic },
         Collision::Mrt => Operator::Mrt,
     };
-    let lc = LatticeConfig { n, tau: units.tau, operator, max_mach: cfg.max_mach };
+    let lc = LatticeConfig { operator, max_mach: cfg.max_mach, ..LatticeConfig::new(n, units.tau) };
     let mut lattice = Lattice::<f64>::new(lc).ok()?;
     let u0 = units.velocity_to_lattice(cfg.flow_velocity);
     lattice.set_equilibrium(|ix, iy| taylor_green(n, m, u0, ix, iy));

@@ -134,7 +134,7 @@ impl StabilityRow {
 pub fn run_one(op: Operator, flow: SweepFlow, tau: f64, mach: f64, cfg: &SweepConfig) -> Result<StabilityRow> {
     let n = cfg.n;
     let u0 = mach / 3f64.sqrt();
-    let lc = LatticeConfig { n, tau, operator: op, max_mach: cfg.guard_mach };
+    let lc = LatticeConfig { operator: op, max_mach: cfg.guard_mach, ..LatticeConfig::new(n, tau) };
     let mut lat = Lattice::<f64>::new(lc)?;
     let seed = cfg.seed;
     match flow {

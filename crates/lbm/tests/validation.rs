@@ -1,7 +1,7 @@
 //! Physics validation of the lattice (issue 3): Taylor–Green convergence for every
 //! operator and precision, conservation, forcing, the guard, determinism, checkpoints.
 
-use lbm::{Error, Fluid, Instability, Lattice, LatticeConfig, Operator, Real, flows};
+use lbm::{Error, Fluid, Instability, Lattice, LatticeConfig, Operator, Real, Streaming, flows};
 use shared::scene::{Collision, FluidConfig, Precision};
 
 const OPERATORS: [Operator; 3] = [Operator::Bgk, Operator::Trt { magic: 3.0 / 16.0 }, Operator::Mrt];
@@ -92,12 +92,17 @@ fn shifted_f32_matches_f64() {
     }
 }
 
-/// The non-equilibrium-moment stress agrees with the finite-difference stress.
+/// The non-equilibrium-moment stress agrees with the finite-difference stress (two-lattice
+/// scheme: the in-place one does not keep the pre-collision populations).
 #[test]
 fn stress_neq_cross_checks_finite_differences() {
     for op in OPERATORS {
         let n = 64;
-        let mut lat = Lattice::<f64>::new(LatticeConfig::new(n, 0.8).with_operator(op)).unwrap();
+        let cfg = LatticeConfig::new(n, 0.8).with_operator(op);
+        let mut in_place = Lattice::<f64>::new(cfg).unwrap();
+        in_place.run(2).unwrap();
+        assert!(in_place.stress_neq().is_none());
+        let mut lat = Lattice::<f64>::new(cfg.with_streaming(Streaming::TwoLattice)).unwrap();
         lat.set_equilibrium(|ix, iy| flows::taylor_green(n, 1, 0.02, ix, iy));
         lat.run(200).unwrap();
         let f = lat.fields();
