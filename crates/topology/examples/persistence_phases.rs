@@ -3,7 +3,8 @@
 //! counts of the computation and a hash of every bar (creator, destroyer, values, edges),
 //! so that a faster route can be checked to give the very same diagrams.
 //!
-//! `cargo run --release -p topology --example persistence_phases -- [N,N,...] [REPEATS] [SEED]`
+//! `cargo run --release -p topology --example persistence_phases -- [N,N,...] [REPEATS] [SEED] [KINDS]`
+//! (KINDS: `smooth`, `uniform` or `smooth,uniform`, the default).
 
 use std::hash::{Hash, Hasher};
 
@@ -28,8 +29,12 @@ fn main() {
         .unwrap_or_else(|| vec![120, 1_000, 20_000, 100_000]);
     let repeats: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
     let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(7);
+    let kinds = args.get(4).map_or("smooth,uniform", String::as_str);
     for &n in &sizes {
         for (kind, name) in [(WeightKind::Smooth, "smooth"), (WeightKind::Uniform, "uniform")] {
+            if !kinds.split(',').any(|k| k == name) {
+                continue;
+            }
             let g = random_geometric_graph(n, 28.0, kind, seed);
             let mut ws = Workspace::new();
             let opts = PersistenceOptions::default();

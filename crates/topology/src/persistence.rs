@@ -157,8 +157,10 @@ pub struct Stats {
     pub essential_h1: usize,
     /// Triangle keys pushed by those additions.
     pub merged_entries: u64,
-    /// Additions of an apparent edge's coboundary (recomputed from the rows).
+    /// Additions of an apparent edge's coboundary.
     pub apparent_additions: u64,
+    /// Apparent edges whose coboundary was computed (on its first addition) and cached.
+    pub cached_columns: usize,
 }
 
 /// The persistence diagram of one graph, dimensions 0 and 1.
@@ -221,17 +223,23 @@ struct Column {
     len: u32,
 }
 
-/// The pivots whose latest edge is one rank: the apparent pair's middle rank, and the
-/// first stored column with such a pivot (its middle rank and index; further ones, rare,
-/// are in the hash map). One cache line answers most lookups.
+/// What the reduction needs to know about one rank, in one cache line: the edge's ends
+/// (local labels, to enumerate its cofacets), the middle rank of its apparent pair, the
+/// first stored column with a pivot whose latest edge is this one (its middle rank and
+/// index; further ones, rare, are in the hash map), and where the sorted coboundary of the
+/// apparent edge is cached once it has been added (`cached.len == 0`: not yet).
 #[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
 struct PivotSlot {
+    ends: [u32; 2],
     apparent: u32,
     stored_mid: u32,
     stored_col: u32,
+    cached: Column,
 }
 
-/// Who owns a pivot: an apparent pair's edge (coboundary recomputed) or a stored column.
+/// Who owns a pivot: an apparent pair's edge (coboundary computed on its first addition,
+/// then cached) or a stored column.
 #[derive(Debug, Clone, Copy)]
 enum Owner {
     Apparent(u32),
@@ -289,6 +297,7 @@ pub struct Workspace {
     pivots: PivotMap,
     cols: Vec<Column>,
     r_data: Vec<u64>,
+    cache: Vec<u64>,
 }
 
 impl std::fmt::Debug for Workspace {
@@ -668,7 +677,13 @@ impl Workspace {
         }
         d.stats.triangles = triangles;
         self.slots.clear();
-        self.slots.resize(m, PivotSlot { apparent: NONE, stored_mid: NONE, stored_col: NONE });
+        self.slots.extend(self.lends.iter().map(|&ends| PivotSlot {
+            ends,
+            apparent: NONE,
+            stored_mid: NONE,
+            stored_col: NONE,
+            cached: Column { start: 0, len: 0 },
+        }));
         for u in 0..n {
             for a in fwd[u] as usize..start[u + 1] as usize {
                 self.slots[ar[a] as usize].apparent = self.best[a];
@@ -697,7 +712,7 @@ impl Workspace {
 
     /// Pushes the keys of every triangle containing edge `r` (merge of the full rows).
     fn cofacets(&self, r: u32, out: &mut Vec<u64>) {
-        let [u, v] = self.lends[r as usize];
+        let [u, v] = self.slots[r as usize].ends;
         if self.words > 0 {
             let (n, words) = (self.start.len() - 1, self.words);
             let (u, v) = (u as usize, v as usize);
@@ -764,6 +779,7 @@ impl Workspace {
         self.pivots.clear();
         self.cols.clear();
         self.r_data.clear();
+        self.cache.clear();
         let first_h1 = d.bars.len();
         let mut work = std::mem::take(&mut self.work);
         let mut next = std::mem::take(&mut self.next);
@@ -784,7 +800,13 @@ impl Workspace {
                     break self.reduce_with_heap(&mut work, &mut heap, &mut scratch, &mut additions, &mut d.stats);
                 }
                 additions += 1;
+                let slots = self.slots.as_ptr();
                 let added = self.added_column(owner, &mut scratch, &mut d.stats);
+                // The next pivot is almost always the smaller of the two second keys: start
+                // fetching its slot while the merge runs.
+                if let (Some(&x), Some(&y)) = (work.get(1), added.get(1)) {
+                    prefetch(slots.wrapping_add((x.min(y) >> 32) as usize));
+                }
                 // Both start with t, which cancels.
                 merge_mod2(&work[1..], &added[1..], &mut next);
                 std::mem::swap(&mut work, &mut next);
@@ -844,14 +866,27 @@ impl Workspace {
 
     /// The keys of the column that owns a pivot: an apparent edge's coboundary
     /// (recomputed into `scratch` and sorted) or a stored reduced column.
-    fn added_column<'s>(&'s self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
+    fn added_column<'s>(&'s mut self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
         let added = match owner {
             Owner::Apparent(hi) => {
                 stats.apparent_additions += 1;
-                scratch.clear();
-                self.cofacets(hi, scratch);
-                scratch.sort_unstable();
-                &scratch[..]
+                let mut c = self.slots[hi as usize].cached;
+                if c.len == 0 {
+                    scratch.clear();
+                    self.cofacets(hi, scratch);
+                    scratch.sort_unstable();
+                    let from = self.cache.len();
+                    if from + scratch.len() > u32::MAX as usize {
+                        // Beyond what a slot can address: not cached.
+                        stats.merged_entries += scratch.len() as u64;
+                        return &scratch[..];
+                    }
+                    self.cache.extend_from_slice(scratch);
+                    c = Column { start: from as u32, len: scratch.len() as u32 };
+                    self.slots[hi as usize].cached = c;
+                    stats.cached_columns += 1;
+                }
+                &self.cache[c.start as usize..(c.start + c.len) as usize]
             }
             Owner::Stored(c) => &self.r_data[c.start as usize..(c.start + c.len) as usize],
         };
@@ -864,7 +899,7 @@ impl Workspace {
     /// working column's. Leaves the reduced column in `work` and
     /// returns its pivot.
     fn reduce_with_heap(
-        &self,
+        &mut self,
         work: &mut Vec<u64>,
         heap: &mut RadixHeap,
         scratch: &mut Vec<u64>,
@@ -890,7 +925,12 @@ impl Workspace {
             };
             *additions += 1;
             // The added column starts with t, which cancels the one left by pop_odd.
+            let slots = self.slots.as_ptr();
             let added = self.added_column(owner, scratch, stats);
+            // Often the next pivot: start fetching its slot.
+            if let Some(&x) = added.get(1) {
+                prefetch(slots.wrapping_add((x >> 32) as usize));
+            }
             for &x in &added[1..] {
                 heap.push(x);
             }
@@ -940,6 +980,20 @@ fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
         }
         std::mem::swap(v, tmp);
     }
+}
+
+/// Asks the processor to start loading the cache line at `p` (a hint: nothing is read,
+/// and no address can fault; no effect off x86-64).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch reads nothing and cannot fault, whatever the address; SSE is part
+    // of the x86-64 baseline.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 /// Union-find root with path halving.
