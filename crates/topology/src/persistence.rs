@@ -948,16 +948,20 @@ impl Workspace {
     }
 }
 
-/// Stable least-significant-digit radix sort of `v` by its `u64` key (8-bit digits for
-/// short inputs, 11-bit ones for long), skipping digits on which all keys agree.
+/// Sorts `v` by its `u64` key, equal keys keeping their order (stable). A
+/// least-significant-digit radix sort on the key's high 32 bits (8-bit digits for short
+/// inputs, 11-bit ones for long; digits on which all keys agree are skipped), then a
+/// stable sort of each run of equal high halves by the whole key. Edge weights rarely share 32 leading bits, so the runs are short and the sort
+/// costs two or three passes instead of the five or six of a full 64-bit radix sort.
 fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
     let bits = if v.len() < 1 << 16 { 8 } else { 11 };
     let buckets = 1usize << bits;
-    let passes = 64_usize.div_ceil(bits);
+    let passes = 32_usize.div_ceil(bits);
+    let digit = |k: u64, p: usize| ((k >> 32) >> (p * bits)) as usize & (buckets - 1);
     let mut counts = vec![0u32; buckets * passes];
     for &(k, _) in v.iter() {
         for p in 0..passes {
-            counts[p * buckets + ((k >> (p * bits)) as usize & (buckets - 1))] += 1;
+            counts[p * buckets + digit(k, p)] += 1;
         }
     }
     tmp.clear();
@@ -974,11 +978,26 @@ fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
             sum += k;
         }
         for &(k, id) in v.iter() {
-            let d = (k >> (p * bits)) as usize & (buckets - 1);
+            let d = digit(k, p);
             tmp[c[d] as usize] = (k, id);
             c[d] += 1;
         }
         std::mem::swap(v, tmp);
+    }
+    // Runs of equal high halves (in input order, the passes being stable): order by the
+    // whole key.
+    let mut i = 0;
+    while i < v.len() {
+        let hi = v[i].0 >> 32;
+        let mut j = i + 1;
+        while j < v.len() && v[j].0 >> 32 == hi {
+            j += 1;
+        }
+        if j - i > 1 {
+            // A stable sort: equal keys keep their order.
+            v[i..j].sort_by_key(|&(k, _)| k);
+        }
+        i = j;
     }
 }
 
@@ -1179,11 +1198,20 @@ mod tests {
     fn radix_sort_is_stable_and_sorts_by_key() {
         let mut rng = crate::generate::SplitMix64::new(3);
         for len in [0, 1, 5, 300, 70_000] {
-            let mut v: Vec<(u64, u32)> = (0..len).map(|k| (rng.below(50) << (rng.below(4) * 16), k)).collect();
-            let mut expected = v.clone();
-            expected.sort_unstable();
-            radix_sort(&mut v, &mut Vec::new());
-            assert_eq!(v, expected, "length {len}");
+            // Few distinct keys at every bit position; long runs of equal high halves with
+            // random low halves; negated weight bits as `load` makes them.
+            for family in 0..3 {
+                let mut key = || match family {
+                    0 => rng.below(50) << (rng.below(4) * 16),
+                    1 => (rng.below(8) << 32) | rng.below(1 << 32),
+                    _ => !((rng.below(1000) as f64 / 999.0 + 0.0).to_bits()),
+                };
+                let mut v: Vec<(u64, u32)> = (0..len).map(|k| (key(), k)).collect();
+                let mut expected = v.clone();
+                expected.sort_unstable();
+                radix_sort(&mut v, &mut Vec::new());
+                assert_eq!(v, expected, "length {len}, family {family}");
+            }
         }
     }
 
