@@ -165,6 +165,11 @@ pub struct AblationArgs {
 /// The runs of `scene`, with `seeds` overriding `ablation.seeds`. The full model at
 /// `learning.lambda_topo` must be among them (it is the reference of the paired tests).
 pub fn plan(scene: &Scene, seeds: Option<usize>) -> Result<Vec<RunSpec>> {
+    ensure!(
+        scene.learning.split_by == shared::scene::SplitBy::Step,
+        "learning.split_by = \"seed\": the ablation trains every run on one simulated data set split by \
+         step (its seeds are training seeds); set learning.split_by = \"step\""
+    );
     let reference = scene.learning.lambda_topo;
     if !scene.ablation.lambdas.contains(&reference) {
         bail!(

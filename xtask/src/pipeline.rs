@@ -17,9 +17,23 @@ use shared::stage::table_path;
 /// (`runs`/`skipped`, the component, why).
 pub const COMPONENTS_FILE: &str = "components.txt";
 
+/// Which simulations a stage works on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// Once per simulation: the run directory's and, for `split_by = "seed"`, each
+    /// held-out one's in its own directory (`shared::stage::seed_runs`).
+    EachSimulation,
+    /// Once, reading its inputs from every simulation of the split (the learning stage).
+    Split,
+    /// Once, on the run directory's own simulation.
+    Main,
+}
+
 /// One stage as the runner sees it.
 #[derive(Debug)]
 pub struct Stage {
+    /// Which simulations it runs on.
+    pub scope: Scope,
     /// Stage name (also its binary's name).
     pub name: &'static str,
     /// Tables it reads from the run directory.
@@ -31,8 +45,9 @@ pub struct Stage {
 }
 
 macro_rules! stage {
-    ($krate:ident) => {
+    ($krate:ident, $scope:ident) => {
         Stage {
+            scope: Scope::$scope,
             name: $krate::stage::NAME,
             inputs: $krate::stage::INPUTS,
             outputs: $krate::stage::OUTPUTS,
@@ -47,7 +62,13 @@ macro_rules! stage {
 /// analysis describe the ground-truth force networks. The standalone `egnn` stage writes
 /// the same tables as `pinn` (its baseline), so the pipeline runs `pinn` only.
 pub fn stages() -> Vec<Stage> {
-    vec![stage!(particles), stage!(graph), stage!(pinn), stage!(topology), stage!(analysis)]
+    vec![
+        stage!(particles, EachSimulation),
+        stage!(graph, EachSimulation),
+        stage!(pinn, Split),
+        stage!(topology, Main),
+        stage!(analysis, Main),
+    ]
 }
 
 /// What happened to one stage.
@@ -70,36 +91,50 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
     // What the scene makes run and what it skips, and why (the report lists it).
     let plan = crate::plan::component_plan(scene)?.lines().join("\n") + "\n";
     std::fs::write(dir.join(COMPONENTS_FILE), plan).with_context(|| format!("writing {}", dir.display()))?;
+    let seed_runs = shared::stage::seed_runs(scene, dir)?;
+    for run in &seed_runs {
+        std::fs::create_dir_all(&run.dir).with_context(|| format!("creating {}", run.dir.display()))?;
+        std::fs::write(run.dir.join("scene.toml"), run.scene(scene).to_toml())
+            .with_context(|| format!("writing {}", run.dir.display()))?;
+    }
     let mut outcomes = Vec::new();
     for stage in stages() {
-        let inputs: Vec<PathBuf> = stage.inputs.iter().map(|t| table_path(dir, t)).collect();
-        let outputs: Vec<PathBuf> = stage.outputs.iter().map(|t| table_path(dir, t)).collect();
-        for (table, path) in stage.inputs.iter().zip(&inputs) {
-            if !path.exists() {
-                bail!(
-                    "stage `{}` needs table `{table}` ({}), which no earlier stage wrote",
-                    stage.name,
-                    path.display()
-                );
+        // (label, scene, directory) of each run of this stage.
+        let mut runs = vec![(stage.name.to_string(), scene.clone(), dir.to_path_buf())];
+        if stage.scope == Scope::EachSimulation {
+            for r in &seed_runs {
+                runs.push((format!("{} ({} set, seed {})", stage.name, r.set, r.seed), r.scene(scene), r.dir.clone()));
             }
         }
-        let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
-        let output_refs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
-        if !force && shared::stage::is_up_to_date(stage.name, scene, &input_refs, &output_refs) {
-            eprintln!("{:<10} skipped (outputs up to date)", stage.name);
-            outcomes.push(StageOutcome {
-                stage: stage.name.into(),
-                status: "skipped".into(),
-                seconds: 0.0,
-                summary: "outputs up to date".into(),
-            });
-            continue;
+        for (label, scene, dir) in runs {
+            let inputs: Vec<PathBuf> = match stage.scope {
+                Scope::Split => shared::stage::learning_inputs(&scene, &dir, stage.inputs)?,
+                _ => stage.inputs.iter().map(|t| table_path(&dir, t)).collect(),
+            };
+            let outputs: Vec<PathBuf> = stage.outputs.iter().map(|t| table_path(&dir, t)).collect();
+            for path in &inputs {
+                if !path.exists() {
+                    bail!("stage `{label}` needs {}, which no earlier stage wrote", path.display());
+                }
+            }
+            let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+            let output_refs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
+            if !force && shared::stage::is_up_to_date(stage.name, &scene, &input_refs, &output_refs) {
+                eprintln!("{label:<10} skipped (outputs up to date)");
+                outcomes.push(StageOutcome {
+                    stage: label,
+                    status: "skipped".into(),
+                    seconds: 0.0,
+                    summary: "outputs up to date".into(),
+                });
+                continue;
+            }
+            let started = Instant::now();
+            let summary = (stage.run)(&scene, &dir).with_context(|| format!("stage `{label}`"))?;
+            let seconds = started.elapsed().as_secs_f64();
+            eprintln!("{label:<10} {seconds:>8.2} s  {summary}");
+            outcomes.push(StageOutcome { stage: label, status: "ran".into(), seconds, summary });
         }
-        let started = Instant::now();
-        let summary = (stage.run)(scene, dir).with_context(|| format!("stage `{}`", stage.name))?;
-        let seconds = started.elapsed().as_secs_f64();
-        eprintln!("{:<10} {seconds:>8.2} s  {summary}", stage.name);
-        outcomes.push(StageOutcome { stage: stage.name.into(), status: "ran".into(), seconds, summary });
     }
     let json = serde_json::to_string_pretty(&outcomes)?;
     std::fs::write(dir.join("pipeline.json"), json).with_context(|| format!("writing {}", dir.display()))?;

@@ -26,7 +26,8 @@
 //! label component on the training split), never per axis, so scaling keeps equivariance.
 
 use std::collections::{BTreeMap, HashMap};
-use std::path::Path;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -306,19 +307,95 @@ impl Split {
         })
     }
 
-    /// The split the scene asks for. Only `split_by = "step"` applies to one run
-    /// directory; `seed` needs one simulation per set and is refused here.
+    /// The split the scene asks for over the `count` snapshots of one simulation. Only
+    /// `split_by = "step"` applies to one simulation; `seed` needs one per set, which
+    /// [`SplitData::load`] reads, and is refused here.
     pub fn from_scene(scene: &shared::Scene, count: usize) -> Result<Self> {
         let l = &scene.learning;
         match l.split_by {
             SplitBy::Step => Self::by_step(count, l.train_fraction, l.validation_fraction),
             SplitBy::Seed => Err(Error::Unsupported {
                 split_by: "seed",
-                message: "one run directory holds one simulation; train on separate runs with \
-                          `egnn::Split` built by the caller, or use split_by = \"step\""
+                message: "one simulation cannot be split by seed: load the run directory with \
+                          `egnn::SplitData::load` (the pipeline, `egnn train` and `pinn train` do), \
+                          or use split_by = \"step\""
                     .into(),
             }),
         }
+    }
+}
+
+/// The snapshots of one simulation inside a [`SplitData`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSlice {
+    /// Its run directory (where its prediction tables belong).
+    pub dir: PathBuf,
+    /// The set it holds (`"train"`, `"validation"`, `"test"`), or `"all"` for a step split.
+    pub set: &'static str,
+    /// Its snapshots' indices in [`SplitData::data`].
+    pub snapshots: Range<usize>,
+}
+
+/// Everything a learning stage trains and evaluates on: the snapshots, the split the
+/// scene asks for, and which simulation (run directory) each snapshot came from.
+#[derive(Debug, Clone)]
+pub struct SplitData {
+    /// The snapshots of every simulation, run after run (each by increasing step).
+    pub data: Dataset,
+    /// Indices into `data.snapshots`.
+    pub split: Split,
+    /// One entry per simulation: the run directory itself first.
+    pub runs: Vec<RunSlice>,
+}
+
+impl SplitData {
+    /// `split_by = "step"`: the snapshots of `dir`, split by [`Split::from_scene`].
+    /// `split_by = "seed"`: the snapshots of `dir` are the training set and each
+    /// simulation of [`shared::stage::seed_runs`] (`dir/seeds/<seed>`) one held-out set;
+    /// a missing one is an error naming its directory and seed.
+    pub fn load(scene: &shared::Scene, dir: &Path) -> Result<Self> {
+        let own = Dataset::load(dir)?;
+        let count = own.snapshots.len();
+        if scene.learning.split_by == SplitBy::Step {
+            let split = Split::from_scene(scene, count)?;
+            let runs = vec![RunSlice { dir: dir.to_path_buf(), set: "all", snapshots: 0..count }];
+            return Ok(Self { data: own, split, runs });
+        }
+        if count == 0 {
+            return Err(Error::Split { split_by: "seed", available: 0, needed: 1 });
+        }
+        let mut data = own;
+        let mut split = Split { train: (0..count).collect(), validation: vec![], test: vec![] };
+        let mut runs = vec![RunSlice { dir: dir.to_path_buf(), set: "train", snapshots: 0..count }];
+        for run in shared::stage::seed_runs(scene, dir)? {
+            let missing = |e: Error| Error::Unsupported {
+                split_by: "seed",
+                message: format!(
+                    "the {} set is the simulation of seed {} in {}, which cannot be read ({e}); \
+                     `cargo xtask pipeline` simulates it, or run the simulate and graph stages \
+                     there with seed = {}",
+                    run.set,
+                    run.seed,
+                    run.dir.display(),
+                    run.seed
+                ),
+            };
+            let held_out = Dataset::load(&run.dir).map_err(&missing)?;
+            if held_out.snapshots.is_empty() {
+                return Err(missing(Error::Split { split_by: "seed", available: 0, needed: 1 }));
+            }
+            let start = data.snapshots.len();
+            let range = start..start + held_out.snapshots.len();
+            match run.set {
+                "validation" => split.validation.extend(range.clone()),
+                _ => split.test.extend(range.clone()),
+            }
+            data.unmatched_pairs.0 += held_out.unmatched_pairs.0;
+            data.unmatched_pairs.1 = data.unmatched_pairs.1.max(held_out.unmatched_pairs.1);
+            data.snapshots.extend(held_out.snapshots);
+            runs.push(RunSlice { dir: run.dir, set: run.set, snapshots: range });
+        }
+        Ok(Self { data, split, runs })
     }
 }
 

@@ -40,7 +40,9 @@
 //!
 //! * Data: [`Dataset::load`] / [`Dataset::from_tables`] → [`Snapshot`]s (per-particle
 //!   state incl. velocities and stress, pairs in edge-table order, labels);
-//!   [`Split::by_step`] / [`Split::from_scene`]; [`Scaling::fit`] on the training split;
+//!   [`Split::by_step`] / [`Split::from_scene`], or [`SplitData::load`] for the scene's
+//!   split over its simulations (one for `split_by = "step"`, one per set for `"seed"`);
+//!   [`Scaling::fit`] on the training split;
 //!   [`GraphBatch::new`] → tensors (receivers/senders `[E]` Int, features `[E, 5]`,
 //!   unit vectors `[E, 2]`, orientations `[N, 2]`, labels, node and pair offsets per
 //!   snapshot). Pair k of snapshot s is row `pair_offsets[s] + k` of every pair tensor and
@@ -154,7 +156,7 @@ pub mod stage;
 pub mod synthetic;
 pub mod train;
 
-pub use data::{Dataset, GraphBatch, Scaling, Snapshot, Split};
+pub use data::{Dataset, GraphBatch, RunSlice, Scaling, Snapshot, Split, SplitData};
 pub use error::{Error, Result};
 pub use model::{Egnn, EgnnConfig, EgnnOutput};
 pub use train::{TrainedModel, TrainingConfig};

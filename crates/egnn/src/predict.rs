@@ -1,9 +1,9 @@
 //! Inference on snapshots, prediction tables and the regression metrics of DESIGN §8.
 
 use burn::prelude::*;
-use shared::tables::{MetricsTable, PairPredictionsTable, ParticlePredictionsTable};
+use shared::tables::{MetricsTable, PairPredictionsTable, ParticlePredictionsTable, Table};
 
-use crate::data::{GraphBatch, Snapshot};
+use crate::data::{GraphBatch, Snapshot, SplitData};
 use crate::metrics::{RegressionMetrics, r2};
 use crate::model::Egnn;
 use crate::train::TrainedModel;
@@ -109,6 +109,28 @@ pub fn append_tables(
             particles.fy.push(f[1]);
         }
     }
+}
+
+/// Splits prediction tables written by [`append_tables`] over all of `data`'s snapshots
+/// (rows in snapshot order) into one pair of tables per simulation of `data.runs`, in
+/// that order, so that each run directory gets the predictions of its own snapshots.
+/// Panics if the tables do not have the rows of `data`'s snapshots.
+pub fn split_by_run(
+    data: &SplitData,
+    mut pairs: PairPredictionsTable,
+    mut particles: ParticlePredictionsTable,
+) -> Vec<(PairPredictionsTable, ParticlePredictionsTable)> {
+    let mut parts = Vec::with_capacity(data.runs.len());
+    for run in &data.runs {
+        let snapshots = &data.data.snapshots[run.snapshots.clone()];
+        let pair_rows: usize = snapshots.iter().map(|s| s.pairs.len()).sum();
+        let particle_rows: usize = snapshots.iter().map(Snapshot::num_particles).sum();
+        let (rest_pairs, rest_particles) = (pairs.split_off(pair_rows), particles.split_off(particle_rows));
+        parts.push((pairs, particles));
+        (pairs, particles) = (rest_pairs, rest_particles);
+    }
+    assert!(pairs.is_empty() && particles.is_empty(), "prediction tables have rows past the last run");
+    parts
 }
 
 /// Appends one `metrics` row (regression columns only; topology columns null).

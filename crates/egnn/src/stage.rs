@@ -4,9 +4,9 @@ use std::path::{Path, PathBuf};
 
 use shared::stage::table_path;
 
-use crate::data::{Dataset, Split};
+use crate::data::SplitData;
 use crate::error::Result;
-use crate::predict::{PredictionOutputs, predict_all};
+use crate::predict::{PredictionOutputs, predict_all, split_by_run};
 use crate::train::{TrainOptions, TrainedModel, TrainingConfig, train};
 
 /// Stage and binary name.
@@ -23,19 +23,21 @@ pub fn checkpoint_dir(dir: &Path) -> PathBuf {
     dir.join(NAME)
 }
 
-/// Writes the three output tables atomically (all or none) with stage provenance.
-pub fn write_outputs(scene: &shared::Scene, dir: &Path, out: &PredictionOutputs) -> Result<()> {
-    let inputs: Vec<PathBuf> = INPUTS.iter().map(|t| table_path(dir, t)).collect();
+/// Writes the output tables atomically (all or none) with stage provenance: `metrics`
+/// and the run directory's predictions in `data.runs[0].dir`, and for a seed split each
+/// held-out simulation's predictions in its own directory. The provenance records every
+/// input table the split read.
+pub fn write_outputs(scene: &shared::Scene, data: &SplitData, out: PredictionOutputs) -> Result<()> {
+    let dir = &data.runs[0].dir;
+    let inputs = shared::stage::learning_inputs(scene, dir, INPUTS)?;
     let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     let prov = shared::stage::provenance(NAME, env!("CARGO_PKG_VERSION"), scene, &refs)?;
-    let staged = vec![
-        shared::io::stage_table(&table_path(dir, OUTPUTS[0]), &out.pairs, &prov)?,
-        shared::io::stage_table(&table_path(dir, OUTPUTS[1]), &out.particles, &prov)?,
-        shared::io::stage_table(&table_path(dir, OUTPUTS[2]), &out.metrics, &prov)?,
-    ];
-    for s in staged {
-        s.commit()?;
+    let mut staged = vec![shared::io::stage_table(&table_path(dir, OUTPUTS[2]), &out.metrics, &prov)?];
+    for (run, (pairs, particles)) in data.runs.iter().zip(split_by_run(data, out.pairs, out.particles)) {
+        staged.push(shared::io::stage_table(&table_path(&run.dir, OUTPUTS[0]), &pairs, &prov)?);
+        staged.push(shared::io::stage_table(&table_path(&run.dir, OUTPUTS[1]), &particles, &prov)?);
     }
+    shared::io::commit_all(staged)?;
     Ok(())
 }
 
@@ -57,15 +59,16 @@ pub fn summary(trained: &TrainedModel, out: &PredictionOutputs, snapshots: usize
     )
 }
 
-/// Reads `particles`, `pairs`, `edges` from `dir`, trains from scratch (checkpoint in
+/// Reads `particles`, `pairs`, `edges` from `dir` (and from the held-out simulations
+/// of a seed split, [`SplitData::load`]), trains from scratch (checkpoint in
 /// `dir/egnn/`), predicts every snapshot and writes the output tables.
 pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
-    let data = Dataset::load(dir)?;
-    let split = Split::from_scene(scene, data.snapshots.len())?;
+    let data = SplitData::load(scene, dir)?;
     let config = TrainingConfig::from_scene(scene);
     let options = TrainOptions { checkpoint_dir: Some(checkpoint_dir(dir)), resume: false };
-    let trained = train(&data.snapshots, &split, &config, &options, &mut |_| {})?;
-    let out = predict_all(&trained, &data.snapshots, RUN);
-    write_outputs(scene, dir, &out)?;
-    Ok(summary(&trained, &out, data.snapshots.len()))
+    let trained = train(&data.data.snapshots, &data.split, &config, &options, &mut |_| {})?;
+    let out = predict_all(&trained, &data.data.snapshots, RUN);
+    let line = summary(&trained, &out, data.data.snapshots.len());
+    write_outputs(scene, &data, out)?;
+    Ok(line)
 }

@@ -5,10 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use egnn::{Dataset, Split};
+use egnn::{Dataset, Split, SplitData};
 use indicatif::{ProgressBar, ProgressStyle};
 use shared::stage::table_path;
-use shared::tables::Table;
+use shared::tables::{PairPredictionsTable, ParticlePredictionsTable, Table};
 
 use crate::error::Result;
 use crate::predict::{Outputs, predict_all};
@@ -65,18 +65,47 @@ pub fn train_labelled(
     Ok(trained)
 }
 
-/// Writes the output tables atomically (all or none) with provenance.
-pub fn write_outputs(scene: &shared::Scene, dir: &Path, out: &Outputs) -> Result<()> {
-    let inputs: Vec<PathBuf> = INPUTS.iter().map(|t| table_path(dir, t)).collect();
+/// Writes the output tables atomically (all or none) with provenance: `metrics` and
+/// the run directory's predictions in `data.runs[0].dir`, each held-out simulation's
+/// predictions (seed split) in its own directory. `out`'s prediction rows are blocks of
+/// [`SplitData`] snapshot order, one block per model run label, as [`predict_all`]
+/// appends them. The provenance records every input table the split read.
+pub fn write_outputs(scene: &shared::Scene, data: &SplitData, out: Outputs) -> Result<()> {
+    let dir = &data.runs[0].dir;
+    let inputs = shared::stage::learning_inputs(scene, dir, INPUTS)?;
     let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     let prov = shared::stage::provenance(NAME, env!("CARGO_PKG_VERSION"), scene, &refs)?;
-    let staged = vec![
-        shared::io::stage_table(&table_path(dir, OUTPUTS[0]), &out.pairs, &prov)?,
-        shared::io::stage_table(&table_path(dir, OUTPUTS[1]), &out.particles, &prov)?,
-        shared::io::stage_table(&table_path(dir, OUTPUTS[2]), &out.metrics, &prov)?,
-    ];
+    let per_run = split_labels_by_run(data, out.pairs, out.particles);
+    let mut staged = vec![shared::io::stage_table(&table_path(dir, OUTPUTS[2]), &out.metrics, &prov)?];
+    for (run, (pairs, particles)) in data.runs.iter().zip(per_run) {
+        staged.push(shared::io::stage_table(&table_path(&run.dir, OUTPUTS[0]), &pairs, &prov)?);
+        staged.push(shared::io::stage_table(&table_path(&run.dir, OUTPUTS[1]), &particles, &prov)?);
+    }
     shared::io::commit_all(staged)?;
     Ok(())
+}
+
+/// [`egnn::predict::split_by_run`] for tables holding several labels' predictions one
+/// after the other (each label over every snapshot of `data`).
+fn split_labels_by_run(
+    data: &SplitData,
+    mut pairs: PairPredictionsTable,
+    mut particles: ParticlePredictionsTable,
+) -> Vec<(PairPredictionsTable, ParticlePredictionsTable)> {
+    let pair_rows: usize = data.data.snapshots.iter().map(|s| s.pairs.len()).sum();
+    let particle_rows: usize = data.data.snapshots.iter().map(|s| s.num_particles()).sum();
+    let mut per_run = vec![(PairPredictionsTable::default(), ParticlePredictionsTable::default()); data.runs.len()];
+    assert!(particle_rows > 0 || particles.is_empty(), "prediction rows without snapshots");
+    while !particles.is_empty() {
+        let (rest_pairs, rest_particles) = (pairs.split_off(pair_rows), particles.split_off(particle_rows));
+        for (acc, (p, q)) in per_run.iter_mut().zip(egnn::predict::split_by_run(data, pairs, particles)) {
+            acc.0.append(p);
+            acc.1.append(q);
+        }
+        (pairs, particles) = (rest_pairs, rest_particles);
+    }
+    assert!(pairs.is_empty(), "pair prediction rows past the last label's block");
+    per_run
 }
 
 fn describe(label: &str, t: &Trained, out: &Outputs) -> String {
@@ -95,14 +124,15 @@ fn describe(label: &str, t: &Trained, out: &Outputs) -> String {
 /// Reads `particles`, `pairs`, `edges`, trains both models, writes the output tables and
 /// returns a one-line summary.
 pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
-    let data = Dataset::load(dir)?;
-    let split = Split::from_scene(scene, data.snapshots.len())?;
-    let full = train_labelled(&data, &split, Domain::of(scene), &PinnConfig::from_scene(scene), dir, FULL)?;
-    let lines = baseline_and_outputs(scene, dir, &data, &split, &full)?;
+    let data = SplitData::load(scene, dir)?;
+    let split = data.split.clone();
+    let full = train_labelled(&data.data, &split, Domain::of(scene), &PinnConfig::from_scene(scene), dir, FULL)?;
+    let lines = baseline_and_outputs(scene, dir, &data, &full)?;
     let t = &full.state.timings;
     Ok(format!(
-        "pinn: {} snapshots ({}/{}/{}), test {lines}; persistence {:.1}% of the full model's training",
-        data.snapshots.len(),
+        "pinn: {} snapshots{} ({}/{}/{}), test {lines}; persistence {:.1}% of the full model's training",
+        data.data.snapshots.len(),
+        if data.runs.len() > 1 { format!(" from {} simulations", data.runs.len()) } else { String::new() },
         split.train.len(),
         split.validation.len(),
         split.test.len(),
@@ -112,23 +142,19 @@ pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, cra
 
 /// Trains the EGNN-alone baseline on the split of the trained full model, predicts every
 /// snapshot with both, writes the output tables and Table 1; returns both summaries.
-fn baseline_and_outputs(
-    scene: &shared::Scene,
-    dir: &Path,
-    data: &Dataset,
-    split: &Split,
-    full: &Trained,
-) -> Result<String> {
+fn baseline_and_outputs(scene: &shared::Scene, dir: &Path, data: &SplitData, full: &Trained) -> Result<String> {
     let mut out = Outputs::default();
-    let baseline = train_labelled(data, split, Domain::of(scene), &PinnConfig::egnn_only(scene), dir, BASELINE)?;
-    predict_all(&baseline, &data.snapshots, BASELINE, "egnn", 0.0, &mut out)?;
+    let config = PinnConfig::egnn_only(scene);
+    let baseline = train_labelled(&data.data, &full.split, Domain::of(scene), &config, dir, BASELINE)?;
+    let snapshots = &data.data.snapshots;
+    predict_all(&baseline, snapshots, BASELINE, "egnn", 0.0, &mut out)?;
     let baseline_line = describe(BASELINE, &baseline, &out);
     let mut full_out = Outputs::default();
-    predict_all(full, &data.snapshots, FULL, "full", full.config.lambda_topo, &mut full_out)?;
+    predict_all(full, snapshots, FULL, "full", full.config.lambda_topo, &mut full_out)?;
     let full_line = describe(FULL, full, &full_out);
     append_outputs(&mut out, full_out);
-    write_outputs(scene, dir, &out)?;
     write_table1(dir, &out)?;
+    write_outputs(scene, data, out)?;
     Ok(format!("{full_line}; {baseline_line}"))
 }
 
@@ -160,8 +186,13 @@ pub fn run_online(scene: &shared::Scene, dir: &Path) -> std::result::Result<Stri
     ])?;
     graph::stage::run_table(scene, &t.particles, &table_path(dir, "particles"), dir, |_, _| {})
         .map_err(|e| crate::Error::MissingInput(format!("graph: {e}")))?;
-    let data = Dataset { snapshots: online.snapshots, unmatched_pairs: (0, 0.0) };
-    let lines = baseline_and_outputs(scene, dir, &data, &online.trained.split, &online.trained)?;
+    let count = online.snapshots.len();
+    let data = SplitData {
+        data: Dataset { snapshots: online.snapshots, unmatched_pairs: (0, 0.0) },
+        split: online.trained.split.clone(),
+        runs: vec![egnn::RunSlice { dir: dir.to_path_buf(), set: "all", snapshots: 0..count }],
+    };
+    let lines = baseline_and_outputs(scene, dir, &data, &online.trained)?;
     Ok(format!(
         "pinn (online: {} of {} epochs while simulating): test {lines}",
         online.online_epochs, online.trained.state.epochs_done

@@ -40,9 +40,14 @@ impl Provenance {
         }
     }
 
-    /// Records an input file by the hash of its content.
-    pub fn with_input(mut self, path: &Path) -> Result<Self> {
+    /// Records an input file by the hash of its content, under its file name.
+    pub fn with_input(self, path: &Path) -> Result<Self> {
         let name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into());
+        self.with_input_as(name, path)
+    }
+
+    /// Records an input file by the hash of its content, under `name`.
+    pub fn with_input_as(mut self, name: String, path: &Path) -> Result<Self> {
         self.inputs.insert(name, file_hash(path)?);
         Ok(self)
     }

@@ -182,3 +182,16 @@ fn empty_table_round_trips() {
     let back: EdgesTable = read_table(&path).unwrap();
     assert!(back.is_empty());
 }
+
+#[test]
+fn split_off_then_append_restores_the_table() {
+    let batch = synthetic_batch(&PairPredictionsTable::schema(), 5);
+    let whole = PairPredictionsTable::from_batch(&batch, Path::new("x.parquet")).unwrap();
+    let mut head = whole.clone();
+    let tail = head.split_off(2);
+    assert_eq!((head.len(), tail.len()), (2, 3));
+    assert_eq!(tail.step, whole.step[2..].to_vec());
+    assert_eq!(tail.run, whole.run[2..].to_vec());
+    head.append(tail);
+    assert_eq!(head, whole);
+}

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use egnn::data::{Dataset, Split};
+use egnn::data::SplitData;
 use egnn::stage::{RUN, checkpoint_dir, summary, write_outputs};
 use egnn::train::{Checkpoint, TrainOptions, TrainingConfig, device, train};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -57,8 +57,7 @@ fn run() -> Result<String> {
     match Cli::parse().command {
         Command::Train { common, resume, epochs } => {
             let scene = load_scene(&common.scene)?;
-            let data = Dataset::load(&common.out)?;
-            let split = Split::from_scene(&scene, data.snapshots.len())?;
+            let data = SplitData::load(&scene, &common.out)?;
             let mut config = TrainingConfig::from_scene(&scene);
             if let Some(e) = epochs {
                 config.epochs = e;
@@ -66,7 +65,7 @@ fn run() -> Result<String> {
             let bar = ProgressBar::new(config.epochs as u64);
             bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} epochs {msg} [{elapsed}<{eta}]")?);
             let options = TrainOptions { checkpoint_dir: Some(checkpoint_dir(&common.out)), resume };
-            let trained = train(&data.snapshots, &split, &config, &options, &mut |r| {
+            let trained = train(&data.data.snapshots, &data.split, &config, &options, &mut |r| {
                 bar.set_position(r.epoch as u64 + 1);
                 bar.set_message(format!(
                     "train {:.4e} val {:.4e} lr {:.1e}",
@@ -74,19 +73,21 @@ fn run() -> Result<String> {
                 ));
             })?;
             bar.finish_and_clear();
-            let out = egnn::predict::predict_all(&trained, &data.snapshots, RUN);
-            write_outputs(&scene, &common.out, &out)?;
-            Ok(summary(&trained, &out, data.snapshots.len()))
+            let out = egnn::predict::predict_all(&trained, &data.data.snapshots, RUN);
+            let line = summary(&trained, &out, data.data.snapshots.len());
+            write_outputs(&scene, &data, out)?;
+            Ok(line)
         }
         Command::Predict { common } => {
             let scene = load_scene(&common.scene)?;
-            let data = Dataset::load(&common.out)?;
+            let data = SplitData::load(&scene, &common.out)?;
             let dir = checkpoint_dir(&common.out);
             let ck = Checkpoint::latest(&dir)?.with_context(|| format!("no checkpoint in {}", dir.display()))?;
             let trained = ck.load_best(&device())?;
-            let out = egnn::predict::predict_all(&trained, &data.snapshots, RUN);
-            write_outputs(&scene, &common.out, &out)?;
-            Ok(summary(&trained, &out, data.snapshots.len()))
+            let out = egnn::predict::predict_all(&trained, &data.data.snapshots, RUN);
+            let line = summary(&trained, &out, data.data.snapshots.len());
+            write_outputs(&scene, &data, out)?;
+            Ok(line)
         }
     }
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use egnn::Dataset;
+use egnn::SplitData;
 use pinn::predict::{Outputs, markdown_table, predict_all};
 use pinn::stage::{BASELINE, FULL, checkpoint_dir, write_outputs};
 
@@ -86,17 +86,18 @@ fn run() -> Result<String> {
         }
         Command::Predict { common } => {
             let scene = load_scene(&common.scene)?;
-            let data = Dataset::load(&common.out)?;
+            let data = SplitData::load(&scene, &common.out)?;
             let mut out = Outputs::default();
             for (label, condition) in [(BASELINE, "egnn"), (FULL, "full")] {
                 let trained = pinn::train::load(&checkpoint_dir(&common.out, label))?;
                 let lambda = trained.config.lambda_topo;
                 let mut part = Outputs::default();
-                predict_all(&trained, &data.snapshots, label, condition, lambda, &mut part)?;
+                predict_all(&trained, &data.data.snapshots, label, condition, lambda, &mut part)?;
                 pinn::stage::append_outputs(&mut out, part);
             }
-            write_outputs(&scene, &common.out, &out)?;
-            Ok(markdown_table(&out.metrics))
+            let table = markdown_table(&out.metrics);
+            write_outputs(&scene, &data, out)?;
+            Ok(table)
         }
         Command::Rollout { common, model, steps, every } => {
             anyhow::ensure!(

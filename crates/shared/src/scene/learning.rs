@@ -11,7 +11,10 @@ pub enum SplitBy {
     /// Consecutive blocks of recorded steps: the first `train` fraction, then
     /// validation, then test (no snapshot appears in two sets).
     Step,
-    /// Independent simulations with seeds `seed`, `seed + 1`, ...: one run per set.
+    /// Independent simulations, one per set: the run's own (seed `seed`) for training,
+    /// seed + 1 for validation (none when `validation_fraction` is 0) and seed + 2 for
+    /// test, each in `<run>/seeds/<seed>` (`shared::stage::seed_runs`). The fractions
+    /// do not apply.
     Seed,
 }
 
@@ -52,9 +55,10 @@ pub struct LearningConfig {
     pub lambda_topo: f64,
     /// Split rule. Default `step`.
     pub split_by: SplitBy,
-    /// Fraction of snapshots (or seeds) for training. Default 0.6.
+    /// Fraction of snapshots for training (`split_by = "step"`). Default 0.6.
     pub train_fraction: f64,
-    /// Fraction for validation; the rest is the test set. Default 0.2.
+    /// Fraction for validation; the rest is the test set. Default 0.2. With
+    /// `split_by = "seed"`, 0 leaves out the validation simulation.
     pub validation_fraction: f64,
 }
 

@@ -44,6 +44,9 @@ pub trait Table: Sized + Default + Clone {
     fn from_batch(batch: &RecordBatch, path: &Path) -> Result<Self>;
     /// Appends the rows of `other`.
     fn append(&mut self, other: Self);
+    /// Moves rows `at..` into a new table, keeping `..at` (as `Vec::split_off`; panics
+    /// if `at` exceeds the length).
+    fn split_off(&mut self, at: usize) -> Self;
 }
 
 /// Defines a table struct, its column constants, schema and Arrow conversion.
@@ -130,6 +133,10 @@ macro_rules! table {
 
             fn append(&mut self, other: Self) {
                 $( self.$field.extend(other.$field); )*
+            }
+
+            fn split_off(&mut self, at: usize) -> Self {
+                Self { $( $field: self.$field.split_off(at), )* }
             }
         }
     };
