@@ -67,6 +67,10 @@
 //! [`stage::run`] (NAME `egnn`): trains from scratch with the checkpoint in `<run>/egnn/`,
 //! predicts every snapshot, writes the three tables atomically with provenance. The CLI
 //! `egnn train [--resume] [--epochs N]` and `egnn predict` take `--scene` and `--out`.
+//! With `learning.split_by = "seed"` the run directory's simulation is the training set
+//! and the simulations of seeds seed + 1 and seed + 2 in `<run>/seeds/<seed>/` are the
+//! validation and test sets ([`SplitData::load`]; `cargo xtask pipeline` simulates them);
+//! each directory gets the predictions of its own snapshots, `metrics` stays in `<run>`.
 //!
 //! ## Accuracy (measured)
 //!
