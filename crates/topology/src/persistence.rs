@@ -27,7 +27,9 @@
 //!    components kills the younger one (the component whose oldest vertex has the larger
 //!    id: the elder rule, exactly what the standard reduction pairs). These forest edges are
 //!    *cleared*: their coboundary columns are zero in dimension 1 and are never built.
-//! 3. Triangles are enumerated once by merging sorted neighbour lists. Each triangle
+//! 3. Triangles are enumerated once: the upper neighbours of u are marked, and each
+//!    marked upper neighbour x of an upper neighbour v of u is a triangle u < v < x (a
+//!    word-wise AND of bit rows for graphs of at most 256 nodes). Each triangle
 //!    proposes itself to its latest edge; an edge that receives at least one proposal forms
 //!    an *apparent pair* with the earliest proposer (zero length: both enter at that edge's
 //!    weight). One pass, no reduction; the proposals are kept per arc of the two rows being
@@ -39,10 +41,10 @@
 //!    one merge that drops the keys present twice; a working column longer than 256 keys
 //!    is finished with a radix heap instead (an addition then costs the added column's
 //!    length, not the working column's). An apparent
-//!    edge's coboundary is recomputed from the adjacency rows whenever it is added, never
-//!    stored; the reduced columns of the other pivots (a few per cent of the edges) are
-//!    kept, sorted, so adding one is a copy rather than a re-enumeration of a whole
-//!    reduction-matrix column.
+//!    edge's coboundary is enumerated from the adjacency rows the first time it is added,
+//!    then cached, sorted; the reduced columns of the other pivots (a few per cent of the
+//!    edges) are kept, sorted, so adding one is a copy rather than a re-enumeration of a
+//!    whole reduction-matrix column.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -298,6 +300,7 @@ pub struct Workspace {
     cols: Vec<Column>,
     r_data: Vec<u64>,
     cache: Vec<u64>,
+    mark: Vec<u32>,
 }
 
 impl std::fmt::Debug for Workspace {
@@ -610,8 +613,8 @@ impl Workspace {
         }
     }
 
-    /// Enumerates every triangle once (u < v < x in local labels, merging the rows of u
-    /// and v above v); each proposes itself to its latest edge, which keeps the earliest
+    /// Enumerates every triangle once (u < v < x in local labels: the upper neighbours x
+    /// of v that are also upper neighbours of u); each proposes itself to its latest edge, which keeps the earliest
     /// proposer. The proposals are collected per arc (all three arcs of a triangle lie in
     /// the two rows being merged, so the writes stay in cache) and moved to the edges once
     /// at the end.
@@ -656,22 +659,29 @@ impl Workspace {
                 }
             }
         } else {
+            // The upper neighbours x of u are marked with their arc; a triangle u < v < x
+            // is an upper neighbour x of v that is marked.
+            let mark = &mut self.mark;
+            mark.clear();
+            mark.resize(n, NONE);
             for u in 0..n {
-                let eu = start[u + 1] as usize;
-                for a in fwd[u] as usize..eu {
+                let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
+                for c in fu..eu {
+                    mark[nbr[c] as usize] = c as u32;
+                }
+                for a in fu..eu {
                     let v = nbr[a] as usize;
-                    let (mut b, ev) = (fwd[v] as usize, start[v + 1] as usize);
-                    let mut c = a + 1;
-                    while c < eu && b < ev {
-                        let (x, y) = (nbr[c], nbr[b]);
-                        if x == y {
+                    for b in fwd[v] as usize..start[v + 1] as usize {
+                        let c = mark[nbr[b] as usize];
+                        if c != NONE {
                             triangles += 1;
-                            let (arc, mid) = latest(a, c, b);
+                            let (arc, mid) = latest(a, c as usize, b);
                             best[arc] = best[arc].min(mid);
                         }
-                        c += (x <= y) as usize;
-                        b += (y <= x) as usize;
                     }
+                }
+                for c in fu..eu {
+                    mark[nbr[c] as usize] = NONE;
                 }
             }
         }
@@ -773,8 +783,8 @@ impl Workspace {
     /// The cohomology reduction of the columns left after clearing and apparent pairs,
     /// latest edge first. The working column is a sorted vector of triangle keys; adding a
     /// column is one merge that drops the keys present in both (mod 2). The coboundary of
-    /// an apparent edge is recomputed from the adjacency rows (and sorted) each time it is
-    /// added; the reduced columns of the few other pivots are kept, sorted.
+    /// an apparent edge is enumerated from the adjacency rows (and sorted) the first time it
+    /// is added, then cached; the reduced columns of the few other pivots are kept, sorted.
     fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.pivots.clear();
         self.cols.clear();
@@ -865,7 +875,7 @@ impl Workspace {
     }
 
     /// The keys of the column that owns a pivot: an apparent edge's coboundary
-    /// (recomputed into `scratch` and sorted) or a stored reduced column.
+    /// (enumerated into `scratch` and sorted on its first addition, then cached) or a stored reduced column.
     fn added_column<'s>(&'s mut self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
         let added = match owner {
             Owner::Apparent(hi) => {
