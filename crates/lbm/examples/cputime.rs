@@ -31,7 +31,11 @@ fn memcpy() -> (f64, f64) {
     let len = 256 << 20;
     let src = vec![1u8; len];
     let mut dst = vec![0u8; len];
-    let (cpu, wall) = measure(2.0, || dst.copy_from_slice(black_box(&src)));
+    let (cpu, wall) = measure(2.0, || {
+        dst.copy_from_slice(black_box(&src));
+        // Keep the copy: dst is otherwise dead and the copy would be optimised away.
+        black_box(&mut dst);
+    });
     (2.0 * len as f64 / cpu, 2.0 * len as f64 / wall)
 }
 

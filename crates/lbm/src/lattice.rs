@@ -448,37 +448,17 @@ fn row_kernel_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
 // ---------------------------------------------------------------------------------------
 // In-place streaming (AA pattern)
 
-/// The larger of `a` and `b`, NaN if either is NaN (so a NaN anywhere survives a reduction).
+/// The guard's look-ahead quantity of one node's post-collision populations,
+/// b = max_i |g*_i| / w_i, as [`Real::to_ordered_bits`]: NaN (the largest pattern) when
+/// any g*_i is NaN, and an integer max over nodes keeps it.
 #[inline(always)]
-fn max_nan<T: Real>(a: T, b: T) -> T {
-    #[allow(clippy::eq_op)]
-    let a_nan = a != a;
-    if a > b || a_nan { a } else { b }
-}
-
-/// Largest value of `s` with [`max_nan`], in eight independent lanes so that it vectorises.
-fn reduce_max<T: Real>(s: &[T]) -> T {
-    let mut lanes = [T::ZERO; 8];
-    let mut it = s.chunks_exact(8);
-    for c in &mut it {
-        for l in 0..8 {
-            lanes[l] = max_nan(c[l], lanes[l]);
-        }
-    }
-    it.remainder().iter().chain(lanes.iter()).fold(T::ZERO, |m, &v| max_nan(v, m))
-}
-
-/// The guard's look-ahead quantity of one node's post-collision populations:
-/// b = max_i |g*_i| / w_i, made NaN when any g*_i is NaN or infinite (through
-/// s − s with s = Σ g*_i, which `>` alone would drop).
-#[inline(always)]
-fn node_bound<T: Real>(g: &[T; 9]) -> T {
-    let mx = |a: T, b: T| if a > b { a } else { b };
-    let axis = mx(mx(g[1].abs(), g[2].abs()), mx(g[3].abs(), g[4].abs()));
-    let diag = mx(mx(g[5].abs(), g[6].abs()), mx(g[7].abs(), g[8].abs()));
-    let b = mx(mx(g[0].abs() * T::from_f64(2.25), axis * T::from_f64(9.0)), diag * T::from_f64(36.0));
-    let s = ((g[0] + g[1]) + (g[2] + g[3])) + ((g[4] + g[5]) + (g[6] + g[7])) + g[8];
-    b + (s - s)
+fn node_bound<T: Real>(g: &[T; 9]) -> T::Bits {
+    let b = |i: usize| g[i].abs().to_ordered_bits();
+    let axis = T::from_ordered_bits(b(1).max(b(2)).max(b(3).max(b(4))));
+    let diag = T::from_ordered_bits(b(5).max(b(6)).max(b(7).max(b(8))));
+    let rest = g[0].abs() * T::from_f64(2.25);
+    (rest.to_ordered_bits().max((axis * T::from_f64(9.0)).to_ordered_bits()))
+        .max((diag * T::from_f64(36.0)).to_ordered_bits())
 }
 
 /// Half of the AA pattern on a canonical state (slot (x, i) holds f*_i(x)): node x reads
@@ -490,14 +470,13 @@ fn node_bound<T: Real>(g: &[T; 9]) -> T {
 #[inline(always)]
 fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     u: [&mut [T]; 9],
-    scratch: &mut [T],
     n: usize,
     y: usize,
     op: &C,
     force: &F,
-) -> T {
+) -> T::Bits {
     let [u0, u1, u2, u3, u4, u5, u6, u7, u8] = u;
-    let mut edge = T::ZERO;
+    let mut bound = T::Bits::default();
     for x in [0, n - 1] {
         let (xm, xp) = ((x + n - 1) % n, (x + 1) % n);
         let mut g = [u0[x], u1[xm], u2[x], u3[xp], u4[x], u5[xm], u6[xp], u7[xp], u8[xm]];
@@ -505,7 +484,7 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
         op.collide(&mut g, fx, fy);
         (u0[x], u3[xp], u4[x], u1[xm], u2[x], u7[xp], u8[xm], u5[xm], u6[xp]) =
             (g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8]);
-        edge = max_nan(node_bound(&g), edge);
+        bound = bound.max(node_bound(&g));
     }
     // Interior nodes x = i + 1: directions with c_x = +1 sit at x − 1 (index i), c_x = −1
     // at x + 1, c_x = 0 at x; reads and writes of one node share the index.
@@ -513,7 +492,6 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     let (a0, a2, a4) = (&mut u0[1..n - 1], &mut u2[1..n - 1], &mut u4[1..n - 1]);
     let (a1, a5, a8) = (&mut u1[..m], &mut u5[..m], &mut u8[..m]);
     let (a3, a6, a7) = (&mut u3[2..n], &mut u6[2..n], &mut u7[2..n]);
-    let b = &mut scratch[..m];
     for i in 0..m {
         let mut g = [a0[i], a1[i], a2[i], a3[i], a4[i], a5[i], a6[i], a7[i], a8[i]];
         let (fx, fy) = force.at(y, i + 1);
@@ -527,9 +505,9 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
         a8[i] = g[6];
         a5[i] = g[7];
         a6[i] = g[8];
-        b[i] = node_bound(&g);
+        bound = bound.max(node_bound(&g));
     }
-    max_nan(reduce_max(b), edge)
+    bound
 }
 
 /// The other half on a swapped state (slot (x, i) holds f*_ī(x + c_i), the population
@@ -538,16 +516,15 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
 #[inline(always)]
 fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     row: &mut [T],
-    scratch: &mut [T],
     n: usize,
     y: usize,
     op: &C,
     force: &F,
-) -> T {
+) -> T::Bits {
     let mut rows = row.chunks_exact_mut(n);
     let s: [&mut [T]; 9] = std::array::from_fn(|_| rows.next().unwrap_or_default());
     let [s0, s1, s2, s3, s4, s5, s6, s7, s8] = s.map(|r| &mut r[..n]);
-    let b = &mut scratch[..n];
+    let mut bound = T::Bits::default();
     for x in 0..n {
         let mut g = [s0[x], s3[x], s4[x], s1[x], s2[x], s7[x], s8[x], s5[x], s6[x]];
         let (fx, fy) = force.at(y, x);
@@ -561,9 +538,9 @@ fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
         s6[x] = g[6];
         s7[x] = g[7];
         s8[x] = g[8];
-        b[x] = node_bound(&g);
+        bound = bound.max(node_bound(&g));
     }
-    reduce_max(b)
+    bound
 }
 
 /// [`push_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
@@ -571,13 +548,12 @@ fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
 #[target_feature(enable = "avx2")]
 fn push_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     u: [&mut [T]; 9],
-    scratch: &mut [T],
     n: usize,
     y: usize,
     op: &C,
     force: &F,
-) -> T {
-    push_row(u, scratch, n, y, op, force)
+) -> T::Bits {
+    push_row(u, n, y, op, force)
 }
 
 /// [`local_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
@@ -585,18 +561,18 @@ fn push_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
 #[target_feature(enable = "avx2")]
 fn local_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     row: &mut [T],
-    scratch: &mut [T],
     n: usize,
     y: usize,
     op: &C,
     force: &F,
-) -> T {
-    local_row(row, scratch, n, y, op, force)
+) -> T::Bits {
+    local_row(row, n, y, op, force)
 }
 
 /// One in-place step over the whole lattice `buf` (a push step on a canonical state, a
 /// local step on a swapped one), rows in parallel. Returns the largest [`node_bound`] of
-/// the new state (a max: the same for any split into tasks).
+/// the new state as a value (NaN if any population is NaN; a max, so the same for any
+/// split into tasks).
 fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     buf: &mut [T],
     swapped: bool,
@@ -609,23 +585,20 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     let avx2 = std::is_x86_feature_detected!("avx2");
     #[cfg(not(target_arch = "x86_64"))]
     let avx2 = false;
-    let bounds: Vec<T> = if swapped {
+    let bound = if swapped {
         buf.par_chunks_mut(9 * n)
             .enumerate()
             .with_min_len(min_rows)
-            .map_init(
-                || vec![T::ZERO; n],
-                |s, (y, row)| {
-                    #[cfg(target_arch = "x86_64")]
-                    if avx2 {
-                        // SAFETY: the CPU supports AVX2, checked above.
-                        return unsafe { local_row_avx2(row, s, n, y, op, force) };
-                    }
-                    let _ = avx2;
-                    local_row(row, s, n, y, op, force)
-                },
-            )
-            .collect()
+            .map(|(y, row)| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU supports AVX2, checked above.
+                    return unsafe { local_row_avx2(row, n, y, op, force) };
+                }
+                let _ = avx2;
+                local_row(row, n, y, op, force)
+            })
+            .max()
     } else {
         // Row y's nodes own slot directions with c_y = 0 of row y, c_y = +1 of row y − 1
         // and c_y = −1 of row y + 1: hand each task exactly those nine row slices.
@@ -637,21 +610,18 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
             .into_par_iter()
             .enumerate()
             .with_min_len(min_rows)
-            .map_init(
-                || vec![T::ZERO; n],
-                |s, (y, u)| {
-                    #[cfg(target_arch = "x86_64")]
-                    if avx2 {
-                        // SAFETY: the CPU supports AVX2, checked above.
-                        return unsafe { push_row_avx2(u, s, n, y, op, force) };
-                    }
-                    let _ = avx2;
-                    push_row(u, s, n, y, op, force)
-                },
-            )
-            .collect()
+            .map(|(y, u)| {
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: the CPU supports AVX2, checked above.
+                    return unsafe { push_row_avx2(u, n, y, op, force) };
+                }
+                let _ = avx2;
+                push_row(u, n, y, op, force)
+            })
+            .max()
     };
-    bounds.into_iter().fold(T::ZERO, |m, v| max_nan(v, m))
+    T::from_ordered_bits(bound.unwrap_or_default())
 }
 
 /// The guard's exact test of the step that `buf` is about to take, without writing: row y

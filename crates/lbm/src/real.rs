@@ -37,6 +37,14 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// Absolute value.
     fn abs(self) -> Self;
+    /// A signed integer of the same width.
+    type Bits: Copy + Ord + Send + Sync + Debug + Default;
+    /// The bit pattern as that integer. For values with the sign bit clear (|v|, NaN
+    /// included) it orders like the value, with NaN above +∞: an integer max then finds
+    /// the largest |v| and keeps any NaN, and it vectorises where a float max would not.
+    fn to_ordered_bits(self) -> Self::Bits;
+    /// Inverse of [`Real::to_ordered_bits`].
+    fn from_ordered_bits(bits: Self::Bits) -> Self;
 }
 
 impl Real for f32 {
@@ -56,6 +64,15 @@ impl Real for f32 {
     fn abs(self) -> Self {
         f32::abs(self)
     }
+    type Bits = i32;
+    #[inline(always)]
+    fn to_ordered_bits(self) -> i32 {
+        self.to_bits() as i32
+    }
+    #[inline(always)]
+    fn from_ordered_bits(bits: i32) -> Self {
+        f32::from_bits(bits as u32)
+    }
 }
 
 impl Real for f64 {
@@ -74,5 +91,14 @@ impl Real for f64 {
     #[inline(always)]
     fn abs(self) -> Self {
         f64::abs(self)
+    }
+    type Bits = i64;
+    #[inline(always)]
+    fn to_ordered_bits(self) -> i64 {
+        self.to_bits() as i64
+    }
+    #[inline(always)]
+    fn from_ordered_bits(bits: i64) -> Self {
+        f64::from_bits(bits as u64)
     }
 }
