@@ -107,6 +107,15 @@ pub fn train_online(
     progress: &mut dyn FnMut(&EpochReport),
 ) -> Result<OnlineRun> {
     let count = recorded_steps(scene);
+    if scene.learning.split_by == shared::scene::SplitBy::Seed {
+        return Err(egnn::Error::Unsupported {
+            split_by: "seed",
+            message: "online training sees one simulation as it runs; split it by step, or train \
+                      offline (`pinn train` without --online) on the held-out simulations"
+                .into(),
+        }
+        .into());
+    }
     let split = Split::from_scene(scene, count)?;
     let domain = Domain::of(scene);
     let (tx, rx) = mpsc::sync_channel::<Snapshot>(4);

@@ -211,3 +211,12 @@ fn a_huge_topological_weight_without_clipping_stays_finite() {
     assert!(t.state.history.iter().all(|r| r.train_loss.is_finite() && r.validation_loss.is_finite()));
     assert!(topo.last().unwrap() < topo.first().unwrap(), "L_topo per epoch {topo:?}");
 }
+
+#[test]
+fn online_training_refuses_a_seed_split_before_simulating() {
+    let mut scene = tiny_scene();
+    scene.learning.split_by = shared::scene::SplitBy::Seed;
+    let c = config(&scene, 2);
+    let e = pinn::online::train_online(&scene, &c, &TrainOptions::default(), &mut |_| {}).err().unwrap().to_string();
+    assert!(e.contains("split_by = `seed`") && e.contains("online"), "{e}");
+}
