@@ -22,20 +22,24 @@
 //! Used (the route of Ripser, U. Bauer, J. Appl. Comput. Topol. 5, 2021, specialised to
 //! dimension ≤ 2 of a flag complex given as a graph):
 //!
-//! * **Radix sort of the edges** (stable, 11-bit digits on the weight's bits, digits on
-//!   which all keys agree skipped), so equal weights stay in edge-id order.
+//! * **Radix sort of the edges** (stable, 11-bit digits on the high 32 bits of the
+//!   weight's bits only, digits on which all keys agree skipped: two or three passes),
+//!   then a stable sort of each run of equal high halves (short for real weights), so
+//!   equal weights stay in edge-id order.
 //! * **Vertex labels in breadth-first order** for graphs of at least 4,096 nodes: the
 //!   adjacency rows merged together then lie close in memory (the benchmark graphs number
 //!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
 //!   bar names input ids, so the diagram is unchanged (a unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
 //!   adjacency also as bit rows and an n × n table of arcs, so common neighbours (the
-//!   triangles of the pass below, the coboundaries recomputed in the reduction) come from
+//!   triangles of the pass below, the coboundaries enumerated in the reduction) come from
 //!   a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
-//! * **Triangles by merging sorted neighbour lists**: one pass enumerates each triangle
-//!   once (u < v < x) from rows built by one scatter and a sort per row.
+//! * **Triangles by marks**: one pass enumerates each triangle once (u < v < x) from rows
+//!   built by one scatter and a sort per row: the upper neighbours of u are marked with
+//!   their arc, and each marked upper neighbour of an upper neighbour v closes a triangle
+//!   (one row read per arc instead of a merge of two).
 //! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest
 //!   edge; an edge keeps the earliest proposer, which is then both its first cofacet and a
 //!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
@@ -47,11 +51,15 @@
 //!   past 256 keys (the essential and long-lived classes) the column moves to a radix heap
 //!   (the keys pushed never fall below the last pivot, so a monotone queue suffices and
 //!   cancellation is the parity of its lowest bucket). The coboundary of an apparent edge
-//!   is recomputed from the adjacency rows whenever it is added (never stored). The
-//!   reduced columns of the other pivots (1.5 to 10 % of the edges on the benchmark
-//!   graphs) are stored sorted, instead of Ripser's reduction-matrix columns, so adding
-//!   one is a copy. A pivot lookup reads one slot per latest edge (its apparent partner and
-//!   its first stored pivot), a hash map only for further pivots with the same latest edge.
+//!   is enumerated from the adjacency rows the first time it is added and then cached,
+//!   sorted (at N = 100,000 with uniform weights 685,000 apparent additions touch 421,000
+//!   edges). The reduced columns of the other pivots (1.5 to 10 % of the edges on the
+//!   benchmark graphs) are stored sorted, instead of Ripser's reduction-matrix columns, so
+//!   adding one is a copy. A pivot lookup reads one 32-byte slot per latest edge (its
+//!   apparent partner, its first stored pivot, the edge's ends and its cached coboundary,
+//!   so enumerating that coboundary costs no further miss), a hash map only for further
+//!   pivots with the same latest edge; during each merge the slot of the likely next
+//!   pivot (the smaller of the two second keys) is prefetched.
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!
@@ -70,38 +78,59 @@
 //! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box
 //! at density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
 //! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
-//! --example persistence_cputime` (release profile, opt-level 3; median of blocks, on-CPU
-//! time of the thread); giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`,
-//! `collapse_edges=False`, best of 3, 1 at N = 100,000) and GUDHI 3.13:
-//! `benches/reference/compare.py` (`time.process_time()`), run back to back with ours on
-//! the same machine, a shared 2-core box with a load average of about 4 (other builds and
-//! benchmarks running), so every number is inflated and noisy (±15 % between repeats).
+//! --example persistence_cputime` (release profile, opt-level 3; on-CPU time of the
+//! thread, median of blocks; the table gives the median over the runs). giotto-ph 0.2.4
+//! (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and GUDHI 3.13 (simplex tree
+//! built from Python, `expansion(2)`, `compute_persistence`): `benches/reference/compare.py
+//! DIR --repeat 1` on the graph written by `--example export -- N KIND 7 DIR`
+//! (`time.process_time()`), median of 3 runs (1 at N = 100,000). One script,
+//! `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours and the
+//! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
+//! again) on a shared 2-core box with a load average of 4 to 5 from other builds and
+//! benchmarks, so every number is inflated and noisy (±15 % between repeats).
 //!
-//! | N | edges | triangles | smooth: ours | giotto-ph | ratio | uniform: ours | giotto-ph | ratio |
-//! |---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.51 | 3.2 (GUDHI 6.1) | 6.3× | 1.47 | 8.7 (GUDHI 4.9) | 5.9× (3.3× GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 5.3 | 17 | 3.2× | 23 | 113 (GUDHI 55) | 5.0× (2.4× GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 134 | 422 | 3.2× | 425 | 1,903 | 4.5× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 721 | 3,233 | 4.5× | 2,599 | 12,555 | 4.8× |
+//! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
+//! |---|---|---|---|---|---|---|---|---|---|---|
+//! | 120 | 1,617 | 8,221 | 0.56 | 4.6 | 6.6 | 8.1× | 1.73 | 11.8 | 7.3 | 4.2× (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 5.3 | 19.4 | 47 | 3.7× | 20.3 | 148 | 71 | 3.5× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 111 | 451 | 2,175 | 4.0× | 393 | 1,974 | 2,659 | 5.0× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 649 | 3,925 | 17,630 | 6.0× | 2,553 | 13,618 | 21,474 | 5.3× |
 //!
-//! Against the previous route in the same session (binaries built from both, run
-//! alternately), the radix sort, breadth-first labels and per-arc proposals took
-//! N = 100,000 smooth from 1.1–1.4 s to 0.75 s and uniform from 3.3–4.1 s to 2.8–3.3 s;
-//! at N = 1,000 the change is within noise; at N = 120 the bit rows took smooth from
-//! 0.68–0.77 to 0.50–0.52 ms and uniform from 1.66–1.76 to 1.41–1.53 ms (N = 120 row of the
-//! table: the bit-row build, with the reference timed minutes earlier). The reference timings (fastest of
-//! GUDHI, ripser, giotto-ph on the filer's machine: 1.6 / 3.7 ms at N = 120, 0.49 / 2.3 s at
-//! 20,000, 3.9 / 16 s at 100,000) put us 2–6× ahead: **the 10× target is not met.** Where
-//! the time goes (`--example persistence_phases`, wall clock, min of 3, same load): at
-//! N = 100,000 smooth, load (sort, labels, rows) 0.23–0.46 s, the triangle pass
-//! 0.13–0.21 s, the reduction 0.36–0.52 s; with uniform weights the reduction dominates
-//! (2.3–3.6 of 2.7–4.1 s: 135,000 columns, 1.07 million additions, 42 million keys
-//! merged); at N = 120 the reduction is 0.34 of 0.51 ms smooth (two thirds of its
-//! additions go to the two essential torus classes) and 1.3 of 1.5 ms uniform. Next steps,
-//! not done: a cache of the sorted coboundaries of apparent edges that are added often
-//! (each is re-merged from the rows every time), a shorter route to the essential
-//! classes (their columns are reduced to zero key by key), and fewer passes over the
-//! edges in the load step.
+//! **The 10× target is not met** (3.5–8.1× over the fastest reference). Every diagram
+//! matched: GUDHI's exactly (largest difference 0 in every dimension, essential and
+//! finite bars apart), giotto-ph's within its float32 rounding (at most 3e-8), and
+//! `--example persistence_phases` (a hash of every bar's creator, destroyer, values and
+//! edges, with and without the zero-length bars) gave the same 16 hashes before and after
+//! this session's changes.
+//!
+//! This session's changes (the coboundary cache, the 32-byte slots with the edge's ends,
+//! the next-pivot prefetch, the high-half radix sort, the marked triangle pass), against
+//! the previous build, both `persistence_cputime` binaries run alternately three times
+//! (median of the three): N = 120 smooth 0.61 → 0.52 ms, uniform 1.50 → 1.45; N = 1,000
+//! 4.85 → 4.00, 19.9 → 18.0; N = 20,000 135 → 112, 494 → 425; N = 100,000 876 → 722,
+//! 2,898 → 2,559 ms, i.e. 1.03–1.21× (the earlier table's numbers were taken on a less
+//! loaded box and are lower than this session's previous-build runs).
+//!
+//! Where the time goes (`--example persistence_phases`, wall clock, min of 3, same load):
+//! at N = 100,000 smooth, load (sort, labels, rows) 0.25 s, the triangle pass 0.17 s,
+//! the reduction 0.35 s of 0.78; with uniform weights the reduction dominates (2.2 of 2.6
+//! s: 212,580 columns, 134,827 of them reduced with 1.07 million additions; 18,700 go to
+//! the radix heap and account for 461,000 of the additions, 23 million pushed keys and a
+//! final sort of 24 million keys; at N = 100,000 smooth 181,000 of the 203,000 apparent
+//! additions are the first of their edge, so the cache helps the uniform case only). A
+//! sampling profile (`perf record`) of the uniform case: the merges and the heap 36 %, the
+//! pivot-slot lookups 13 % (cache misses), cofacet enumeration 13 %, sorts 11 % (mostly
+//! the heap's final sort), the triangle pass 6.5 %. At N = 120 smooth two thirds of the
+//! additions (354 of 524) go to the two essential torus columns.
+//!
+//! Tried and left out: a larger heap switch (1,024 keys: slower at N = 20,000 uniform);
+//! leaving heap-finished columns unsorted until first added (two thirds of them are added
+//! later; no gain measurable on this box). Next steps, not done: fewer and longer-lived
+//! heap columns (their stored reduced columns average 630 keys and make the columns they
+//! are added to long; storing them as the list of added columns, as Ripser does, would
+//! trade the final sort for re-enumeration), prefetching the rows of the next column's
+//! coboundary, a shorter route to the essential classes, and one scatter fewer in the
+//! load step (the breadth-first labels and the rows each build their own adjacency).
 //!
 //! # Crates
 //!

@@ -875,7 +875,8 @@ impl Workspace {
     }
 
     /// The keys of the column that owns a pivot: an apparent edge's coboundary
-    /// (enumerated into `scratch` and sorted on its first addition, then cached) or a stored reduced column.
+    /// (enumerated into `scratch` and sorted on its first addition, then cached) or a
+    /// stored reduced column.
     fn added_column<'s>(&'s mut self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
         let added = match owner {
             Owner::Apparent(hi) => {
