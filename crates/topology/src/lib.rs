@@ -44,7 +44,7 @@
 //!   edge; an edge keeps the earliest proposer, which is then both its first cofacet and a
 //!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
 //!   all H1 pairs and need no column at all. The proposals are kept per arc of the two
-//!   rows being merged (in cache) and moved to the edges once at the end.
+//!   rows being read (in cache) and moved to the edges once at the end.
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
 //!   is reduced. The working column is a sorted vector and an addition one merge mod 2;

@@ -614,10 +614,10 @@ impl Workspace {
     }
 
     /// Enumerates every triangle once (u < v < x in local labels: the upper neighbours x
-    /// of v that are also upper neighbours of u); each proposes itself to its latest edge, which keeps the earliest
-    /// proposer. The proposals are collected per arc (all three arcs of a triangle lie in
-    /// the two rows being merged, so the writes stay in cache) and moved to the edges once
-    /// at the end.
+    /// of v that are also upper neighbours of u); each proposes itself to its latest edge,
+    /// which keeps the earliest proposer. The proposals are collected per arc (all three
+    /// arcs of a triangle lie in the rows of u and v, so the writes stay in cache) and
+    /// moved to the edges once at the end.
     fn apparent_pairs(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let m = self.ends.len();
         let n = d.nodes;
@@ -962,8 +962,9 @@ impl Workspace {
 /// Sorts `v` by its `u64` key, equal keys keeping their order (stable). A
 /// least-significant-digit radix sort on the key's high 32 bits (8-bit digits for short
 /// inputs, 11-bit ones for long; digits on which all keys agree are skipped), then a
-/// stable sort of each run of equal high halves by the whole key. Edge weights rarely share 32 leading bits, so the runs are short and the sort
-/// costs two or three passes instead of the five or six of a full 64-bit radix sort.
+/// stable sort of each run of equal high halves by the whole key. Edge weights rarely
+/// share 32 leading bits, so the runs are short and the sort costs two or three passes
+/// instead of the five or six of a full 64-bit radix sort.
 fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
     let bits = if v.len() < 1 << 16 { 8 } else { 11 };
     let buckets = 1usize << bits;
