@@ -123,14 +123,17 @@
 //! the heap's final sort), the triangle pass 6.5 %. At N = 120 smooth two thirds of the
 //! additions (354 of 524) go to the two essential torus columns.
 //!
-//! Tried and left out: a larger heap switch (1,024 keys: slower at N = 20,000 uniform);
-//! leaving heap-finished columns unsorted until first added (two thirds of them are added
-//! later; no gain measurable on this box). Next steps, not done: fewer and longer-lived
-//! heap columns (their stored reduced columns average 630 keys and make the columns they
-//! are added to long; storing them as the list of added columns, as Ripser does, would
-//! trade the final sort for re-enumeration), prefetching the rows of the next column's
-//! coboundary, a shorter route to the essential classes, and one scatter fewer in the
-//! load step (the breadth-first labels and the rows each build their own adjacency).
+//! Tried and left out (each timed against the committed build, alternately, on this
+//! box): a larger heap switch (1,024 keys: slower at N = 20,000 uniform); leaving
+//! heap-finished columns unsorted until first added (two thirds of them are added later;
+//! N = 120 uniform 1.33 → 1.29 ms, N = 20,000 uniform 407 → 423 ms: no gain beyond the
+//! noise); prefetching the adjacency rows of the next columns' ends (N = 20,000 uniform
+//! 380–400 → 425–430 ms, N = 100,000 unchanged). Next steps, not done: fewer heap
+//! columns, or cheaper ones (their stored reduced columns average 630 keys and make the
+//! columns they are added to long; storing them as the list of added columns, as Ripser
+//! does, would trade the final sort for re-enumeration), a shorter route to the
+//! essential classes, and one scatter fewer in the load step (the breadth-first labels
+//! and the rows each build their own adjacency).
 //!
 //! # Crates
 //!
