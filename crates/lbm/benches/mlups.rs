@@ -32,16 +32,22 @@ fn memcpy(c: &mut Criterion) {
     let mut dst = vec![0u8; len];
     g.throughput(Throughput::Bytes(2 * len as u64));
     g.sample_size(10);
-    g.bench_function("256MiB", |b| b.iter(|| dst.copy_from_slice(black_box(&src))));
+    g.bench_function("256MiB", |b| {
+        b.iter(|| {
+            dst.copy_from_slice(black_box(&src));
+            black_box(&mut dst);
+        })
+    });
     // Two threads, each copying one half: the bound for the two-thread steps.
     let p = pool(2);
     g.bench_function("256MiB_2t", |b| {
         p.install(|| {
             b.iter(|| {
                 use rayon::prelude::*;
-                dst.par_chunks_mut(len / 2)
-                    .zip(black_box(&src).par_chunks(len / 2))
-                    .for_each(|(d, s)| d.copy_from_slice(s))
+                dst.par_chunks_mut(len / 2).zip(black_box(&src).par_chunks(len / 2)).for_each(|(d, s)| {
+                    d.copy_from_slice(s);
+                    black_box(d);
+                })
             })
         })
     });

@@ -12,14 +12,17 @@
 //!   default); MRT (Lallemand–Luo basis) with the shear moments at 1/τ and every other
 //!   non-conserved moment at rate 1, the operator that stays stable closest to τ = ½.
 //! * Guo forcing: ρu = Σ f c + F/2 and source (1 − ω/2) w [3(c − u)·F + 9(c·u)(c·F)].
-//! * Streaming by index wrapping (periodic), fused with collision in one pass (pull
-//!   scheme, two lattices plus a third for the rollback of the guard, see [`lattice`]).
+//! * Streaming by index wrapping (periodic), fused with collision in one pass. Default:
+//!   in place on one lattice (AA pattern, [`Streaming::InPlace`]); the two-lattice pull
+//!   scheme ([`Streaming::TwoLattice`]) is kept as its bit-identical reference and for
+//!   [`Lattice::stress_neq`] (see [`lattice`]).
 //! * ν = (τ − ½)/3 in lattice units; the viscous stress σ = ρν(∇u + ∇uᵀ) by centred
 //!   differences ([`Lattice::fields`]) and, as a cross-check, from the non-equilibrium
-//!   moments ([`Lattice::stress_neq`]); vorticity ω = ∂x u_y − ∂y u_x.
+//!   moments ([`Lattice::stress_neq`], two-lattice scheme only); vorticity ω = ∂x u_y − ∂y u_x.
 //! * A stability guard: NaN, ρ ≤ 0 or lattice Mach |u|√3 above the limit stop the run
-//!   with [`Error::Unstable`] naming the step and the node, after rolling back to the last
-//!   good state, so nothing non-finite is ever exported.
+//!   with [`Error::Unstable`] naming the step and the node, keeping the last good state,
+//!   so nothing non-finite is ever exported (in place: decided before the step writes,
+//!   by a look-ahead bound or an exact read-only check).
 //!
 //! Units: [`Lattice`] works in lattice units (dx = dt = 1, ρ0 = 1). [`Fluid`] works in
 //! scene units and converts only through [`shared::scene::LatticeUnits`].
@@ -100,37 +103,75 @@
 //!
 //! ## Performance (bytes-per-node model and measurements)
 //!
-//! A step reads 9 populations and writes 9 (pull scheme, two lattices): with ordinary
-//! stores the write-allocate read of each destination line adds 9 more, so the model is
-//! 27 values per node, 108 B in f32 and 216 B in f64 ([`Lattice::BYTES_PER_NODE`]); an
-//! in-place scheme (AA pattern) or streaming stores would need 18 values. Bound =
-//! copy bandwidth / bytes per node. The kernel is auto-vectorised, with an AVX2 copy
-//! selected at run time (same arithmetic, no FMA contraction, so results do not depend on
-//! the CPU's vector width).
+//! The in-place kernel (AA pattern) reads 9 populations of a node and writes 9 back to
+//! the same cache lines, so no write-allocate traffic: 18 values per node update, 72 B in
+//! f32 and 144 B in f64 ([`Lattice::BYTES_PER_NODE`]). The two-lattice pull kernel adds
+//! the write-allocate read of each destination line: 27 values
+//! ([`Lattice::BYTES_PER_NODE_TWO_LATTICE`]). Bound = copy bandwidth / bytes per node.
+//! The kernels are auto-vectorised, with an AVX2 copy selected at run time (same
+//! arithmetic, no FMA contraction, so results do not depend on the CPU's vector width).
+//! The in-place kernel also returns the guard's look-ahead bound (an integer max over
+//! the bit patterns of |g*|/w: 9 absolute values, 9 maxima and 3 products per node); steps it cannot
+//! prove safe pay one extra read-only pass (see [`lattice`]).
 //!
-//! Measured on the shared 2-core development machine while other jobs ran (load average
-//! 6–8), one thread, `cargo run --release -p lbm --example cputime`: rates per second of the
-//! thread's *CPU time*, bound from a 256 MiB memcpy measured the same way in the same run
-//! (20.1 GB/s per CPU second, read + write; 186 MLUPS f32, 93 MLUPS f64):
+//! Measured on the shared 2-core development machine (Xeon, 480 MiB L3: at 2048² the
+//! in-place f64 lattice, 302 MB, is still cache-resident while the 256 MiB copy's 512 MiB
+//! are not) while other agents compiled and benchmarked (load average 2.9–3.5), one thread,
+//! `cargo run --release -p lbm --example cputime`, run three times: medians of the rates
+//! per second of the thread's *CPU time* (Taylor–Green, u0 = 0.02, τ = 0.8, two steps per
+//! call). Bound from the median of the six 256 MiB memcpy measurements of those runs, taken
+//! the same way (19.5 GB/s per CPU second, read + write; single values 17.4–21.1): 270
+//! MLUPS f32 and 135 MLUPS f64 for 18 values per node.
 //!
-//! | operator | precision | N | MLUPS (CPU time) | fraction of bound |
-//! |---|---|---|---|---|
-//! | BGK | f32 | 128² | 169 | 91 % |
-//! | BGK | f32 | 512² | 202 | 108 % (in cache) |
-//! | BGK | f32 | 2048² | 149 | 80 % |
-//! | BGK | f64 | 128² | 93 | 100 % |
-//! | BGK | f64 | 512² | 83 | 89 % |
-//! | BGK | f64 | 2048² | 70 | 76 % |
-//! | TRT | f32 | 512² | 188 | 101 % |
-//! | MRT | f32 | 512² | 245 | 132 % |
+//! | operator | precision | N | in place | two lattices | ratio | in place / 18-value bound |
+//! |---|---|---|---|---|---|---|
+//! | BGK | f32 | 128² | 190 | 157 | 1.21 | 70 % |
+//! | BGK | f32 | 512² | 213 | 165 | 1.29 | 79 % |
+//! | BGK | f32 | 1024² | 215 | 127 | 1.69 | 80 % |
+//! | BGK | f32 | 2048² | 209 | 131 | 1.60 | 77 % |
+//! | BGK | f64 | 128² | 99 | 79 | 1.25 | 73 % |
+//! | BGK | f64 | 512² | 107 | 61 | 1.75 | 79 % |
+//! | BGK | f64 | 1024² | 91 | 59 | 1.54 | 67 % |
+//! | BGK | f64 | 2048² | 97 | 68 | 1.43 | 72 % |
+//! | TRT | f32 | 512² | 220 | 158 | 1.39 | 81 % |
+//! | TRT | f32 | 2048² | 234 | 128 | 1.83 | 87 % |
+//! | TRT | f64 | 512² | 95 | 79 | 1.20 | 70 % |
+//! | MRT | f32 | 512² | 255 | 201 | 1.27 | 94 % |
+//! | MRT | f32 | 2048² | 197 | 138 | 1.43 | 73 % |
+//! | MRT | f64 | 512² | 105 | 85 | 1.24 | 78 % |
 //!
-//! The criterion benchmark (`cargo bench -p lbm --bench mlups`, wall clock, same load)
-//! gave, one thread: f32 123 / 134 / 90 MLUPS and f64 47 / 49 / 40 MLUPS at 128² / 512² /
-//! 2048², with its memcpy at 13.4 GB/s wall (73 % of that bound for f32 at 2048², 64 % for
-//! f64). Two threads were no faster on the loaded machine (its two-thread memcpy was
-//! *slower*, 8.6 GB/s), so no two-thread scaling is claimed here; rerun the benchmark on a
-//! quiet machine. For comparison, the one-core references: NumPy 13–20 MLUPS f32
-//! (1024²), lbmpy 190–240 f32 and ~100 f64 (512²), plain C in-place 285 f32 (2048²).
+//! The three runs spread by up to ±10 % (two-lattice TRT and MRT f64 at 512² by ±20 %):
+//! the other agents' jobs share the caches and the memory bus, which CPU time does not
+//! factor out, so read a difference of a few per cent as noise. The in-place kernel was
+//! faster in every row of every run. Against the one-core references: lbmpy
+//! 190–240 MLUPS f32 and ~100 f64 at 512² (here 213 and 107), NumPy 13–20 f32 at 1024²
+//! (here 215, 11–17×), a plain C in-place kernel 285 f32 at 2048² (here 209). Short of
+//! the target of 80 % of the bound at 2048²: f32 77 %, f64 72 %.
+//!
+//! The criterion benchmark (`cargo bench -p lbm --bench mlups -- --warm-up-time 1
+//! --measurement-time 3`, then `python3 benches/reference/mlups_table.py
+//! $CARGO_TARGET_DIR/criterion`) measures *wall-clock* medians, one run at load average
+//! 3.5–4.4, so it is the less reliable of the two: memcpy 18.4 GB/s with one thread,
+//! 12.4 GB/s with two (slower: the other jobs compete for the bus).
+//!
+//! | precision | N | threads | in place | two lattices | ratio |
+//! |---|---|---|---|---|---|
+//! | f32 | 128² | 1 / 2 | 189 / 184 | 134 / 128 | 1.41 / 1.44 |
+//! | f32 | 512² | 1 / 2 | 181 / 127 | 122 / 97 | 1.49 / 1.31 |
+//! | f32 | 2048² | 1 / 2 | 125 / 125 | 81 / 81 | 1.53 / 1.53 |
+//! | f64 | 128² | 1 / 2 | 56 / 74 | 62 / 61 | 0.90 / 1.21 |
+//! | f64 | 512² | 1 / 2 | 77 / 74 | 57 / 53 | 1.36 / 1.39 |
+//! | f64 | 2048² | 1 / 2 | 65 / 59 | 47 / 42 | 1.38 / 1.41 |
+//!
+//! The one row where the in-place kernel's median is slower (f64, 128², one thread) has
+//! criterion's slope estimate the other way round (489 µs against 536 µs per two steps;
+//! the in-place median's 95 % interval is 460–636 µs) and is within this run's noise; the
+//! CPU-time runs above had the in-place kernel ahead at 128² f64 in all three (97–104
+//! against 76–79). Two threads were no faster than one on the
+//! loaded machine, so no two-thread scaling is claimed; rerun both tools on a quiet
+//! machine. The in-place kernel is the default because it was faster everywhere else and
+//! uses a third of the memory; [`Streaming::TwoLattice`] remains for
+//! [`Lattice::stress_neq`] and as the reference of tests/streaming.rs.
 //!
 //! ## References
 //!
