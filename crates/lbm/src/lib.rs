@@ -87,7 +87,9 @@
 //! ## Stability map ([`stability`], `lbm stability --out DIR`)
 //!
 //! N = 64, 2000 steps, τ − ½ from 1e-5 to 0.5, initial lattice Mach 0.05–0.4, f64; the
-//! lowest τ − ½ from which every larger τ survived (release build, 936 runs, 75 s):
+//! lowest τ − ½ from which every larger τ survived (release build, 936 runs, 75 s; rerun
+//! with the in-place kernel, `lbm --out DIR stability`: the same table, the same 302
+//! failures, none with a non-finite last state, 60 s at load ≈ 3):
 //!
 //! | flow | BGK | TRT | MRT |
 //! |---|---|---|---|
