@@ -78,8 +78,8 @@
 //!   time at N = 5,000 with the same per-row sums.
 //! * λ₂ of both Laplacians and λ_max for Katz's α: faer 0.24's dense self-adjoint
 //!   decomposition up to n = 200; above it a Lanczos iteration written here
-//!   ([`spectral`]: full reorthogonalisation, Sturm bisection on the tridiagonal,
-//!   restarts from the Ritz vector) on shifted, deflated matrix-free operators. faer's
+//!   ([`spectral`]: full reorthogonalisation, thick restarts keeping the top third of
+//!   the Ritz vectors of a 96-vector basis) on shifted, deflated matrix-free operators. faer's
 //!   Krylov–Schur solver gave the same values at 5–10 times the cost (64–116 ms per
 //!   eigenvalue at N = 1,000 against 3–16 ms). Tests check dense against sparse to 1e-8
 //!   (the values agree to about 1e-13), with forced restarts too.
@@ -127,11 +127,19 @@
 //! | Ollivier–Ricci, every edge (exact W₁) | 268 | – | 1,775 | – | 6,439 | – |
 //! | triangles + clustering (unweighted and Onnela) | 5.8 | 19 (1.2 + 3.7 + 14.2) | 33 | 151 | 234 | 508 |
 //! | Louvain, one seed, weighted | 1.6 | 6.6 | 11 | 77 | 109 | 449 |
-//! | algebraic connectivity | 10.5 | – | 350 | – | 9,947 | – |
-//! | spectral gap, unweighted / weighted | 11.0 / 12.7 | 151 (dense spectrum) | 261 / 369 | 22,032 (dense) | 5,820 / 7,538 | – |
+//! | algebraic connectivity ² | 13.3–19.0 (was 10.5–11.5) | – | 209–231 (was 296–318) | – | 1,778–2,116 (was 7,017) | – |
+//! | spectral gap, unweighted / weighted ² | 10.5–13.6 / 14.7–21.3 (was 8.9–16.6 / 9.8–20.5) | 151 (dense spectrum) | 176–233 / 188–208 (was 240–251 / 270–296) | 22,032 (dense) | 1,515–2,108 / 2,069–3,005 (was 3,799 / 5,360) | – |
 //! | λ_max (for Katz) | 3.5 | – | 34 | – | 133 | – |
 //! | eigenvector centrality | 1.07 ¹ | 4.3 ¹ | 26.0 ¹ | 33.5 ¹ | 40 | 165 |
 //! | Katz centrality | 2.6 | – | 12 | – | 51 | – |
+//!
+//! ² Remeasured after the thick restart: the binaries before and after it alternated
+//! (`descriptors_cputime -- 1000,5000,20000 - algebraic`, then `spectral_gap`), two
+//! rounds, load average 3–4; ranges over the rounds ("was": the explicit restart from
+//! one Ritz vector with up to 240 vectors; at N = 20,000 one run of it, same session).
+//! Values at N = 1,000 against the dense decomposition: 0.89855778075038018 vs
+//! …76187, 3.0795855410394424e-2 vs …96634e-2, 2.9630879598091298e-2 vs …92422e-2,
+//! 33.226036695646727 vs …47281 (≤ 4.3e-13 relative).
 //!
 //! ¹ Remeasured after the sliced products (see [`centrality`]); the rest of the table is
 //! from before them. Five rounds alternating `descriptors_cputime -- 1000,5000 DIR
@@ -150,9 +158,10 @@
 //! met everywhere; closest is eigenvector centrality at N = 5,000 (0.77 of igraph's
 //! time, median of five rounds), which keeps NetworkX's power iteration on A + I so as to
 //! reproduce NetworkX's values: on that graph it needs 473 products (98 at 1,000, 57 at
-//! 20,000), where igraph calls ARPACK. The Lanczos iteration
-//! restarts from one Ritz vector, so at N = 20,000 its O(k²n) reorthogonalisation makes
-//! the three Laplacian eigenvalues 23 s; a thick restart is the next step there.
+//! 20,000), where igraph calls ARPACK. The three Laplacian eigenvalues at N = 20,000 took
+//! 16 s with explicit restarts from one Ritz vector and 5.4–7.2 s with thick restarts;
+//! at N = 1,000 the thick restart is up to 1.3× slower (a 96-vector basis restarts where
+//! 240 vectors converged at once), a few milliseconds.
 #![warn(missing_docs)]
 
 pub mod centrality;

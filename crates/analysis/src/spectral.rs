@@ -15,11 +15,14 @@
 //!
 //! Lanczos stops when the Ritz residual ‖Op u − θu‖ = β_k|s_k| is below 10⁻¹¹ of the
 //! spectrum's width; some eigenvalue then lies within that distance of θ (Kahan), and
-//! the Ritz value approaches the top one from below. The top eigenvalue of the small
-//! tridiagonal matrix comes from Sturm-count bisection and its eigenvector from inverse
-//! iteration just above it (where T − θI is definite, so no pivoting is needed). faer
-//! 0.24's Krylov–Schur solver gave the same values but took 50–150 ms per problem at
-//! N = 1,000 (mean degree 28), ten times this iteration.
+//! the Ritz value approaches the top one from below. The projected matrix (at most
+//! [`MAX_BASIS`] square) is decomposed by faer's dense self-adjoint solver. When the
+//! basis is full the iteration restarts thick: it keeps the third of the Ritz vectors
+//! with the largest values (and the residual direction), so the wanted eigenvalue's
+//! close neighbours, which slow Lanczos down on these graphs (λ₂ of a random geometric
+//! graph's Laplacian sits in a cluster of small eigenvalues), are not rebuilt from
+//! scratch. faer 0.24's Krylov–Schur solver gave the same values but took 50–150 ms
+//! per problem at N = 1,000 (mean degree 28), ten times this iteration.
 //!
 //! Both paths are called only on connected graphs with n ≥ 2 (the callers return 0 for
 //! a disconnected graph, as NetworkX's `algebraic_connectivity` does).
@@ -35,8 +38,11 @@ pub const DENSE_MAX: usize = 200;
 /// Restart limit of the Lanczos iteration.
 const MAX_RESTARTS: usize = 200;
 
-/// Largest Krylov basis kept before an explicit restart (memory: this many vectors).
-const MAX_BASIS: usize = 240;
+/// Largest Krylov basis before a thick restart (memory: this many vectors).
+const MAX_BASIS: usize = 96;
+
+/// Lanczos steps between convergence checks (each decomposes the projected matrix).
+const CHECK_EVERY: usize = 16;
 
 /// Which eigen-solver to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -132,118 +138,95 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Number of eigenvalues of the symmetric tridiagonal (diagonal `a`, off-diagonal `b`)
-/// below `x` (Sturm count through the LDLᵀ pivots).
-fn count_below(a: &[f64], b: &[f64], x: f64) -> usize {
-    let mut count = 0;
-    let mut d = 1.0;
-    for (i, &ai) in a.iter().enumerate() {
-        let off = if i == 0 { 0.0 } else { b[i - 1] * b[i - 1] / d };
-        d = ai - x - off;
-        if d == 0.0 {
-            d = -f64::MIN_POSITIVE;
-        }
-        if d < 0.0 {
-            count += 1;
-        }
-    }
-    count
-}
-
-/// Top eigenvalue θ of the tridiagonal and its unit eigenvector.
-fn top_ritz(a: &[f64], b: &[f64]) -> (f64, Vec<f64>) {
-    let k = a.len();
-    let radius = |i: usize| (if i > 0 { b[i - 1].abs() } else { 0.0 }) + (if i + 1 < k { b[i].abs() } else { 0.0 });
-    let mut lo = (0..k).map(|i| a[i] - radius(i)).fold(f64::INFINITY, f64::min);
-    let mut hi = (0..k).map(|i| a[i] + radius(i)).fold(f64::NEG_INFINITY, f64::max);
-    let width = (hi - lo).max(f64::MIN_POSITIVE);
-    while hi - lo > 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(width * 1e-3) {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if count_below(a, b, mid) == k { hi = mid } else { lo = mid }
-    }
-    let theta = hi;
-    // Inverse iteration just above θ: T − σI is negative definite, so the Thomas
-    // elimination needs no pivoting.
-    let sigma = theta + 1e-10 * width;
-    let mut y = vec![1.0; k];
-    for _ in 0..3 {
-        let mut diag: Vec<f64> = a.iter().map(|&ai| ai - sigma).collect();
-        let mut rhs = y.clone();
-        for i in 1..k {
-            let l = b[i - 1] / diag[i - 1];
-            diag[i] -= l * b[i - 1];
-            rhs[i] -= l * rhs[i - 1];
-        }
-        y[k - 1] = rhs[k - 1] / diag[k - 1];
-        for i in (0..k - 1).rev() {
-            y[i] = (rhs[i] - b[i] * y[i + 1]) / diag[i];
-        }
-        let norm = dot(&y, &y).sqrt();
-        y.iter_mut().for_each(|v| *v /= norm);
-    }
-    (theta, y)
-}
-
 /// Largest eigenvalue of `op`, whose spectrum lies in [0, `scale`], by Lanczos with
-/// full reorthogonalisation (classical Gram–Schmidt, twice) and explicit restarts from
-/// the Ritz vector when the basis reaches [`MAX_BASIS`].
+/// full reorthogonalisation (classical Gram–Schmidt, twice) and thick restarts: when the
+/// basis reaches [`MAX_BASIS`] vectors, the third of the Ritz vectors with the largest
+/// Ritz values and the residual direction become the start of the next basis.
 fn largest_sparse(op: &GraphOp<'_>, scale: f64, what: &'static str) -> Result<f64> {
     largest_sparse_with(op, scale, what, MAX_BASIS)
 }
 
+/// Eigen-decomposition of the leading `size` × `size` block of the `m` × `m` row-major
+/// symmetric matrix `h`: eigenvalues ascending, eigenvectors as columns.
+fn small_eigen(h: &[f64], m: usize, size: usize, what: &'static str) -> Result<(Vec<f64>, Mat<f64>)> {
+    let block = Mat::<f64>::from_fn(size, size, |i, j| h[i * m + j]);
+    let eig = block.self_adjoint_eigen(Side::Lower).map_err(|_| Error::DenseEigen { what, nodes: size })?;
+    let values = (0..size).map(|i| eig.S().column_vector()[i]).collect();
+    Ok((values, eig.U().to_owned()))
+}
+
 fn largest_sparse_with(op: &GraphOp<'_>, scale: f64, what: &'static str, max_basis: usize) -> Result<f64> {
     let n = op.g.node_count();
-    let kmax = n.min(max_basis);
+    let m = n.min(max_basis).max(2);
+    let keep = (m / 3).max(1);
     let tol = scale * 1e-11;
+    // Basis vectors (rows of n) and the projected matrix H = VᵀOpV (m × m, symmetric).
+    let mut v = vec![0.0; m * n];
+    let mut h = vec![0.0; m * m];
     let mut start = start_vector(n);
     op.project(&mut start);
-    let mut basis: Vec<f64> = Vec::with_capacity(kmax * n);
-    let mut w = vec![0.0; n];
-    let mut x = vec![0.0; n];
+    let norm = dot(&start, &start).sqrt();
+    v[..n].iter_mut().zip(&start).for_each(|(q, s)| *q = s / norm);
+    let (mut w, mut x) = (vec![0.0; n], vec![0.0; n]);
+    // Vectors 0..first hold Ritz vectors of the last cycle (0 at the start).
+    let mut first = 0;
     for _ in 0..MAX_RESTARTS {
-        let norm = dot(&start, &start).sqrt();
-        basis.clear();
-        basis.extend(start.iter().map(|v| v / norm));
-        let (mut alpha, mut beta) = (Vec::with_capacity(kmax), Vec::with_capacity(kmax));
-        for j in 0..kmax {
-            x.copy_from_slice(&basis[j * n..(j + 1) * n]);
+        let mut restart = None;
+        for j in first..m {
+            x.copy_from_slice(&v[j * n..(j + 1) * n]);
             op.project(&mut x);
             op.apply_vec(&x, &mut w);
             op.project(&mut w);
-            for pass in 0..2 {
+            // Column j of H from the Gram–Schmidt coefficients (both passes).
+            (0..=j).for_each(|i| h[i * m + j] = 0.0);
+            for _pass in 0..2 {
                 for i in 0..=j {
-                    let q = &basis[i * n..(i + 1) * n];
-                    let h = dot(q, &w);
-                    if pass == 0 && i == j {
-                        alpha.push(h);
-                    }
-                    w.iter_mut().zip(q).for_each(|(wv, qv)| *wv -= h * qv);
+                    let q = &v[i * n..(i + 1) * n];
+                    let c = dot(q, &w);
+                    h[i * m + j] += c;
+                    w.iter_mut().zip(q).for_each(|(wv, qv)| *wv -= c * qv);
                 }
             }
+            (0..j).for_each(|i| h[j * m + i] = h[i * m + j]);
             let b = dot(&w, &w).sqrt();
-            let k = j + 1;
-            let last = k == kmax || b <= 1e-3 * tol;
-            if last || (k >= 8 && k % 4 == 0) {
-                let (theta, s) = top_ritz(&alpha, &beta);
-                if b * s[k - 1].abs() <= tol || b <= 1e-3 * tol {
-                    return Ok(theta);
+            let size = j + 1;
+            let last = size == m || b <= 1e-3 * tol;
+            if last || (size - first) % CHECK_EVERY == 0 {
+                let (values, vectors) = small_eigen(&h, m, size, what)?;
+                // Residual of the top Ritz pair: ‖Op u − θu‖ = β |y_last|.
+                if b * vectors[(size - 1, size - 1)].abs() <= tol || b <= 1e-3 * tol {
+                    return Ok(values[size - 1]);
                 }
                 if last {
-                    // Restart from the Ritz vector.
-                    start.fill(0.0);
-                    for (i, &si) in s.iter().enumerate() {
-                        start.iter_mut().zip(&basis[i * n..(i + 1) * n]).for_each(|(u, q)| *u += si * q);
-                    }
-                    op.project(&mut start);
+                    restart = Some((values, vectors, b));
                     break;
                 }
             }
-            beta.push(b);
-            basis.extend(w.iter().map(|v| v / b));
+            h[(j + 1) * m + j] = b;
+            h[j * m + j + 1] = b;
+            v[(j + 1) * n..(j + 2) * n].iter_mut().zip(&w).for_each(|(q, wv)| *q = wv / b);
         }
+        let Some((values, vectors, b)) = restart else { break };
+        // Thick restart: the `keep` top Ritz vectors (largest first), then w / β; H becomes
+        // diag(θ) bordered by the couplings β·y_last of each kept pair to w / β.
+        let mut next = vec![0.0; (keep + 1) * n];
+        for (c, col) in (m - keep..m).rev().enumerate() {
+            let out = &mut next[c * n..(c + 1) * n];
+            for i in 0..m {
+                let y = vectors[(i, col)];
+                out.iter_mut().zip(&v[i * n..(i + 1) * n]).for_each(|(o, q)| *o += y * q);
+            }
+        }
+        next[keep * n..].iter_mut().zip(&w).for_each(|(q, wv)| *q = wv / b);
+        v[..(keep + 1) * n].copy_from_slice(&next);
+        h.fill(0.0);
+        for (c, col) in (m - keep..m).rev().enumerate() {
+            h[c * m + c] = values[col];
+            let coupling = b * vectors[(m - 1, col)];
+            h[c * m + keep] = coupling;
+            h[keep * m + c] = coupling;
+        }
+        first = keep;
     }
     Err(Error::EigenNotConverged { what, nodes: n, restarts: MAX_RESTARTS })
 }
