@@ -16,7 +16,7 @@
 //! Lanczos stops when the Ritz residual ‖Op u − θu‖ = β_k|s_k| is below 10⁻¹¹ of the
 //! spectrum's width; some eigenvalue then lies within that distance of θ (Kahan), and
 //! the Ritz value approaches the top one from below. The projected matrix (at most
-//! [`MAX_BASIS`] square) is decomposed by faer's dense self-adjoint solver. When the
+//! 96 vectors square) is decomposed by faer's dense self-adjoint solver. When the
 //! basis is full the iteration restarts thick: it keeps the third of the Ritz vectors
 //! with the largest values (and the residual direction), so the wanted eigenvalue's
 //! close neighbours, which slow Lanczos down on these graphs (λ₂ of a random geometric
