@@ -88,6 +88,21 @@ fn main() {
             both(op, 512, true);
             both(op, 2048, false);
         }
+        // Reading the fields goes through the layout: after an odd number of in-place
+        // steps the state is swapped. The particle stage reads them after every step.
+        for streaming in [Streaming::InPlace, Streaming::TwoLattice] {
+            let n = 512;
+            let cfg = LatticeConfig::new(n, 0.8).with_streaming(streaming);
+            let mut lat = Lattice::<f64>::new(cfg).expect("valid");
+            lat.set_equilibrium(|ix, iy| flows::taylor_green(n, 1, 0.02, ix, iy));
+            for parity in ["even", "odd"] {
+                let (cpu, _) = measure(1.0, || {
+                    black_box(lat.fields());
+                });
+                println!("fields() 512² f64, {streaming:?}, after an {parity} step count: {:.1} ms CPU", cpu * 1e3);
+                lat.step_once().expect("stable");
+            }
+        }
         let (bw2, wall2) = memcpy();
         println!(
             "memcpy again at the end: {:.1} GB/s per CPU second ({:.1} GB/s wall)",

@@ -976,7 +976,16 @@ impl<T: Real> Lattice<T> {
         let n = self.cfg.n;
         if self.swapped {
             // Swapped layout: f*_q(x) has streamed to x + c_q, into slot direction q̄.
-            (wrap(iy, -CY[q], n) * 9 + OPP[q]) * n + wrap(ix, -CX[q], n)
+            // (No `%`: the fields of every node go through here, and a division per
+            // index would cost more than the lattice step itself.)
+            let ahead = |i: usize, c: i32| match c {
+                1 if i + 1 == n => 0,
+                1 => i + 1,
+                -1 if i == 0 => n - 1,
+                -1 => i - 1,
+                _ => i,
+            };
+            (ahead(iy, CY[q]) * 9 + OPP[q]) * n + ahead(ix, CX[q])
         } else {
             (iy * 9 + q) * n + ix
         }
