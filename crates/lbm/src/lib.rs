@@ -116,10 +116,10 @@
 //! the bit patterns of |g*|/w: 9 absolute values, 9 maxima and 3 products per node); steps it cannot
 //! prove safe pay one extra read-only pass (see [`lattice`]).
 //!
-//! Measured on the shared 2-core development machine (Xeon, 480 MiB L3: at 2048² the
-//! in-place f64 lattice, 302 MB, is still cache-resident while the 256 MiB copy's 512 MiB
-//! are not) while other agents compiled and benchmarked (load average 2.9–3.5), one thread,
-//! `cargo run --release -p lbm --example cputime`, run three times: medians of the rates
+//! Measured on the shared 2-core development machine (Xeon; lscpu reports a 480 MiB L3,
+//! which the in-place f64 lattice at 2048², 302 MB, would fit in and the 256 MiB copy's
+//! 512 MiB would not) while other agents compiled and benchmarked (load average 2.9–3.5),
+//! one thread, `cargo run --release -p lbm --example cputime`, run three times: medians of the rates
 //! per second of the thread's *CPU time* (Taylor–Green, u0 = 0.02, τ = 0.8, two steps per
 //! call). Bound from the median of the six 256 MiB memcpy measurements of those runs, taken
 //! the same way (19.5 GB/s per CPU second, read + write; single values 17.4–21.1): 270
@@ -145,8 +145,17 @@
 //! The three runs spread by up to ±10 % (two-lattice TRT and MRT f64 at 512² by ±20 %):
 //! the other agents' jobs share the caches and the memory bus, which CPU time does not
 //! factor out, so read a difference of a few per cent as noise. The in-place kernel was
-//! faster in every row of every run. Against the one-core references: lbmpy
-//! 190–240 MLUPS f32 and ~100 f64 at 512² (here 213 and 107), NumPy 13–20 f32 at 1024²
+//! faster in every row of those three runs. A fourth run of the same binary when the load
+//! had dropped to 1.1–1.4 (memcpy 19.5 and 19.9 GB/s, bound 270 / 135 MLUPS) gave, in
+//! place against two lattices: BGK f32 189/172, 223/186, 250/154, 212/132 at 128², 512²,
+//! 1024², 2048² (2048²: 79 % of the bound); BGK f64 109/93, 110/85, 98/65, 103/69
+//! (2048²: 76 %); TRT f32 2048² 251/144 (93 %); MRT f32 2048² 274/153 (101 %: the
+//! in-place f32 lattice at 2048², 151 MB, fits in the reported L3, so the copy of
+//! 512 MiB is not a strict bound for it); and one tie, MRT f64 512² 121/122. The same
+//! run timed [`Lattice::fields`] at 512² f64: 3.7 ms after an even
+//! and 4.0 ms after an odd number of in-place steps (swapped layout), 3.6 / 3.8 ms with
+//! two lattices, i.e. more than one step (about 2.4 ms). Against the one-core
+//! references: lbmpy 190–240 MLUPS f32 and ~100 f64 at 512² (here 213 and 107), NumPy 13–20 f32 at 1024²
 //! (here 215, 11–17×), a plain C in-place kernel 285 f32 at 2048² (here 209). Short of
 //! the target of 80 % of the bound at 2048²: f32 77 %, f64 72 %.
 //!
