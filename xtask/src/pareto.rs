@@ -75,8 +75,9 @@ use serde::Serialize;
 use shared::Scene;
 use shared::scene::Precision;
 
-/// Bytes moved per lattice node update per value (27 values with two lattices and ordinary stores).
-pub const VALUES_PER_NODE_UPDATE: f64 = 27.0;
+/// Values moved per lattice node update by the default in-place kernel (18: nine read,
+/// nine written; `lbm::Lattice::BYTES_PER_NODE`).
+pub const VALUES_PER_NODE_UPDATE: f64 = (Lattice::<f64>::BYTES_PER_NODE / 8) as f64;
 
 /// One point of a speed–accuracy chart.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -208,14 +208,15 @@ impl FluidCoupling {
         Ok(())
     }
 
-    /// Bytes per lattice node: three population buffers of nine values, four force planes
+    /// Bytes per lattice node: one population buffer of nine values (the fluid runs the
+    /// lattice's default in-place kernel, `lbm::Streaming::InPlace`), four force planes
     /// (pending and last applied), and the seven sampled fields (f64).
     pub fn bytes_per_node(&self) -> usize {
         let p = match self.fluid.config().precision {
             Precision::F32 => 4,
             Precision::F64 => 8,
         };
-        3 * 9 * p + 4 * p + 7 * 8
+        9 * p + 4 * p + 7 * 8
     }
 }
 
