@@ -3,7 +3,8 @@
 //! kernel's own rate. A large memcpy is measured the same way, before and after the
 //! kernels, as the bandwidth bound. The in-place (AA) and two-lattice kernels alternate
 //! size by size so that both see the same load. Linux only.
-//! Run: `cargo run --release -p lbm --example cputime`.
+//! Run: `cargo run --release -p lbm --example cputime`; `-- --quick 512,2048` times only
+//! the in-place BGK kernel at the given sizes (f32 and f64), for A/B runs of two builds.
 
 use lbm::{Lattice, LatticeConfig, Operator, Real, Streaming, flows};
 use std::hint::black_box;
@@ -64,6 +65,22 @@ fn step<T: Real>(op: Operator, n: usize, streaming: Streaming, bw: f64) {
 
 fn main() {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--quick") {
+        let sizes: Vec<usize> = args
+            .get(1)
+            .map(|s| s.split(',').map(|v| v.parse().expect("sizes: comma-separated integers")).collect())
+            .unwrap_or_else(|| vec![512, 2048]);
+        pool.install(|| {
+            let (bw, _) = memcpy();
+            println!("memcpy 256 MiB: {:.1} GB/s per CPU second", bw * 1e-9);
+            for &n in &sizes {
+                step::<f32>(Operator::Bgk, n, Streaming::InPlace, bw);
+                step::<f64>(Operator::Bgk, n, Streaming::InPlace, bw);
+            }
+        });
+        return;
+    }
     pool.install(|| {
         let (bw, wall) = memcpy();
         println!("memcpy 256 MiB: {:.1} GB/s per CPU second ({:.1} GB/s wall), read + write", bw * 1e-9, wall * 1e-9);

@@ -58,6 +58,16 @@ impl Operator {
 /// for the stability guard.
 pub(crate) trait Collide<T: Real>: Sync {
     fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T);
+
+    /// [`Collide::collide`] with zero force, without the force terms. The compiler cannot
+    /// drop them itself (x + 0.0 is not x for x = −0.0, and 0.0·x is not 0 for x = ∞ or
+    /// NaN), so an operator may write this path out; it must return the same values
+    /// (equal as floats: only the sign of a zero may differ) in the same order of
+    /// operations otherwise. The default calls `collide` with a zero force.
+    #[inline(always)]
+    fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
+        self.collide(g, T::ZERO, T::ZERO)
+    }
 }
 
 /// Density deviation δρ = Σ g, density, and physical velocity of shifted populations,
@@ -139,6 +149,35 @@ impl<T: Real> Collide<T> for Bgk<T> {
         }
         (rho, u2)
     }
+
+    /// `collide(g, 0, 0)` term by term: jx + ½·0 → jx, c·u with c_i ∈ {0, ±1} written
+    /// out (0·u_y + u_x → u_x, −u_x + u_y → u_y − u_x, both exact), and the source terms,
+    /// all ±0, dropped.
+    #[inline(always)]
+    fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
+        let c = |v: f64| T::from_f64(v);
+        let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
+        let rho = T::ONE + d;
+        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
+        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+        let inv = T::ONE / rho;
+        let (ux, uy) = (jx * inv, jy * inv);
+        let u2 = ux * ux + uy * uy;
+        let base = c(1.5) * u2;
+        let lin = linear_terms(jx, jy);
+        let om = self.omega;
+        let w0 = c(W[0]);
+        g[0] = g[0] - om * (g[0] - w0 * (d - rho * base));
+        // c_i·u of directions 1, 2, 5, 6 (their opposites 3, 4, 7, 8 share the even part).
+        let cu = [ux, uy, ux + uy, uy - ux];
+        for (k, (i, j)) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)].into_iter().enumerate() {
+            let w = c(W[i]);
+            let even = w * (d + rho * (c(4.5) * cu[k] * cu[k] - base));
+            g[i] = g[i] - om * (g[i] - even - lin[i]);
+            g[j] = g[j] - om * (g[j] - even + lin[i]);
+        }
+        (rho, u2)
+    }
 }
 
 /// TRT parameters.
@@ -194,6 +233,37 @@ impl<T: Real> Collide<T> for Trt<T> {
         }
         (rho, u2)
     }
+
+    /// `collide(g, 0, 0)` without the force terms (as [`Bgk`]'s).
+    #[inline(always)]
+    fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
+        let c = |v: f64| T::from_f64(v);
+        let half = c(0.5);
+        let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
+        let rho = T::ONE + d;
+        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
+        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+        let inv = T::ONE / rho;
+        let (ux, uy) = (jx * inv, jy * inv);
+        let u2 = ux * ux + uy * uy;
+        let base = c(1.5) * u2;
+        let lin = linear_terms(jx, jy);
+        let (op, om) = (self.omega_plus, self.omega_minus);
+        let w0 = c(W[0]);
+        g[0] = g[0] - op * (g[0] - w0 * (d - rho * base));
+        let cu = [ux, uy, ux + uy, uy - ux];
+        for (k, (i, j)) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)].into_iter().enumerate() {
+            let w = c(W[i]);
+            let eqp = w * (d + rho * (c(4.5) * cu[k] * cu[k] - base));
+            let gp = half * (g[i] + g[j]);
+            let gm = half * (g[i] - g[j]);
+            let even = -op * (gp - eqp);
+            let odd = -om * (gm - lin[i]);
+            g[i] = g[i] + even + odd;
+            g[j] = g[j] + even - odd;
+        }
+        (rho, u2)
+    }
 }
 
 /// MRT parameters: shear rate 1/τ, other non-conserved rates 1.
@@ -236,30 +306,59 @@ impl<T: Real> Collide<T> for Mrt<T> {
         // Shear moments at rate s_ν.
         let pxx = pxx - self.s_nu * (pxx - rho * (ux * ux - uy * uy)) + self.factor_nu * c(2.0) * (ux * fx - uy * fy);
         let pxy = pxy - self.s_nu * (pxy - rho * ux * uy) + self.factor_nu * (ux * fy + uy * fx);
-        // Back to populations with M⁻¹ = Mᵀ D⁻¹, D = diag(9, 36, 36, 6, 12, 6, 12, 4, 4).
-        // Mass and momentum by correctly rounded division (see `linear_terms`).
-        let a = d / c(9.0);
-        let b = e * c(1.0 / 36.0);
-        let h = eps * c(1.0 / 36.0);
-        let jx6 = jx / c(6.0);
-        let jy6 = jy / c(6.0);
-        let qx12 = qx * c(1.0 / 12.0);
-        let qy12 = qy * c(1.0 / 12.0);
-        let pxx4 = pxx * c(0.25);
-        let pxy4 = pxy * c(0.25);
-        let axis = a - b - c(2.0) * h;
-        let diag = a + c(2.0) * b + h;
-        g[0] = a - c(4.0) * b + c(4.0) * h;
-        g[1] = axis + jx6 - c(2.0) * qx12 + pxx4;
-        g[2] = axis + jy6 - c(2.0) * qy12 - pxx4;
-        g[3] = axis - jx6 + c(2.0) * qx12 + pxx4;
-        g[4] = axis - jy6 + c(2.0) * qy12 - pxx4;
-        g[5] = diag + jx6 + qx12 + jy6 + qy12 + pxy4;
-        g[6] = diag - jx6 - qx12 + jy6 + qy12 - pxy4;
-        g[7] = diag - jx6 - qx12 - jy6 - qy12 + pxy4;
-        g[8] = diag + jx6 + qx12 - jy6 - qy12 - pxy4;
+        mrt_populations(g, [d, e, eps, jx, jy, qx, qy, pxx, pxy]);
         (rho, u2)
     }
+
+    /// `collide(g, 0, 0)` without the force terms (as [`Bgk`]'s).
+    #[inline(always)]
+    fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
+        let c = |v: f64| T::from_f64(v);
+        let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
+        let rho = T::ONE + d;
+        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
+        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+        let inv = T::ONE / rho;
+        let (ux, uy) = (jx * inv, jy * inv);
+        let u2 = ux * ux + uy * uy;
+        let pxx = g[1] - g[2] + g[3] - g[4];
+        let pxy = g[5] - g[6] + g[7] - g[8];
+        let e = c(-2.0) * d + c(3.0) * rho * u2;
+        let eps = d - c(3.0) * rho * u2;
+        let pxx = pxx - self.s_nu * (pxx - rho * (ux * ux - uy * uy));
+        let pxy = pxy - self.s_nu * (pxy - rho * ux * uy);
+        mrt_populations(g, [d, e, eps, jx, jy, -jx, -jy, pxx, pxy]);
+        (rho, u2)
+    }
+}
+
+/// Back to populations from the post-collision moments m = (δρ, e, ε, j_x, j_y, q_x, q_y,
+/// p_xx, p_xy) with M⁻¹ = Mᵀ D⁻¹, D = diag(9, 36, 36, 6, 12, 6, 12, 4, 4). Mass and
+/// momentum by correctly rounded division (see `linear_terms`).
+#[inline(always)]
+fn mrt_populations<T: Real>(g: &mut [T; 9], m: [T; 9]) {
+    let c = |v: f64| T::from_f64(v);
+    let [d, e, eps, jx, jy, qx, qy, pxx, pxy] = m;
+    let a = d / c(9.0);
+    let b = e * c(1.0 / 36.0);
+    let h = eps * c(1.0 / 36.0);
+    let jx6 = jx / c(6.0);
+    let jy6 = jy / c(6.0);
+    let qx12 = qx * c(1.0 / 12.0);
+    let qy12 = qy * c(1.0 / 12.0);
+    let pxx4 = pxx * c(0.25);
+    let pxy4 = pxy * c(0.25);
+    let axis = a - b - c(2.0) * h;
+    let diag = a + c(2.0) * b + h;
+    g[0] = a - c(4.0) * b + c(4.0) * h;
+    g[1] = axis + jx6 - c(2.0) * qx12 + pxx4;
+    g[2] = axis + jy6 - c(2.0) * qy12 - pxx4;
+    g[3] = axis - jx6 + c(2.0) * qx12 + pxx4;
+    g[4] = axis - jy6 + c(2.0) * qy12 - pxx4;
+    g[5] = diag + jx6 + qx12 + jy6 + qy12 + pxy4;
+    g[6] = diag - jx6 - qx12 + jy6 + qy12 - pxy4;
+    g[7] = diag - jx6 - qx12 - jy6 - qy12 + pxy4;
+    g[8] = diag + jx6 + qx12 - jy6 - qy12 - pxy4;
 }
 
 #[cfg(test)]
@@ -334,6 +433,36 @@ mod tests {
             assert!((after[1] - before[1] - fx).abs() < 1e-15);
             assert!((after[2] - before[2] - fy).abs() < 1e-15);
         }
+    }
+
+    /// The unforced paths give the values of `collide` with zero force (f32 and f64, random
+    /// states around equilibrium, every operator; == treats ±0 as equal).
+    #[test]
+    fn unforced_paths_equal_zero_force() {
+        fn check<T: Real>() {
+            let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+            let mut rand = move || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            };
+            let ops: [Box<dyn Collide<T>>; 3] =
+                [Box::new(Bgk::new(0.61)), Box::new(Trt::new(0.61, 3.0 / 16.0)), Box::new(Mrt::new(0.61))];
+            for trial in 0..2000 {
+                let feq = equilibrium(1.0 + 0.1 * rand(), 0.1 * rand(), 0.1 * rand());
+                let amp = [0.0, 1e-6, 1e-3, 3e-2][trial % 4];
+                let g0: [T; 9] = std::array::from_fn(|i| T::from_f64(feq[i] - W[i] + amp * rand()));
+                for op in &ops {
+                    let (mut a, mut b) = (g0, g0);
+                    let ra = op.collide(&mut a, T::ZERO, T::ZERO);
+                    let rb = op.collide_unforced(&mut b);
+                    assert!(ra == rb && a == b, "trial {trial}: {a:?} vs {b:?}");
+                }
+            }
+        }
+        check::<f64>();
+        check::<f32>();
     }
 
     /// The Guo source's moments are 0, F and (uF + Fu): the basis of the momentum test.

@@ -305,13 +305,34 @@ pub struct Lattice<T: Real> {
 
 /// A force per node for the kernel.
 trait ForceField<T>: Sync {
+    /// True when the force is zero everywhere: the kernel then calls
+    /// [`Collide::collide_unforced`], which has no force terms to compute.
+    const NONE: bool = false;
     fn at(&self, y: usize, x: usize) -> (T, T);
 }
 
-/// No force at all: the force terms fold away at compile time.
+/// The collision of the node at (x, y) under `force`.
+#[inline(always)]
+fn collide_at<T: Real, C: Collide<T>, F: ForceField<T>>(
+    op: &C,
+    force: &F,
+    g: &mut [T; 9],
+    y: usize,
+    x: usize,
+) -> (T, T) {
+    if F::NONE {
+        op.collide_unforced(g)
+    } else {
+        let (fx, fy) = force.at(y, x);
+        op.collide(g, fx, fy)
+    }
+}
+
+/// No force at all: the kernel takes the collision's unforced path.
 struct NoForce;
 
 impl<T: Real> ForceField<T> for NoForce {
+    const NONE: bool = true;
     #[inline(always)]
     fn at(&self, _: usize, _: usize) -> (T, T) {
         (T::ZERO, T::ZERO)
@@ -369,8 +390,7 @@ fn row_kernel<T: Real, C: Collide<T>, F: ForceField<T>>(
     let mut ok = true;
     for x in [0, n - 1] {
         let mut g: [T; 9] = std::array::from_fn(|q| srows[q][wrap(x, CX[q], n)]);
-        let (fx, fy) = force.at(y, x);
-        let (rho, u2) = op.collide(&mut g, fx, fy);
+        let (rho, u2) = collide_at(op, force, &mut g, y, x);
         ok &= (rho > T::ZERO) & (u2 <= lim);
         for q in 0..9 {
             drows[q][x] = g[q];
@@ -385,8 +405,7 @@ fn row_kernel<T: Real, C: Collide<T>, F: ForceField<T>>(
     let [d0, d1, d2, d3, d4, d5, d6, d7, d8] = d;
     for i in 0..m {
         let mut g: [T; 9] = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], s[6][i], s[7][i], s[8][i]];
-        let (fx, fy) = force.at(y, i + 1);
-        let (rho, u2) = op.collide(&mut g, fx, fy);
+        let (rho, u2) = collide_at(op, force, &mut g, y, i + 1);
         ok &= (rho > T::ZERO) & (u2 <= lim);
         d0[i] = g[0];
         d1[i] = g[1];
@@ -448,17 +467,33 @@ fn row_kernel_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
 // ---------------------------------------------------------------------------------------
 // In-place streaming (AA pattern)
 
-/// The guard's look-ahead quantity of one node's post-collision populations,
-/// b = max_i |g*_i| / w_i, as [`Real::to_ordered_bits`]: NaN (the largest pattern) when
-/// any g*_i is NaN, and an integer max over nodes keeps it.
-#[inline(always)]
-fn node_bound<T: Real>(g: &[T; 9]) -> T::Bits {
-    let b = |i: usize| g[i].abs().to_ordered_bits();
-    let axis = T::from_ordered_bits(b(1).max(b(2)).max(b(3).max(b(4))));
-    let diag = T::from_ordered_bits(b(5).max(b(6)).max(b(7).max(b(8))));
-    let rest = g[0].abs() * T::from_f64(2.25);
-    (rest.to_ordered_bits().max((axis * T::from_f64(9.0)).to_ordered_bits()))
-        .max((diag * T::from_f64(36.0)).to_ordered_bits())
+/// The guard's look-ahead quantity b = max_i |g*_i| / w_i over a row's post-collision
+/// populations, kept as running maxima of |g*| per weight class (rest, axes, diagonals)
+/// in [`Real::to_ordered_bits`] form (NaN is the largest pattern, so an integer max keeps
+/// it) and scaled by 1/w once per row: rounding is monotone, so the max of the scaled
+/// values is the scaled max.
+#[derive(Clone, Copy, Default)]
+struct RowBound<T: Real> {
+    rest: T::Bits,
+    axis: T::Bits,
+    diag: T::Bits,
+}
+
+impl<T: Real> RowBound<T> {
+    #[inline(always)]
+    fn fold(&mut self, g: &[T; 9]) {
+        let b = |i: usize| g[i].abs().to_ordered_bits();
+        self.rest = self.rest.max(b(0));
+        self.axis = self.axis.max(b(1).max(b(2)).max(b(3).max(b(4))));
+        self.diag = self.diag.max(b(5).max(b(6)).max(b(7).max(b(8))));
+    }
+
+    /// b as ordered bits.
+    #[inline(always)]
+    fn value(&self) -> T::Bits {
+        let scaled = |bits: T::Bits, inv_w: f64| (T::from_ordered_bits(bits) * T::from_f64(inv_w)).to_ordered_bits();
+        scaled(self.rest, 2.25).max(scaled(self.axis, 9.0)).max(scaled(self.diag, 36.0))
+    }
 }
 
 /// Half of the AA pattern on a canonical state (slot (x, i) holds f*_i(x)): node x reads
@@ -466,7 +501,7 @@ fn node_bound<T: Real>(g: &[T; 9]) -> T::Bits {
 /// writes f*_i(x) to slot (x + c_i, ī) (ī the opposite of i). Slot (x − c_i, i) is
 /// slot (x + c_ī, ī): every node reads and writes the same nine slots, and no other node
 /// touches them, so the step is in place. `u[i]` is the row of slot direction i that
-/// row y's nodes use: row y − c_iy. Returns the largest [`node_bound`] of the row.
+/// row y's nodes use: row y − c_iy. Returns the row's [`RowBound`] value.
 #[inline(always)]
 fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     u: [&mut [T]; 9],
@@ -476,15 +511,14 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     force: &F,
 ) -> T::Bits {
     let [u0, u1, u2, u3, u4, u5, u6, u7, u8] = u;
-    let mut bound = T::Bits::default();
+    let mut bound = RowBound::<T>::default();
     for x in [0, n - 1] {
         let (xm, xp) = ((x + n - 1) % n, (x + 1) % n);
         let mut g = [u0[x], u1[xm], u2[x], u3[xp], u4[x], u5[xm], u6[xp], u7[xp], u8[xm]];
-        let (fx, fy) = force.at(y, x);
-        op.collide(&mut g, fx, fy);
+        collide_at(op, force, &mut g, y, x);
         (u0[x], u3[xp], u4[x], u1[xm], u2[x], u7[xp], u8[xm], u5[xm], u6[xp]) =
             (g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8]);
-        bound = bound.max(node_bound(&g));
+        bound.fold(&g);
     }
     // Interior nodes x = i + 1: directions with c_x = +1 sit at x − 1 (index i), c_x = −1
     // at x + 1, c_x = 0 at x; reads and writes of one node share the index.
@@ -494,8 +528,7 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     let (a3, a6, a7) = (&mut u3[2..n], &mut u6[2..n], &mut u7[2..n]);
     for i in 0..m {
         let mut g = [a0[i], a1[i], a2[i], a3[i], a4[i], a5[i], a6[i], a7[i], a8[i]];
-        let (fx, fy) = force.at(y, i + 1);
-        op.collide(&mut g, fx, fy);
+        collide_at(op, force, &mut g, y, i + 1);
         a0[i] = g[0];
         a3[i] = g[1];
         a4[i] = g[2];
@@ -505,9 +538,9 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
         a8[i] = g[6];
         a5[i] = g[7];
         a6[i] = g[8];
-        bound = bound.max(node_bound(&g));
+        bound.fold(&g);
     }
-    bound
+    bound.value()
 }
 
 /// The other half on a swapped state (slot (x, i) holds f*_ī(x + c_i), the population
@@ -524,11 +557,10 @@ fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     let mut rows = row.chunks_exact_mut(n);
     let s: [&mut [T]; 9] = std::array::from_fn(|_| rows.next().unwrap_or_default());
     let [s0, s1, s2, s3, s4, s5, s6, s7, s8] = s.map(|r| &mut r[..n]);
-    let mut bound = T::Bits::default();
+    let mut bound = RowBound::<T>::default();
     for x in 0..n {
         let mut g = [s0[x], s3[x], s4[x], s1[x], s2[x], s7[x], s8[x], s5[x], s6[x]];
-        let (fx, fy) = force.at(y, x);
-        op.collide(&mut g, fx, fy);
+        collide_at(op, force, &mut g, y, x);
         s0[x] = g[0];
         s1[x] = g[1];
         s2[x] = g[2];
@@ -538,9 +570,9 @@ fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
         s6[x] = g[6];
         s7[x] = g[7];
         s8[x] = g[8];
-        bound = bound.max(node_bound(&g));
+        bound.fold(&g);
     }
-    bound
+    bound.value()
 }
 
 /// [`push_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
@@ -570,7 +602,7 @@ fn local_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
 }
 
 /// One in-place step over the whole lattice `buf` (a push step on a canonical state, a
-/// local step on a swapped one), rows in parallel. Returns the largest [`node_bound`] of
+/// local step on a swapped one), rows in parallel. Returns the largest [`RowBound`] of
 /// the new state as a value (NaN if any population is NaN; a max, so the same for any
 /// split into tasks).
 fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(

@@ -159,6 +159,28 @@
 //! (here 215, 11–17×), a plain C in-place kernel 285 f32 at 2048² (here 209). Short of
 //! the target of 80 % of the bound at 2048²: f32 77 %, f64 72 %.
 //!
+//! **Second machine, unforced path.** On a 2-core AMD EPYC (Zen 3, 32 MiB L3; the box
+//! of a later session) the copy runs at 25–29 GB/s per CPU second, so the 18-value bound
+//! is 350–400 MLUPS f32 and 175–200 f64, and the kernel is compute-bound: at 128² (in L2)
+//! it ran no faster than at 2048². Without a force field the kernel now calls an unforced
+//! collision ([`collision`]'s `collide_unforced`, same values as a zero force, tested)
+//! instead of computing force terms that the compiler cannot remove (x + 0.0 is not x for
+//! −0.0, 0·x is not 0 for ∞), and the guard's bound keeps three running maxima per row
+//! instead of scaling each node's. Old and new `cputime` binaries run alternately twice,
+//! quiet machine (load average 1.0–1.5), in place, MLUPS per CPU second (new / old):
+//!
+//! | operator | precision | 128² | 512² | 1024² | 2048² | 2048², fraction of the bound |
+//! |---|---|---|---|---|---|---|
+//! | BGK | f32 | 182, 188 / 140, 141 | 247, 264 / 199, 196 | 203, 207 / 169, 171 | 221, 221 / 175, 166 | 57–63 % / 42–46 % |
+//! | BGK | f64 | 111, 114 / 86, 86 | 99, 105 / 83, 83 | 101, 99 / 82, 82 | 110, 109 / 85, 79 | 57–62 % / 40–45 % |
+//! | TRT | f32 | – | 262, 247 / 204, 149 | – | 218, 203 / 183, 177 | 56–57 % / 44–49 % |
+//! | MRT | f32 | – | 270, 264 / 253, 243 | – | 237, 226 / 216, 214 | 61–64 % / 53–57 % |
+//!
+//! BGK is 1.2–1.4× faster at every size; at 2048² it reaches 57–63 % of this machine's
+//! bound in f32 and f64, short of the 80 % target. Tried and dropped: the inner loops in
+//! blocks of 64 nodes with software prefetches 1 KiB ahead in each of the nine streams
+//! (f32 at 512² fell from 234–264 to 163–172 MLUPS).
+//!
 //! The criterion benchmark (`cargo bench -p lbm --bench mlups -- --warm-up-time 1
 //! --measurement-time 3`, then `python3 benches/reference/mlups_table.py
 //! $CARGO_TARGET_DIR/criterion`) measures *wall-clock* medians, one run at load average
