@@ -14,8 +14,10 @@
 //!
 //! Mass common to μ_x and μ_y stays put (optimal for W₁ under any metric), so only the
 //! net excess min-cost-flows to the net deficit. All supports lie within one hop of x
-//! or y, hence every ground distance is 1, 2 or 3; the two-hop ball of every node is
-//! precomputed once, and one stamp array per worker gives each distance in O(1).
+//! or y, hence every ground distance is 1, 2 or 3. With at most 64 sources each source
+//! marks its bit on itself and its neighbours; a sink's own bits are then the adjacent
+//! sources and the union over its neighbours' bits those two hops away (otherwise each
+//! sink stamps its two-hop ball and reads the sources).
 //! Parallel over fixed blocks of edges; each edge is solved alone, so the result does
 //! not depend on the thread count.
 
@@ -29,58 +31,17 @@ use crate::transport::{self, TransportWorkspace};
 /// most three phases; more means a bug, reported as an error rather than a loop.
 const MAX_PHASES: usize = 16;
 
-/// Nodes at hop distance exactly 2 from each node, CSR.
-struct TwoHop {
-    offsets: Vec<usize>,
-    nodes: Vec<u32>,
-}
-
-fn two_hop(g: &Graph) -> TwoHop {
-    let n = g.node_count();
-    let block = n.div_ceil(crate::paths::BLOCKS).max(1);
-    let lists: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(block))
-        .into_par_iter()
-        .map(|b| {
-            let mut stamp = vec![u32::MAX; n];
-            let mut lens = Vec::new();
-            let mut out = Vec::new();
-            let lo = b * block;
-            for z in lo..(lo + block).min(n) {
-                let tag = z as u32;
-                stamp[z] = tag;
-                for &u in g.neighbours(z) {
-                    stamp[u as usize] = tag;
-                }
-                let start = out.len();
-                for &u in g.neighbours(z) {
-                    for &w in g.neighbours(u as usize) {
-                        if stamp[w as usize] != tag {
-                            stamp[w as usize] = tag;
-                            out.push(w);
-                        }
-                    }
-                }
-                lens.push(out.len() - start);
-            }
-            (lens, out)
-        })
-        .collect();
-    let mut offsets = vec![0];
-    let mut nodes = Vec::new();
-    for (lens, list) in lists {
-        for l in lens {
-            offsets.push(offsets[offsets.len() - 1] + l);
-        }
-        nodes.extend(list);
-    }
-    TwoHop { offsets, nodes }
-}
-
 /// Per-worker buffers.
 struct Scratch {
     stamp: Vec<u32>,
     dist: Vec<u8>,
     tag: u32,
+    /// Bit `is` of `near[z]` (valid where `near_tag[z] == tag`): z is source `is` or one
+    /// of its neighbours.
+    near: Vec<u64>,
+    near_tag: Vec<u32>,
+    /// Edges with more sources than this take [`sink_balls`] (64; tests lower it).
+    mask_limit: usize,
     supply: Vec<f64>,
     demand: Vec<f64>,
     src: Vec<u32>,
@@ -92,12 +53,15 @@ struct Scratch {
 /// Curvature of every edge of `g` (aligned with [`Graph::edges`]) with idleness `alpha`.
 /// NaN for an edge at a node whose incident weights are all 0 (μ undefined).
 pub fn ollivier_ricci(g: &Graph, alpha: f64) -> Result<Vec<f64>> {
+    curvatures(g, alpha, 64)
+}
+
+fn curvatures(g: &Graph, alpha: f64, mask_limit: usize) -> Result<Vec<f64>> {
     let n = g.node_count();
     let m = g.edge_count();
     if m == 0 {
         return Ok(vec![]);
     }
-    let hop2 = two_hop(g);
     let strength: Vec<f64> = (0..n).map(|v| g.neighbour_weights(v).sum()).collect();
     let block = m.div_ceil(4 * crate::paths::BLOCKS).max(1);
     let parts: Vec<Result<Vec<f64>>> = (0..m.div_ceil(block))
@@ -107,6 +71,9 @@ pub fn ollivier_ricci(g: &Graph, alpha: f64) -> Result<Vec<f64>> {
                 stamp: vec![u32::MAX; n],
                 dist: vec![0; n],
                 tag: 0,
+                near: vec![0; n],
+                near_tag: vec![u32::MAX; n],
+                mask_limit,
                 supply: vec![],
                 demand: vec![],
                 src: vec![],
@@ -115,7 +82,7 @@ pub fn ollivier_ricci(g: &Graph, alpha: f64) -> Result<Vec<f64>> {
                 ws: TransportWorkspace::default(),
             };
             let lo = b * block;
-            (lo..(lo + block).min(m)).map(|e| edge_curvature(g, &hop2, &strength, alpha, e, &mut sc)).collect()
+            (lo..(lo + block).min(m)).map(|e| edge_curvature(g, &strength, alpha, e, &mut sc)).collect()
         })
         .collect();
     let mut out = Vec::with_capacity(m);
@@ -125,7 +92,7 @@ pub fn ollivier_ricci(g: &Graph, alpha: f64) -> Result<Vec<f64>> {
     Ok(out)
 }
 
-fn edge_curvature(g: &Graph, hop2: &TwoHop, strength: &[f64], alpha: f64, e: usize, sc: &mut Scratch) -> Result<f64> {
+fn edge_curvature(g: &Graph, strength: &[f64], alpha: f64, e: usize, sc: &mut Scratch) -> Result<f64> {
     let (x, y) = g.edges()[e];
     let (x, y) = (x as usize, y as usize);
     if strength[x] <= 0.0 || strength[y] <= 0.0 {
@@ -173,27 +140,82 @@ fn edge_curvature(g: &Graph, hop2: &TwoHop, strength: &[f64], alpha: f64, e: usi
         }
         push(node, net, sc);
     }
-    // Distances from each sink: stamp its closed 2-ball, then read each source.
     let (ms, nd) = (sc.src.len(), sc.dst.len());
     sc.cost.clear();
     sc.cost.resize(ms * nd, 3);
-    for (jd, &t) in sc.dst.iter().enumerate() {
-        sc.tag = sc.tag.wrapping_add(1);
-        if sc.tag == u32::MAX {
-            sc.stamp.fill(u32::MAX);
-            sc.tag = 0;
+    if ms <= sc.mask_limit.min(64) {
+        source_masks(g, sc);
+    } else {
+        sink_balls(g, sc);
+    }
+    let w1 = transport::solve(&sc.supply, &sc.demand, &sc.cost, MAX_PHASES, &mut sc.ws)
+        .ok_or(Error::TransportPhases { i: x as u32, j: y as u32, phases: MAX_PHASES })?;
+    Ok(1.0 - w1)
+}
+
+/// The next stamp of the scratch arrays (all stamps reset when the counter wraps).
+fn next_tag(sc: &mut Scratch) -> u32 {
+    sc.tag = sc.tag.wrapping_add(1);
+    if sc.tag == u32::MAX {
+        sc.stamp.fill(u32::MAX);
+        sc.near_tag.fill(u32::MAX);
+        sc.tag = 0;
+    }
+    sc.tag
+}
+
+/// Hop distances source → sink into `sc.cost` (1, 2, or the preset 3) for at most 64
+/// sources: each source sets its bit on itself and its neighbours, so for a sink t the
+/// bits at t are the sources adjacent to it and the union of the bits over t's
+/// neighbours adds those two hops away (through a common neighbour). About
+/// (sources + sinks) × degree operations per edge, instead of sinks × |2-ball|.
+fn source_masks(g: &Graph, sc: &mut Scratch) {
+    let tag = next_tag(sc);
+    let nd = sc.dst.len();
+    for (is, &s) in sc.src.iter().enumerate() {
+        let bit = 1u64 << is;
+        for &z in std::iter::once(&s).chain(g.neighbours(s as usize)) {
+            let z = z as usize;
+            if sc.near_tag[z] != tag {
+                sc.near_tag[z] = tag;
+                sc.near[z] = 0;
+            }
+            sc.near[z] |= bit;
         }
+    }
+    let near = |z: usize, sc: &Scratch| if sc.near_tag[z] == tag { sc.near[z] } else { 0 };
+    for (jd, &t) in sc.dst.iter().enumerate() {
         let t = t as usize;
-        let tag = sc.tag;
+        // Sources and sinks are disjoint, so bit is at t means s ~ t.
+        let one = near(t, sc);
+        let two = g.neighbours(t).iter().fold(one, |acc, &z| acc | near(z as usize, sc));
+        for is in 0..sc.src.len() {
+            let d = 3 - ((two >> is) & 1) as u8 - ((one >> is) & 1) as u8;
+            sc.cost[is * nd + jd] = d;
+        }
+    }
+}
+
+/// The same distances for any number of sources: stamp each sink's closed 2-ball
+/// (neighbours of neighbours), then read each source.
+fn sink_balls(g: &Graph, sc: &mut Scratch) {
+    let nd = sc.dst.len();
+    for jd in 0..nd {
+        let tag = next_tag(sc);
+        let t = sc.dst[jd] as usize;
         sc.stamp[t] = tag;
         sc.dist[t] = 0;
         for &u in g.neighbours(t) {
             sc.stamp[u as usize] = tag;
             sc.dist[u as usize] = 1;
         }
-        for &u in &hop2.nodes[hop2.offsets[t]..hop2.offsets[t + 1]] {
-            sc.stamp[u as usize] = tag;
-            sc.dist[u as usize] = 2;
+        for &u in g.neighbours(t) {
+            for &v in g.neighbours(u as usize) {
+                if sc.stamp[v as usize] != tag {
+                    sc.stamp[v as usize] = tag;
+                    sc.dist[v as usize] = 2;
+                }
+            }
         }
         for (is, &s) in sc.src.iter().enumerate() {
             if sc.stamp[s as usize] == tag {
@@ -201,7 +223,37 @@ fn edge_curvature(g: &Graph, hop2: &TwoHop, strength: &[f64], alpha: f64, e: usi
             }
         }
     }
-    let w1 = transport::solve(&sc.supply, &sc.demand, &sc.cost, MAX_PHASES, &mut sc.ws)
-        .ok_or(Error::TransportPhases { i: x as u32, j: y as u32, phases: MAX_PHASES })?;
-    Ok(1.0 - w1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both routes to the hop distances give the same curvature, bit for bit, on a
+    /// random graph dense enough that some edges have several dozen sources.
+    #[test]
+    fn source_masks_and_sink_balls_agree() {
+        let n = 90;
+        let mut seed = 0x5851_f42d_4c95_7f2du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let (mut edges, mut w) = (Vec::new(), Vec::new());
+        for i in 0..n as u32 {
+            for j in i + 1..n as u32 {
+                if next() % 100 < 35 {
+                    edges.push((i, j));
+                    w.push(0.05 + (next() % 1000) as f64 / 1000.0);
+                }
+            }
+        }
+        let g = Graph::new(n, &edges, Some(&w)).unwrap();
+        let masks = curvatures(&g, 0.5, 64).unwrap();
+        let balls = curvatures(&g, 0.5, 0).unwrap();
+        assert_eq!(masks.len(), edges.len());
+        assert!(masks.iter().zip(&balls).all(|(a, b)| a.to_bits() == b.to_bits()));
+    }
 }
