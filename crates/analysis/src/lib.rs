@@ -162,6 +162,26 @@
 //! 16 s with explicit restarts from one Ritz vector and 5.4–7.2 s with thick restarts;
 //! at N = 1,000 the thick restart is up to 1.3× slower (a 96-vector basis restarts where
 //! 240 vectors converged at once), a few milliseconds.
+//!
+//! **Second machine.** On a quiet 2-core AMD EPYC (Zen 3; a later session), same
+//! commands and graphs (N = 1,000: 13,983 edges; 5,000: 70,143), CPU ms:
+//!
+//! | part | N = 1,000 | igraph | N = 5,000 | igraph |
+//! |---|---|---|---|---|
+//! | full analysis | 539, 550, 571 (three runs) | – | 8,271 ³ | – |
+//! | fused BFS: betweenness + closeness + mean path | 224 | 297 (196 + 51 + 50) | 6,071 | 9,281 |
+//! | Ollivier–Ricci | 243–247 (was 266–269 ³) | – | 1,272–1,302 (was 1,410–1,478 ³) | – |
+//! | triangles + clustering | 9.0 | 23 (1.1 + 3.9 + 18.0) | 42 | 131 |
+//! | Louvain, one seed | 3.2 | 7.0 | 15 | 49 |
+//! | algebraic connectivity / spectral gaps | 28 / 15 / 22 | 158 (dense) | 248 / 216 / 240 | 12,266 (dense) |
+//! | eigenvector centrality | 1.35 | 5.2 | 30.7, 32.0, 32.0 | 38.1, 36.1, 35.8 |
+//!
+//! (igraph: median of 5 calls; eigenvector at 5,000: three alternating rounds of
+//! `--only eigenvector --repeat 15`.) NetworkX on the same N = 1,000 graph, three runs
+//! alternating with ours: 16.31, 15.86, 16.11 s, i.e. 29× the whole analysis here with
+//! the curvature included (median against median) and 53× on the set NetworkX computes
+//! (the full analysis less the curvature part). ³ Before the source-mask hop distances
+//! of [`ricci`] (old and new binaries alternated three times).
 #![warn(missing_docs)]
 
 pub mod centrality;
