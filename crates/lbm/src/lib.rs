@@ -177,7 +177,28 @@
 //! | MRT | f32 | – | 270, 264 / 253, 243 | – | 237, 226 / 216, 214 | 61–64 % / 53–57 % |
 //!
 //! BGK is 1.2–1.4× faster at every size; at 2048² it reaches 57–63 % of this machine's
-//! bound in f32 and f64, short of the 80 % target. Tried and dropped: the inner loops in
+//! bound in f32 and f64 on one thread, short of the 80 % target.
+//!
+//! The criterion benchmark on the same box, quiet (load average 1.3–1.7), then
+//! `mlups_table.py` (wall-clock medians; memcpy 33.5 GB/s with one thread and 33.3 GB/s
+//! with two: a second core adds no copy bandwidth here):
+//!
+//! | precision | N | threads | in place | two lattices | ratio | in place / 18-value bound |
+//! |---|---|---|---|---|---|---|
+//! | f32 | 128² | 1 / 2 | 198 / 197 | 193 / 194 | 1.02 / 1.02 | 42 % / 42 % |
+//! | f32 | 512² | 1 / 2 | 268 / 522 | 165 / 409 | 1.63 / 1.28 | 58 % / 113 % (in L3) |
+//! | f32 | 2048² | 1 / 2 | 218 / 427 | 105 / 207 | 2.07 / 2.06 | 47 % / **92 %** |
+//! | f64 | 128² | 1 / 2 | 122 / 121 | 121 / 121 | 1.01 / 1.00 | 52 % / 52 % |
+//! | f64 | 512² | 1 / 2 | 104 / 200 | 74 / 135 | 1.41 / 1.48 | 45 % / 86 % |
+//! | f64 | 2048² | 1 / 2 | 108 / 202 | 57 / 112 | 1.90 / 1.80 | 47 % / **87 %** |
+//!
+//! (128² is one rayon task, so two threads do not help there.) Two threads reach 92 % (f32)
+//! and 87 % (f64) of the copy bound at 2048²; one Zen 3 core cannot keep the memory bus
+//! busy with this kernel's arithmetic. Against a vectorised NumPy solver on the same box
+//! (`benches/reference/numpy_lbm.py`, the study's approach: whole-array equilibrium,
+//! `np.roll` streaming, f32), alternating three times at 1024²: NumPy 16.3, 18.9, 19.8
+//! MLUPS per CPU second, `cputime --quick 1024` 218, 215, 206 (11.4×, median against
+//! median); at 2048² NumPy 12.8 against 206–221. Tried and dropped: the inner loops in
 //! blocks of 64 nodes with software prefetches 1 KiB ahead in each of the nine streams
 //! (f32 at 512² fell from 234–264 to 163–172 MLUPS).
 //!
