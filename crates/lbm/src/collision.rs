@@ -99,10 +99,39 @@ fn linear_terms<T: Real>(jx: T, jy: T) -> [T; 9] {
 /// up to 6e-8 that would otherwise enter every step through the largest term, w ρ 3c·u.
 #[inline(always)]
 fn moments<T: Real>(g: &[T; 9], fx: T, fy: T, half: T) -> (T, T, T, T) {
+    let (d, jx, jy) = sums(g);
+    (d, T::ONE + d, jx + half * fx, jy + half * fy)
+}
+
+/// δρ = Σ g and Σ g c, the sums every moment starts from.
+#[inline(always)]
+fn sums<T: Real>(g: &[T; 9]) -> (T, T, T) {
     let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
     let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
     let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
-    (d, T::ONE + d, jx + half * fx, jy + half * fy)
+    (d, jx, jy)
+}
+
+/// The moments of an unforced node, computed as `moments` and the operators compute them
+/// with F = 0 (jx + ½·0 is jx as a value).
+#[derive(Clone, Copy)]
+struct Unforced<T> {
+    d: T,
+    rho: T,
+    jx: T,
+    jy: T,
+    ux: T,
+    uy: T,
+    u2: T,
+}
+
+#[inline(always)]
+fn unforced<T: Real>(g: &[T; 9]) -> Unforced<T> {
+    let (d, jx, jy) = sums(g);
+    let rho = T::ONE + d;
+    let inv = T::ONE / rho;
+    let (ux, uy) = (jx * inv, jy * inv);
+    Unforced { d, rho, jx, jy, ux, uy, u2: ux * ux + uy * uy }
 }
 
 /// BGK parameters in the kernel's precision.
@@ -156,13 +185,7 @@ impl<T: Real> Collide<T> for Bgk<T> {
     #[inline(always)]
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
-        let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
-        let rho = T::ONE + d;
-        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
-        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
-        let inv = T::ONE / rho;
-        let (ux, uy) = (jx * inv, jy * inv);
-        let u2 = ux * ux + uy * uy;
+        let Unforced { d, rho, jx, jy, ux, uy, u2 } = unforced(g);
         let base = c(1.5) * u2;
         let lin = linear_terms(jx, jy);
         let om = self.omega;
@@ -239,13 +262,7 @@ impl<T: Real> Collide<T> for Trt<T> {
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
         let half = c(0.5);
-        let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
-        let rho = T::ONE + d;
-        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
-        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
-        let inv = T::ONE / rho;
-        let (ux, uy) = (jx * inv, jy * inv);
-        let u2 = ux * ux + uy * uy;
+        let Unforced { d, rho, jx, jy, ux, uy, u2 } = unforced(g);
         let base = c(1.5) * u2;
         let lin = linear_terms(jx, jy);
         let (op, om) = (self.omega_plus, self.omega_minus);
@@ -289,8 +306,7 @@ impl<T: Real> Collide<T> for Mrt<T> {
         let inv = T::ONE / rho;
         let (ux, uy) = (rux * inv, ruy * inv);
         let u2 = ux * ux + uy * uy;
-        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
-        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+        let (_, jx, jy) = sums(g);
         // Moments of g that are not relaxed to equilibrium at rate 1.
         let pxx = g[1] - g[2] + g[3] - g[4];
         let pxy = g[5] - g[6] + g[7] - g[8];
@@ -314,13 +330,7 @@ impl<T: Real> Collide<T> for Mrt<T> {
     #[inline(always)]
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
-        let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
-        let rho = T::ONE + d;
-        let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
-        let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
-        let inv = T::ONE / rho;
-        let (ux, uy) = (jx * inv, jy * inv);
-        let u2 = ux * ux + uy * uy;
+        let Unforced { d, rho, jx, jy, ux, uy, u2 } = unforced(g);
         let pxx = g[1] - g[2] + g[3] - g[4];
         let pxy = g[5] - g[6] + g[7] - g[8];
         let e = c(-2.0) * d + c(3.0) * rho * u2;
