@@ -106,9 +106,9 @@ fn moments<T: Real>(g: &[T; 9], fx: T, fy: T, half: T) -> (T, T, T, T) {
 /// δρ = Σ g and Σ g c, the sums every moment starts from.
 #[inline(always)]
 fn sums<T: Real>(g: &[T; 9]) -> (T, T, T) {
-    let d = g[0] + g[1] + g[2] + g[3] + g[4] + g[5] + g[6] + g[7] + g[8];
-    let jx = g[1] - g[3] + g[5] - g[6] - g[7] + g[8];
-    let jy = g[2] - g[4] + g[5] + g[6] - g[7] - g[8];
+    let d = ((g[0] + g[1]) + (g[2] + g[3])) + ((g[4] + g[5]) + (g[6] + g[7])) + g[8];
+    let jx = ((g[1] - g[3]) + (g[5] - g[6])) + (g[8] - g[7]);
+    let jy = ((g[2] - g[4]) + (g[5] + g[6])) - (g[7] + g[8]);
     (d, jx, jy)
 }
 
@@ -149,57 +149,66 @@ impl<T: Real> Bgk<T> {
 }
 
 impl<T: Real> Collide<T> for Bgk<T> {
+    /// The second-order terms are written in the momentum j = ρu rather than in u:
+    /// ρ(4.5 (c·u)² − 1.5 u²) = (4.5 (c·j)² − 1.5 j²)/ρ, and the source's
+    /// 9 (c·u)(c·F) − 3 u·F likewise, so that everything but one product per population
+    /// is computed while 1/ρ is still being divided. The division is the longest latency of
+    /// a node; with it at the end of the chain the out-of-order core overlaps more nodes.
     #[inline(always)]
     fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
         let (d, rho, jx, jy) = moments(g, fx, fy, c(0.5));
         let inv = T::ONE / rho;
-        let (ux, uy) = (jx * inv, jy * inv);
-        let u2 = ux * ux + uy * uy;
-        let base = c(1.5) * u2;
-        let uf = ux * fx + uy * fy;
+        let jj = jx * jx + jy * jy;
+        let jf = jx * fx + jy * fy;
         let lin = linear_terms(jx, jy);
         let (om, ff) = (self.omega, self.force_factor);
-        // Rest population: even part only.
         let w0 = c(W[0]);
-        g[0] = g[0] - om * (g[0] - w0 * (d - rho * base)) - ff * w0 * c(3.0) * uf;
+        let p0 = -(w0 * (c(1.5) * jj));
+        let s0 = -(ff * w0 * c(3.0) * jf);
+        g[0] = g[0] - om * ((g[0] - w0 * d) - p0 * inv) + s0 * inv;
         // Pairs (i, opposite): the even parts of equilibrium and source are shared,
         // the odd parts change sign.
         for (i, j) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)] {
             let w = c(W[i]);
             let (cx, cy) = (c(CX[i] as f64), c(CY[i] as f64));
-            let cu = cx * ux + cy * uy;
+            let cj = cx * jx + cy * jy;
             let cf = cx * fx + cy * fy;
-            let even = w * (d + rho * (c(4.5) * cu * cu - base));
-            let s_even = ff * w * (c(9.0) * cu * cf - c(3.0) * uf);
+            let (wd, p) = (w * d, w * (c(4.5) * cj * cj - c(1.5) * jj));
+            let s_even = ff * w * (c(9.0) * cj * cf - c(3.0) * jf);
             let s_odd = ff * w * c(3.0) * cf;
-            g[i] = g[i] - om * (g[i] - even - lin[i]) + s_even + s_odd;
-            g[j] = g[j] - om * (g[j] - even + lin[i]) + s_even - s_odd;
+            let even = p * inv;
+            g[i] = g[i] - om * ((g[i] - wd - lin[i]) - even) + (s_even * inv + s_odd);
+            g[j] = g[j] - om * ((g[j] - wd + lin[i]) - even) + (s_even * inv - s_odd);
         }
-        (rho, u2)
+        (rho, jj * (inv * inv))
     }
 
-    /// `collide(g, 0, 0)` term by term: jx + ½·0 → jx, c·u with c_i ∈ {0, ±1} written
-    /// out (0·u_y + u_x → u_x, −u_x + u_y → u_y − u_x, both exact), and the source terms,
+    /// `collide(g, 0, 0)` term by term: jx + ½·0 → jx, c·j with c_i ∈ {0, ±1} written
+    /// out (0·j_y + j_x → j_x, −j_x + j_y → j_y − j_x, both exact), and the source terms,
     /// all ±0, dropped.
     #[inline(always)]
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
-        let Unforced { d, rho, jx, jy, ux, uy, u2 } = unforced(g);
-        let base = c(1.5) * u2;
+        let (d, jx, jy) = sums(g);
+        let rho = T::ONE + d;
+        let inv = T::ONE / rho;
+        let jj = jx * jx + jy * jy;
         let lin = linear_terms(jx, jy);
         let om = self.omega;
         let w0 = c(W[0]);
-        g[0] = g[0] - om * (g[0] - w0 * (d - rho * base));
-        // c_i·u of directions 1, 2, 5, 6 (their opposites 3, 4, 7, 8 share the even part).
-        let cu = [ux, uy, ux + uy, uy - ux];
+        let p0 = -(w0 * (c(1.5) * jj));
+        g[0] = g[0] - om * ((g[0] - w0 * d) - p0 * inv);
+        // c_i·j of directions 1, 2, 5, 6 (their opposites 3, 4, 7, 8 share the even part).
+        let cj = [jx, jy, jx + jy, jy - jx];
         for (k, (i, j)) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)].into_iter().enumerate() {
             let w = c(W[i]);
-            let even = w * (d + rho * (c(4.5) * cu[k] * cu[k] - base));
-            g[i] = g[i] - om * (g[i] - even - lin[i]);
-            g[j] = g[j] - om * (g[j] - even + lin[i]);
+            let (wd, p) = (w * d, w * (c(4.5) * cj[k] * cj[k] - c(1.5) * jj));
+            let even = p * inv;
+            g[i] = g[i] - om * ((g[i] - wd - lin[i]) - even);
+            g[j] = g[j] - om * ((g[j] - wd + lin[i]) - even);
         }
-        (rho, u2)
+        (rho, jj * (inv * inv))
     }
 }
 
