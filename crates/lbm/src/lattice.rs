@@ -281,6 +281,9 @@ pub struct Snapshot<T> {
 #[derive(Debug, Clone)]
 pub struct Lattice<T: Real> {
     cfg: LatticeConfig,
+    /// Values from one slot row to the next in the buffers ([`row_stride`]): slot row
+    /// (y, i) is `buf[(y·9 + i)·stride..][..n]`, and the padding is never read.
+    stride: usize,
     kernel: Kernel<T>,
     bufs: [Vec<T>; 3],
     cur: usize,
@@ -364,6 +367,23 @@ impl<T: Real> ForceField<T> for Planes<'_, T> {
     }
 }
 
+/// The buffers' row stride for N nodes of `bytes` each: the smallest S ≥ N for which the
+/// nine slot rows of a lattice row, S values apart, start at least one cache line
+/// (64 bytes) apart modulo 4 KiB. With S = N a power of two, the nine streams a kernel reads
+/// and writes at once all map to the same L1 sets (8 ways for 9 streams), and the
+/// in-place step ran at 60 % of its speed at N = 2048 (`cputime` on a Zen 3 core:
+/// 220–237 MLUPS f32 at 2048² against 305–363 at 2032², 2040², 2064², 2080²). The padding
+/// is under 1 % of the memory at N ≥ 1024.
+pub(crate) fn row_stride(n: usize, bytes: usize) -> usize {
+    let apart = |s: usize| {
+        (1..9).all(|k| {
+            let r = (k * s * bytes) % 4096;
+            r.min(4096 - r) >= 64
+        })
+    };
+    (n..).find(|&s| apart(s)).expect("S·bytes ≡ 448 mod 4096 passes, and some S < N + 1024 has it")
+}
+
 #[inline(always)]
 fn wrap(i: usize, c: i32, n: usize) -> usize {
     // Upstream index i − c, periodic; c ∈ {−1, 0, 1}.
@@ -376,6 +396,7 @@ fn row_kernel<T: Real, C: Collide<T>, F: ForceField<T>>(
     src: &[T],
     dst: &mut [T],
     n: usize,
+    stride: usize,
     y: usize,
     op: &C,
     force: &F,
@@ -383,10 +404,10 @@ fn row_kernel<T: Real, C: Collide<T>, F: ForceField<T>>(
 ) -> bool {
     let srows: [&[T]; 9] = std::array::from_fn(|q| {
         let ys = wrap(y, CY[q], n);
-        &src[(ys * 9 + q) * n..(ys * 9 + q + 1) * n]
+        &src[(ys * 9 + q) * stride..][..n]
     });
-    let mut rows = dst.chunks_exact_mut(n);
-    let mut drows: [&mut [T]; 9] = std::array::from_fn(|_| rows.next().unwrap_or_default());
+    let mut rows = dst.chunks_exact_mut(stride);
+    let mut drows: [&mut [T]; 9] = std::array::from_fn(|_| rows.next().map(|r| &mut r[..n]).unwrap_or_default());
     let mut ok = true;
     for x in [0, n - 1] {
         let mut g: [T; 9] = std::array::from_fn(|q| srows[q][wrap(x, CX[q], n)]);
@@ -424,6 +445,7 @@ fn run_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     src: &[T],
     dst: &mut [T],
     n: usize,
+    stride: usize,
     op: &C,
     force: &F,
     lim: T,
@@ -433,17 +455,17 @@ fn run_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         return dst
-            .par_chunks_mut(9 * n)
+            .par_chunks_mut(9 * stride)
             .enumerate()
             .with_min_len(min_rows)
             // SAFETY: the CPU supports AVX2, checked just above.
-            .map(|(y, row)| unsafe { row_kernel_avx2(src, row, n, y, op, force, lim) })
+            .map(|(y, row)| unsafe { row_kernel_avx2(src, row, n, stride, y, op, force, lim) })
             .collect();
     }
-    dst.par_chunks_mut(9 * n)
+    dst.par_chunks_mut(9 * stride)
         .enumerate()
         .with_min_len(min_rows)
-        .map(|(y, row)| row_kernel(src, row, n, y, op, force, lim))
+        .map(|(y, row)| row_kernel(src, row, n, stride, y, op, force, lim))
         .collect()
 }
 
@@ -456,12 +478,13 @@ fn row_kernel_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     src: &[T],
     dst: &mut [T],
     n: usize,
+    stride: usize,
     y: usize,
     op: &C,
     force: &F,
     lim: T,
 ) -> bool {
-    row_kernel(src, dst, n, y, op, force, lim)
+    row_kernel(src, dst, n, stride, y, op, force, lim)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -550,11 +573,12 @@ fn push_row<T: Real, C: Collide<T>, F: ForceField<T>>(
 fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     row: &mut [T],
     n: usize,
+    stride: usize,
     y: usize,
     op: &C,
     force: &F,
 ) -> T::Bits {
-    let mut rows = row.chunks_exact_mut(n);
+    let mut rows = row.chunks_exact_mut(stride);
     let s: [&mut [T]; 9] = std::array::from_fn(|_| rows.next().unwrap_or_default());
     let [s0, s1, s2, s3, s4, s5, s6, s7, s8] = s.map(|r| &mut r[..n]);
     let mut bound = RowBound::<T>::default();
@@ -594,11 +618,12 @@ fn push_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
 fn local_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     row: &mut [T],
     n: usize,
+    stride: usize,
     y: usize,
     op: &C,
     force: &F,
 ) -> T::Bits {
-    local_row(row, n, y, op, force)
+    local_row(row, n, stride, y, op, force)
 }
 
 /// One in-place step over the whole lattice `buf` (a push step on a canonical state, a
@@ -609,6 +634,7 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     buf: &mut [T],
     swapped: bool,
     n: usize,
+    stride: usize,
     op: &C,
     force: &F,
 ) -> T {
@@ -618,23 +644,23 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     #[cfg(not(target_arch = "x86_64"))]
     let avx2 = false;
     let bound = if swapped {
-        buf.par_chunks_mut(9 * n)
+        buf.par_chunks_mut(9 * stride)
             .enumerate()
             .with_min_len(min_rows)
             .map(|(y, row)| {
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
                     // SAFETY: the CPU supports AVX2, checked above.
-                    return unsafe { local_row_avx2(row, n, y, op, force) };
+                    return unsafe { local_row_avx2(row, n, stride, y, op, force) };
                 }
                 let _ = avx2;
-                local_row(row, n, y, op, force)
+                local_row(row, n, stride, y, op, force)
             })
             .max()
     } else {
         // Row y's nodes own slot directions with c_y = 0 of row y, c_y = +1 of row y − 1
         // and c_y = −1 of row y + 1: hand each task exactly those nine row slices.
-        let mut slots: Vec<Option<&mut [T]>> = buf.chunks_exact_mut(n).map(Some).collect();
+        let mut slots: Vec<Option<&mut [T]>> = buf.chunks_exact_mut(stride).map(|r| Some(&mut r[..n])).collect();
         let units: Vec<[&mut [T]; 9]> = (0..n)
             .map(|y| std::array::from_fn(|q| slots[wrap(y, CY[q], n) * 9 + q].take().unwrap_or_default()))
             .collect();
@@ -703,16 +729,23 @@ fn check_row_avx2<T: Real, F: ForceField<T>>(
 }
 
 /// [`check_row`] for every row of an in-place lattice in either layout.
-fn check_rows<T: Real, F: ForceField<T>>(buf: &[T], swapped: bool, n: usize, force: &F, lim: T) -> Vec<bool> {
+fn check_rows<T: Real, F: ForceField<T>>(
+    buf: &[T],
+    swapped: bool,
+    n: usize,
+    stride: usize,
+    force: &F,
+    lim: T,
+) -> Vec<bool> {
     let min_rows = (16_384 / n).max(1);
     (0..n)
         .into_par_iter()
         .with_min_len(min_rows)
         .map(|y| {
             let (srows, shift): ([&[T]; 9], [i32; 9]) = if swapped {
-                (std::array::from_fn(|q| &buf[(y * 9 + OPP[q]) * n..][..n]), [0; 9])
+                (std::array::from_fn(|q| &buf[(y * 9 + OPP[q]) * stride..][..n]), [0; 9])
             } else {
-                (std::array::from_fn(|q| &buf[(wrap(y, CY[q], n) * 9 + q) * n..][..n]), CX)
+                (std::array::from_fn(|q| &buf[(wrap(y, CY[q], n) * 9 + q) * stride..][..n]), CX)
             };
             #[cfg(target_arch = "x86_64")]
             if std::is_x86_feature_detected!("avx2") {
@@ -733,10 +766,12 @@ impl<T: Real> Lattice<T> {
             Operator::Trt { magic } => Kernel::Trt(Trt::new(cfg.tau, magic)),
             Operator::Mrt => Kernel::Mrt(Mrt::new(cfg.tau)),
         };
-        let len = 9 * cfg.n * cfg.n;
+        let stride = row_stride(cfg.n, T::BYTES);
+        let len = 9 * stride * cfg.n;
         let spare = || if cfg.streaming == Streaming::TwoLattice { vec![T::ZERO; len] } else { Vec::new() };
         Ok(Self {
             cfg,
+            stride,
             kernel,
             bufs: [vec![T::ZERO; len], spare(), spare()],
             cur: 0,
@@ -773,14 +808,14 @@ impl<T: Real> Lattice<T> {
 
     /// Sets every node to the equilibrium at `init(ix, iy) = (ρ, u_x, u_y)` and the step to 0.
     pub fn set_equilibrium(&mut self, init: impl Fn(usize, usize) -> (f64, f64, f64) + Sync) {
-        let n = self.cfg.n;
+        let (n, stride) = (self.cfg.n, self.stride);
         let buf = &mut self.bufs[self.cur];
-        buf.par_chunks_mut(9 * n).enumerate().for_each(|(iy, row)| {
+        buf.par_chunks_mut(9 * stride).enumerate().for_each(|(iy, row)| {
             for ix in 0..n {
                 let (rho, ux, uy) = init(ix, iy);
                 let f = equilibrium(rho, ux, uy);
                 for q in 0..9 {
-                    row[q * n + ix] = T::from_f64(f[q] - W[q]);
+                    row[q * stride + ix] = T::from_f64(f[q] - W[q]);
                 }
             }
         });
@@ -897,7 +932,7 @@ impl<T: Real> Lattice<T> {
     /// overwritten: proven by [`Self::bound_proves_pass`] when it can, else by an exact
     /// read-only pass ([`check_row`]) over the lattice.
     fn step_in_place(&mut self) -> Result<()> {
-        let n = self.cfg.n;
+        let (n, stride) = (self.cfg.n, self.stride);
         let lim = T::from_f64(self.cfg.max_mach * self.cfg.max_mach / 3.0);
         let (bx, by) = (T::from_f64(self.body[0]), T::from_f64(self.body[1]));
         let swapped = self.swapped;
@@ -905,11 +940,11 @@ impl<T: Real> Lattice<T> {
             let buf = &self.bufs[self.cur];
             let ok = if self.forced {
                 let planes = Planes { fx: &self.force_x, fy: &self.force_y, n, bx, by };
-                check_rows(buf, swapped, n, &planes, lim)
+                check_rows(buf, swapped, n, stride, &planes, lim)
             } else if self.body == [0.0; 2] {
-                check_rows(buf, swapped, n, &NoForce, lim)
+                check_rows(buf, swapped, n, stride, &NoForce, lim)
             } else {
-                check_rows(buf, swapped, n, &Uniform(bx, by), lim)
+                check_rows(buf, swapped, n, stride, &Uniform(bx, by), lim)
             };
             if let Some(iy) = ok.iter().position(|r| !r) {
                 let (ix, kind) = self.locate_failure(iy);
@@ -922,11 +957,11 @@ impl<T: Real> Lattice<T> {
             ($op:expr) => {
                 if self.forced {
                     let planes = Planes { fx: &self.force_x, fy: &self.force_y, n, bx, by };
-                    in_place_rows(buf, swapped, n, $op, &planes)
+                    in_place_rows(buf, swapped, n, stride, $op, &planes)
                 } else if self.body == [0.0; 2] {
-                    in_place_rows(buf, swapped, n, $op, &NoForce)
+                    in_place_rows(buf, swapped, n, stride, $op, &NoForce)
                 } else {
-                    in_place_rows(buf, swapped, n, $op, &Uniform(bx, by))
+                    in_place_rows(buf, swapped, n, stride, $op, &Uniform(bx, by))
                 }
             };
         }
@@ -957,7 +992,7 @@ impl<T: Real> Lattice<T> {
 
     /// The pull step over two lattices (the reference scheme).
     fn step_two_lattice(&mut self) -> Result<()> {
-        let n = self.cfg.n;
+        let (n, stride) = (self.cfg.n, self.stride);
         let lim = T::from_f64(self.cfg.max_mach * self.cfg.max_mach / 3.0);
         let spare = (0..3).find(|&i| i != self.cur && Some(i) != self.prev).unwrap_or(0);
         let mut dst = std::mem::take(&mut self.bufs[spare]);
@@ -967,11 +1002,11 @@ impl<T: Real> Lattice<T> {
             ($op:expr) => {
                 if self.forced {
                     let planes = Planes { fx: &self.force_x, fy: &self.force_y, n, bx, by };
-                    run_rows(src, &mut dst, n, $op, &planes, lim)
+                    run_rows(src, &mut dst, n, stride, $op, &planes, lim)
                 } else if self.body == [0.0; 2] {
-                    run_rows(src, &mut dst, n, $op, &NoForce, lim)
+                    run_rows(src, &mut dst, n, stride, $op, &NoForce, lim)
                 } else {
-                    run_rows(src, &mut dst, n, $op, &Uniform(bx, by), lim)
+                    run_rows(src, &mut dst, n, stride, $op, &Uniform(bx, by), lim)
                 }
             };
         }
@@ -995,17 +1030,17 @@ impl<T: Real> Lattice<T> {
     /// The pre-collision populations f(n+1) − w that stream into node (ix, iy) from `buf`
     /// (stored in the current layout).
     fn gathered(&self, buf: &[T], ix: usize, iy: usize) -> [T; 9] {
-        let n = self.cfg.n;
+        let (n, s) = (self.cfg.n, self.stride);
         if self.swapped {
-            std::array::from_fn(|q| buf[(iy * 9 + OPP[q]) * n + ix])
+            std::array::from_fn(|q| buf[(iy * 9 + OPP[q]) * s + ix])
         } else {
-            std::array::from_fn(|q| buf[(wrap(iy, CY[q], n) * 9 + q) * n + wrap(ix, CX[q], n)])
+            std::array::from_fn(|q| buf[(wrap(iy, CY[q], n) * 9 + q) * s + wrap(ix, CX[q], n)])
         }
     }
 
     /// Index in the buffer of the stored post-collision population f*_q(ix, iy).
     fn slot(&self, ix: usize, iy: usize, q: usize) -> usize {
-        let n = self.cfg.n;
+        let (n, s) = (self.cfg.n, self.stride);
         if self.swapped {
             // Swapped layout: f*_q(x) has streamed to x + c_q, into slot direction q̄.
             // (No `%`: the fields of every node go through here, and a division per
@@ -1017,20 +1052,21 @@ impl<T: Real> Lattice<T> {
                 -1 => i - 1,
                 _ => i,
             };
-            (ahead(iy, CY[q]) * 9 + OPP[q]) * n + ahead(ix, CX[q])
+            (ahead(iy, CY[q]) * 9 + OPP[q]) * s + ahead(ix, CX[q])
         } else {
-            (iy * 9 + q) * n + ix
+            (iy * 9 + q) * s + ix
         }
     }
 
-    /// The post-collision populations in the canonical layout, index (iy·9 + i)·N + ix.
+    /// The post-collision populations in the canonical layout without padding, index
+    /// (iy·9 + i)·N + ix.
     fn canonical(&self) -> Vec<T> {
         let buf = &self.bufs[self.cur];
-        if !self.swapped {
-            return buf.clone();
-        }
         let n = self.cfg.n;
-        let mut out = vec![T::ZERO; buf.len()];
+        if !self.swapped {
+            return buf.chunks_exact(self.stride).flat_map(|row| &row[..n]).copied().collect();
+        }
+        let mut out = vec![T::ZERO; 9 * n * n];
         for iy in 0..n {
             for q in 0..9 {
                 for ix in 0..n {
@@ -1210,7 +1246,10 @@ impl<T: Real> Lattice<T> {
     pub fn negative_populations(&self) -> usize {
         let n = self.cfg.n;
         let buf = &self.bufs[self.cur];
-        buf.chunks_exact(n).enumerate().map(|(r, row)| row.iter().filter(|g| g.to_f64() + W[r % 9] < 0.0).count()).sum()
+        buf.chunks_exact(self.stride)
+            .enumerate()
+            .map(|(r, row)| row[..n].iter().filter(|g| g.to_f64() + W[r % 9] < 0.0).count())
+            .sum()
     }
 
     /// Largest |u| over the lattice (f64), with the half-force.
@@ -1250,7 +1289,10 @@ impl<T: Real> Lattice<T> {
                 found: format!("{}x{} ({} values)", snap.n, snap.n, snap.populations.len()),
             });
         }
-        self.bufs[self.cur].copy_from_slice(&snap.populations);
+        let stride = self.stride;
+        for (row, from) in self.bufs[self.cur].chunks_exact_mut(stride).zip(snap.populations.chunks_exact(n)) {
+            row[..n].copy_from_slice(from);
+        }
         self.force_x.copy_from_slice(&snap.force_x);
         self.force_y.copy_from_slice(&snap.force_y);
         self.forced = snap.force_x.iter().chain(&snap.force_y).any(|v| *v != T::ZERO);
@@ -1344,9 +1386,9 @@ mod tests {
                 *v = T::from_f64(amp * rand() / 9.0);
             }
             let max = lat.bufs[0]
-                .chunks_exact(n)
+                .chunks_exact(lat.stride)
                 .enumerate()
-                .fold(0.0f64, |m, (r, row)| row.iter().fold(m, |m, v| m.max(v.to_f64().abs() * INV_W[r % 9])));
+                .fold(0.0f64, |m, (r, row)| row[..n].iter().fold(m, |m, v| m.max(v.to_f64().abs() * INV_W[r % 9])));
             lat.bound = Some(max);
             lat.swapped = trial % 2 == 1;
             if trial % 3 == 0 {
@@ -1358,7 +1400,7 @@ mod tests {
             let lim = T::from_f64(cfg.max_mach * cfg.max_mach / 3.0);
             let (bx, by) = (T::from_f64(lat.body[0]), T::from_f64(lat.body[1]));
             let planes = Planes { fx: &lat.force_x, fy: &lat.force_y, n, bx, by };
-            let exact = check_rows(&lat.bufs[0], lat.swapped, n, &planes, lim).iter().all(|&r| r);
+            let exact = check_rows(&lat.bufs[0], lat.swapped, n, lat.stride, &planes, lim).iter().all(|&r| r);
             if lat.bound_proves_pass(lim) {
                 assert!(exact, "trial {trial}: the bound passed a failing state");
                 proven += 1;
@@ -1385,9 +1427,9 @@ mod tests {
             lat.set_equilibrium(|ix, iy| flows::grid_noise(n, 0.05, 3, ix, iy));
             lat.run(streaming_steps).unwrap();
             let want = lat.bufs[0]
-                .chunks_exact(n)
+                .chunks_exact(lat.stride)
                 .enumerate()
-                .fold(0.0f64, |m, (r, row)| row.iter().fold(m, |m, v| m.max(v.abs() * INV_W[r % 9])));
+                .fold(0.0f64, |m, (r, row)| row[..n].iter().fold(m, |m, v| m.max(v.abs() * INV_W[r % 9])));
             assert_eq!(lat.bound, Some(want));
             lat.poke(2, 3, 5, f64::NAN);
             assert_eq!(lat.bound, None);
