@@ -112,26 +112,32 @@ fn sums<T: Real>(g: &[T; 9]) -> (T, T, T) {
     (d, jx, jy)
 }
 
+/// |u|² for the stability guard, u = j/ρ as [`macroscopic`] computes it, so that every
+/// kernel's verdict is the same as the guard's pre-check (only the two-lattice kernel
+/// uses it; elsewhere it is dead code).
+#[inline(always)]
+fn speed2<T: Real>(jx: T, jy: T, inv: T) -> T {
+    let (ux, uy) = (jx * inv, jy * inv);
+    ux * ux + uy * uy
+}
+
 /// The moments of an unforced node, computed as `moments` and the operators compute them
-/// with F = 0 (jx + ½·0 is jx as a value).
+/// with F = 0 (jx + ½·0 is jx as a value): δρ, ρ, j = Σ g c, 1/ρ and j².
 #[derive(Clone, Copy)]
 struct Unforced<T> {
     d: T,
     rho: T,
     jx: T,
     jy: T,
-    ux: T,
-    uy: T,
-    u2: T,
+    inv: T,
+    jj: T,
 }
 
 #[inline(always)]
 fn unforced<T: Real>(g: &[T; 9]) -> Unforced<T> {
     let (d, jx, jy) = sums(g);
     let rho = T::ONE + d;
-    let inv = T::ONE / rho;
-    let (ux, uy) = (jx * inv, jy * inv);
-    Unforced { d, rho, jx, jy, ux, uy, u2: ux * ux + uy * uy }
+    Unforced { d, rho, jx, jy, inv: T::ONE / rho, jj: jx * jx + jy * jy }
 }
 
 /// BGK parameters in the kernel's precision.
@@ -181,7 +187,7 @@ impl<T: Real> Collide<T> for Bgk<T> {
             g[i] = g[i] - om * ((g[i] - wd - lin[i]) - even) + (s_even * inv + s_odd);
             g[j] = g[j] - om * ((g[j] - wd + lin[i]) - even) + (s_even * inv - s_odd);
         }
-        (rho, jj * (inv * inv))
+        (rho, speed2(jx, jy, inv))
     }
 
     /// `collide(g, 0, 0)` term by term: jx + ½·0 → jx, c·j with c_i ∈ {0, ±1} written
@@ -190,10 +196,7 @@ impl<T: Real> Collide<T> for Bgk<T> {
     #[inline(always)]
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
-        let (d, jx, jy) = sums(g);
-        let rho = T::ONE + d;
-        let inv = T::ONE / rho;
-        let jj = jx * jx + jy * jy;
+        let Unforced { d, rho, jx, jy, inv, jj } = unforced(g);
         let lin = linear_terms(jx, jy);
         let om = self.omega;
         let w0 = c(W[0]);
@@ -208,7 +211,7 @@ impl<T: Real> Collide<T> for Bgk<T> {
             g[i] = g[i] - om * ((g[i] - wd - lin[i]) - even);
             g[j] = g[j] - om * ((g[j] - wd + lin[i]) - even);
         }
-        (rho, jj * (inv * inv))
+        (rho, speed2(jx, jy, inv))
     }
 }
 
@@ -241,29 +244,29 @@ impl<T: Real> Collide<T> for Trt<T> {
         let half = c(0.5);
         let (d, rho, jx, jy) = moments(g, fx, fy, half);
         let inv = T::ONE / rho;
-        let (ux, uy) = (jx * inv, jy * inv);
-        let u2 = ux * ux + uy * uy;
-        let base = c(1.5) * u2;
-        let uf = ux * fx + uy * fy;
+        let jj = jx * jx + jy * jy;
+        let jf = jx * fx + jy * fy;
         let lin = linear_terms(jx, jy);
         let (op, om) = (self.omega_plus, self.omega_minus);
         let (fp, fm) = (self.factor_plus, self.factor_minus);
         let w0 = c(W[0]);
-        g[0] = g[0] - op * (g[0] - w0 * (d - rho * base)) - fp * w0 * c(3.0) * uf;
+        let p0 = -(w0 * (c(1.5) * jj));
+        let s0 = -(fp * w0 * c(3.0) * jf);
+        g[0] = g[0] - op * ((g[0] - w0 * d) - p0 * inv) + s0 * inv;
         for (i, j) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)] {
             let w = c(W[i]);
             let (cx, cy) = (c(CX[i] as f64), c(CY[i] as f64));
-            let cu = cx * ux + cy * uy;
+            let cj = cx * jx + cy * jy;
             let cf = cx * fx + cy * fy;
-            let eqp = w * (d + rho * (c(4.5) * cu * cu - base));
+            let (wd, p) = (w * d, w * (c(4.5) * cj * cj - c(1.5) * jj));
             let gp = half * (g[i] + g[j]);
             let gm = half * (g[i] - g[j]);
-            let even = -op * (gp - eqp) + fp * w * (c(9.0) * cu * cf - c(3.0) * uf);
+            let even = -op * ((gp - wd) - p * inv) + fp * w * (c(9.0) * cj * cf - c(3.0) * jf) * inv;
             let odd = -om * (gm - lin[i]) + fm * w * c(3.0) * cf;
             g[i] = g[i] + even + odd;
             g[j] = g[j] + even - odd;
         }
-        (rho, u2)
+        (rho, speed2(jx, jy, inv))
     }
 
     /// `collide(g, 0, 0)` without the force terms (as [`Bgk`]'s).
@@ -271,24 +274,24 @@ impl<T: Real> Collide<T> for Trt<T> {
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
         let half = c(0.5);
-        let Unforced { d, rho, jx, jy, ux, uy, u2 } = unforced(g);
-        let base = c(1.5) * u2;
+        let Unforced { d, rho, jx, jy, inv, jj } = unforced(g);
         let lin = linear_terms(jx, jy);
         let (op, om) = (self.omega_plus, self.omega_minus);
         let w0 = c(W[0]);
-        g[0] = g[0] - op * (g[0] - w0 * (d - rho * base));
-        let cu = [ux, uy, ux + uy, uy - ux];
+        let p0 = -(w0 * (c(1.5) * jj));
+        g[0] = g[0] - op * ((g[0] - w0 * d) - p0 * inv);
+        let cj = [jx, jy, jx + jy, jy - jx];
         for (k, (i, j)) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)].into_iter().enumerate() {
             let w = c(W[i]);
-            let eqp = w * (d + rho * (c(4.5) * cu[k] * cu[k] - base));
+            let (wd, p) = (w * d, w * (c(4.5) * cj[k] * cj[k] - c(1.5) * jj));
             let gp = half * (g[i] + g[j]);
             let gm = half * (g[i] - g[j]);
-            let even = -op * (gp - eqp);
+            let even = -op * ((gp - wd) - p * inv);
             let odd = -om * (gm - lin[i]);
             g[i] = g[i] + even + odd;
             g[j] = g[j] + even - odd;
         }
-        (rho, u2)
+        (rho, speed2(jx, jy, inv))
     }
 }
 
@@ -313,41 +316,44 @@ impl<T: Real> Collide<T> for Mrt<T> {
         let half = c(0.5);
         let (d, rho, rux, ruy) = moments(g, fx, fy, half);
         let inv = T::ONE / rho;
-        let (ux, uy) = (rux * inv, ruy * inv);
-        let u2 = ux * ux + uy * uy;
+        // Quadratic terms in the momentum, ρ u u = (ρu)(ρu)/ρ, as in [`Bgk`].
+        let jj = rux * rux + ruy * ruy;
+        let jf = rux * fx + ruy * fy;
         let (_, jx, jy) = sums(g);
         // Moments of g that are not relaxed to equilibrium at rate 1.
         let pxx = g[1] - g[2] + g[3] - g[4];
         let pxy = g[5] - g[6] + g[7] - g[8];
-        let uf = ux * fx + uy * fy;
         // Rate-1 moments: m' = m_eq + ½ F_m.
-        let e = c(-2.0) * d + c(3.0) * rho * u2 + c(3.0) * uf;
-        let eps = d - c(3.0) * rho * u2 - c(3.0) * uf;
+        let e = c(-2.0) * d + c(3.0) * jj * inv + c(3.0) * jf * inv;
+        let eps = d - c(3.0) * jj * inv - c(3.0) * jf * inv;
         let qx = -rux - half * fx;
         let qy = -ruy - half * fy;
         // Conserved momentum gains the full force.
         let jx = jx + fx;
         let jy = jy + fy;
         // Shear moments at rate s_ν.
-        let pxx = pxx - self.s_nu * (pxx - rho * (ux * ux - uy * uy)) + self.factor_nu * c(2.0) * (ux * fx - uy * fy);
-        let pxy = pxy - self.s_nu * (pxy - rho * ux * uy) + self.factor_nu * (ux * fy + uy * fx);
+        let sxx = (rux * rux - ruy * ruy) * inv;
+        let fxx = self.factor_nu * c(2.0) * (rux * fx - ruy * fy) * inv;
+        let pxx = pxx - self.s_nu * (pxx - sxx) + fxx;
+        let fxy = self.factor_nu * (rux * fy + ruy * fx) * inv;
+        let pxy = pxy - self.s_nu * (pxy - rux * ruy * inv) + fxy;
         mrt_populations(g, [d, e, eps, jx, jy, qx, qy, pxx, pxy]);
-        (rho, u2)
+        (rho, speed2(rux, ruy, inv))
     }
 
     /// `collide(g, 0, 0)` without the force terms (as [`Bgk`]'s).
     #[inline(always)]
     fn collide_unforced(&self, g: &mut [T; 9]) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
-        let Unforced { d, rho, jx, jy, ux, uy, u2 } = unforced(g);
+        let Unforced { d, rho, jx, jy, inv, jj } = unforced(g);
         let pxx = g[1] - g[2] + g[3] - g[4];
         let pxy = g[5] - g[6] + g[7] - g[8];
-        let e = c(-2.0) * d + c(3.0) * rho * u2;
-        let eps = d - c(3.0) * rho * u2;
-        let pxx = pxx - self.s_nu * (pxx - rho * (ux * ux - uy * uy));
-        let pxy = pxy - self.s_nu * (pxy - rho * ux * uy);
+        let e = c(-2.0) * d + c(3.0) * jj * inv;
+        let eps = d - c(3.0) * jj * inv;
+        let pxx = pxx - self.s_nu * (pxx - (jx * jx - jy * jy) * inv);
+        let pxy = pxy - self.s_nu * (pxy - jx * jy * inv);
         mrt_populations(g, [d, e, eps, jx, jy, -jx, -jy, pxx, pxy]);
-        (rho, u2)
+        (rho, speed2(jx, jy, inv))
     }
 }
 
