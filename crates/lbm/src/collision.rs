@@ -137,7 +137,7 @@ struct Unforced<T> {
 fn unforced<T: Real>(g: &[T; 9]) -> Unforced<T> {
     let (d, jx, jy) = sums(g);
     let rho = T::ONE + d;
-    Unforced { d, rho, jx, jy, inv: T::ONE / rho, jj: jx * jx + jy * jy }
+    Unforced { d, rho, jx, jy, inv: T::ONE / rho, jj: jx.mul_add(jx, jy * jy) }
 }
 
 /// BGK parameters in the kernel's precision.
@@ -160,19 +160,22 @@ impl<T: Real> Collide<T> for Bgk<T> {
     /// 9 (c·u)(c·F) − 3 u·F likewise, so that everything but one product per population
     /// is computed while 1/ρ is still being divided. The division is the longest latency of
     /// a node; with it at the end of the chain the out-of-order core overlaps more nodes.
+    /// Products that are added at once are fused ([`Real::mul_add`]): g − ω X is one
+    /// operation, as are g − w δρ, (4.5 c·j) c·j − 1.5 j² and X − (w q)/ρ.
     #[inline(always)]
     fn collide(&self, g: &mut [T; 9], fx: T, fy: T) -> (T, T) {
         let c = |v: f64| T::from_f64(v);
         let (d, rho, jx, jy) = moments(g, fx, fy, c(0.5));
         let inv = T::ONE / rho;
-        let jj = jx * jx + jy * jy;
+        let jj = jx.mul_add(jx, jy * jy);
         let jf = jx * fx + jy * fy;
         let lin = linear_terms(jx, jy);
-        let (om, ff) = (self.omega, self.force_factor);
+        let (om, ff) = (-self.omega, self.force_factor);
         let w0 = c(W[0]);
-        let p0 = -(w0 * (c(1.5) * jj));
+        let jj15 = c(1.5) * jj;
         let s0 = -(ff * w0 * c(3.0) * jf);
-        g[0] = g[0] - om * ((g[0] - w0 * d) - p0 * inv) + s0 * inv;
+        let x0 = (w0 * jj15).mul_add(inv, (-w0).mul_add(d, g[0]));
+        g[0] = om.mul_add(x0, g[0]) + s0 * inv;
         // Pairs (i, opposite): the even parts of equilibrium and source are shared,
         // the odd parts change sign.
         for (i, j) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)] {
@@ -180,12 +183,13 @@ impl<T: Real> Collide<T> for Bgk<T> {
             let (cx, cy) = (c(CX[i] as f64), c(CY[i] as f64));
             let cj = cx * jx + cy * jy;
             let cf = cx * fx + cy * fy;
-            let (wd, p) = (w * d, w * (c(4.5) * cj * cj - c(1.5) * jj));
+            let pn = -w * (c(4.5) * cj).mul_add(cj, -jj15);
             let s_even = ff * w * (c(9.0) * cj * cf - c(3.0) * jf);
             let s_odd = ff * w * c(3.0) * cf;
-            let even = p * inv;
-            g[i] = g[i] - om * ((g[i] - wd - lin[i]) - even) + (s_even * inv + s_odd);
-            g[j] = g[j] - om * ((g[j] - wd + lin[i]) - even) + (s_even * inv - s_odd);
+            let xi = pn.mul_add(inv, (-w).mul_add(d, g[i]) - lin[i]);
+            let xj = pn.mul_add(inv, (-w).mul_add(d, g[j]) + lin[i]);
+            g[i] = om.mul_add(xi, g[i]) + (s_even * inv + s_odd);
+            g[j] = om.mul_add(xj, g[j]) + (s_even * inv - s_odd);
         }
         (rho, speed2(jx, jy, inv))
     }
@@ -198,18 +202,20 @@ impl<T: Real> Collide<T> for Bgk<T> {
         let c = |v: f64| T::from_f64(v);
         let Unforced { d, rho, jx, jy, inv, jj } = unforced(g);
         let lin = linear_terms(jx, jy);
-        let om = self.omega;
+        let om = -self.omega;
         let w0 = c(W[0]);
-        let p0 = -(w0 * (c(1.5) * jj));
-        g[0] = g[0] - om * ((g[0] - w0 * d) - p0 * inv);
+        let jj15 = c(1.5) * jj;
+        let x0 = (w0 * jj15).mul_add(inv, (-w0).mul_add(d, g[0]));
+        g[0] = om.mul_add(x0, g[0]);
         // c_i·j of directions 1, 2, 5, 6 (their opposites 3, 4, 7, 8 share the even part).
         let cj = [jx, jy, jx + jy, jy - jx];
         for (k, (i, j)) in [(1usize, 3usize), (2, 4), (5, 7), (6, 8)].into_iter().enumerate() {
             let w = c(W[i]);
-            let (wd, p) = (w * d, w * (c(4.5) * cj[k] * cj[k] - c(1.5) * jj));
-            let even = p * inv;
-            g[i] = g[i] - om * ((g[i] - wd - lin[i]) - even);
-            g[j] = g[j] - om * ((g[j] - wd + lin[i]) - even);
+            let pn = -w * (c(4.5) * cj[k]).mul_add(cj[k], -jj15);
+            let xi = pn.mul_add(inv, (-w).mul_add(d, g[i]) - lin[i]);
+            let xj = pn.mul_add(inv, (-w).mul_add(d, g[j]) + lin[i]);
+            g[i] = om.mul_add(xi, g[i]);
+            g[j] = om.mul_add(xj, g[j]);
         }
         (rho, speed2(jx, jy, inv))
     }
@@ -244,7 +250,7 @@ impl<T: Real> Collide<T> for Trt<T> {
         let half = c(0.5);
         let (d, rho, jx, jy) = moments(g, fx, fy, half);
         let inv = T::ONE / rho;
-        let jj = jx * jx + jy * jy;
+        let jj = jx.mul_add(jx, jy * jy);
         let jf = jx * fx + jy * fy;
         let lin = linear_terms(jx, jy);
         let (op, om) = (self.omega_plus, self.omega_minus);
@@ -317,7 +323,7 @@ impl<T: Real> Collide<T> for Mrt<T> {
         let (d, rho, rux, ruy) = moments(g, fx, fy, half);
         let inv = T::ONE / rho;
         // Quadratic terms in the momentum, ρ u u = (ρu)(ρu)/ρ, as in [`Bgk`].
-        let jj = rux * rux + ruy * ruy;
+        let jj = rux.mul_add(rux, ruy * ruy);
         let jf = rux * fx + ruy * fy;
         let (_, jx, jy) = sums(g);
         // Moments of g that are not relaxed to equilibrium at rate 1.

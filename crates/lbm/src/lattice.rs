@@ -453,7 +453,7 @@ fn run_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     // About 16k nodes per rayon task: small lattices run on one thread without overhead.
     let min_rows = (16_384 / n).max(1);
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         return dst
             .par_chunks_mut(9 * stride)
             .enumerate()
@@ -469,11 +469,12 @@ fn run_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
         .collect()
 }
 
-/// [`row_kernel`] compiled for AVX2 (8 f32 / 4 f64 lanes instead of SSE2's 4 / 2). Only
-/// the vector width changes: no FMA contraction is enabled, so results are bit-identical
-/// to the baseline path.
+/// [`row_kernel`] compiled for AVX2 and FMA (8 f32 / 4 f64 lanes instead of SSE2's 4 / 2,
+/// and [`Real::mul_add`] as one instruction instead of a call to libm's `fma`). The
+/// collisions fuse only where they call `mul_add` (Rust never contracts a·b + c by
+/// itself), so the results are bit-identical to the baseline path.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn row_kernel_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     src: &[T],
     dst: &mut [T],
@@ -599,9 +600,10 @@ fn local_row<T: Real, C: Collide<T>, F: ForceField<T>>(
     bound.value()
 }
 
-/// [`push_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
+/// [`push_row`] compiled for AVX2 and FMA (bit-identical to the baseline path; see
+/// [`row_kernel_avx2`]).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn push_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     u: [&mut [T]; 9],
     n: usize,
@@ -612,9 +614,10 @@ fn push_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     push_row(u, n, y, op, force)
 }
 
-/// [`local_row`] compiled for AVX2 (no FMA: bit-identical to the baseline path).
+/// [`local_row`] compiled for AVX2 and FMA (bit-identical to the baseline path; see
+/// [`row_kernel_avx2`]).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn local_row_avx2<T: Real, C: Collide<T>, F: ForceField<T>>(
     row: &mut [T],
     n: usize,
@@ -640,7 +643,7 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
 ) -> T {
     let min_rows = (16_384 / n).max(1);
     #[cfg(target_arch = "x86_64")]
-    let avx2 = std::is_x86_feature_detected!("avx2");
+    let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
     #[cfg(not(target_arch = "x86_64"))]
     let avx2 = false;
     let bound = if swapped {
@@ -716,7 +719,7 @@ fn check_row<T: Real, F: ForceField<T>>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn check_row_avx2<T: Real, F: ForceField<T>>(
     srows: [&[T]; 9],
     shift: [i32; 9],
@@ -748,7 +751,7 @@ fn check_rows<T: Real, F: ForceField<T>>(
                 (std::array::from_fn(|q| &buf[(wrap(y, CY[q], n) * 9 + q) * stride..][..n]), CX)
             };
             #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                 // SAFETY: the CPU supports AVX2, checked just above.
                 return unsafe { check_row_avx2(srows, shift, n, y, force, lim) };
             }
@@ -1359,6 +1362,52 @@ fn stress_sample(rho: f64, ux: f64, uy: f64, grad: [f64; 4], nu: f64) -> Sample 
 mod tests {
     use super::*;
     use crate::flows;
+
+    /// The AVX2 + FMA copy of the row kernels gives the very bits of the baseline copy
+    /// (SSE2, `mul_add` through libm): every operator, both precisions, with and without
+    /// force, on a row whose length is not a multiple of any vector width.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn vector_paths_match_the_baseline_bit_for_bit() {
+        fn check<T: Real>() {
+            if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+                return;
+            }
+            let n = 37;
+            let stride = row_stride(n, T::BYTES);
+            let mut seed = 0x853c_49e6_748f_ea9bu64;
+            let mut rand = move || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            };
+            let row: Vec<T> = (0..9 * stride).map(|k| T::from_f64(0.02 * rand() / (1 + k % 9) as f64)).collect();
+            let fx: Vec<T> = (0..n * n).map(|_| T::from_f64(1e-3 * rand())).collect();
+            let fy: Vec<T> = (0..n * n).map(|_| T::from_f64(1e-3 * rand())).collect();
+            let planes = Planes { fx: &fx, fy: &fy, n, bx: T::from_f64(1e-4), by: T::ZERO };
+            macro_rules! both {
+                ($op:expr, $force:expr) => {{
+                    let (mut a, mut b) = (row.clone(), row.clone());
+                    let ba = local_row(&mut a, n, stride, 3, $op, $force);
+                    // SAFETY: AVX2 and FMA are present, checked above.
+                    let bb = unsafe { local_row_avx2(&mut b, n, stride, 3, $op, $force) };
+                    let bits = |v: &[T]| v.iter().map(|x| x.to_f64().to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "{} {}", T::NAME, stringify!($op));
+                    assert_eq!(ba, bb);
+                }};
+            }
+            let (bgk, trt, mrt) = (Bgk::<T>::new(0.57), Trt::<T>::new(0.57, 3.0 / 16.0), Mrt::<T>::new(0.57));
+            both!(&bgk, &NoForce);
+            both!(&bgk, &planes);
+            both!(&trt, &NoForce);
+            both!(&trt, &planes);
+            both!(&mrt, &NoForce);
+            both!(&mrt, &planes);
+        }
+        check::<f32>();
+        check::<f64>();
+    }
 
     /// 1/w_i as the kernel multiplies by it.
     const INV_W: [f64; 9] = [2.25, 9.0, 9.0, 9.0, 9.0, 36.0, 36.0, 36.0, 36.0];

@@ -37,6 +37,10 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// Absolute value.
     fn abs(self) -> Self;
+    /// self·a + b with one rounding (a fused multiply-add: one instruction where the
+    /// CPU has FMA and the calling code is compiled for it, libm's `fma` otherwise; the
+    /// value is the same either way).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// A signed integer of the same width.
     type Bits: Copy + Ord + Send + Sync + Debug + Default;
     /// The bit pattern as that integer. For values with the sign bit clear (|v|, NaN
@@ -63,6 +67,10 @@ impl Real for f32 {
     #[inline(always)]
     fn abs(self) -> Self {
         f32::abs(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f32::mul_add(self, a, b)
     }
     type Bits = i32;
     #[inline(always)]
@@ -91,6 +99,10 @@ impl Real for f64 {
     #[inline(always)]
     fn abs(self) -> Self {
         f64::abs(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        f64::mul_add(self, a, b)
     }
     type Bits = i64;
     #[inline(always)]
