@@ -4,8 +4,10 @@
 //! # Layout and what is stored
 //!
 //! Populations are stored shifted (g_i = f_i − w_i, see [`crate::collision`]) as
-//! struct-of-arrays *per row*: row y holds nine contiguous runs of N values, one per
-//! direction, index `(y·9 + i)·N + x`. Every step computes, for every node x,
+//! struct-of-arrays *per row*: row y holds nine runs of N values, one per direction,
+//! index `(y·9 + i)·S + x`, with a row stride S ≥ N padded so that the nine runs do not
+//! share L1 sets (`row_stride`: S = N unless some k·N·bytes, k = 1…8, lies within a
+//! cache line of a multiple of 4 KiB; snapshots use S = N). Every step computes, for every node x,
 //! f*(n+1)(x) = collide(f*_i(n)(x − c_i)): the nine post-collision populations of the
 //! upstream nodes (periodic by index wrapping) are gathered, collided and stored.
 //!
@@ -255,7 +257,8 @@ pub struct Snapshot<T> {
     pub n: usize,
     /// Completed steps.
     pub step: u64,
-    /// Shifted populations g = f − w in the lattice layout.
+    /// Shifted populations g = f − w in the canonical layout without padding, index
+    /// (iy·9 + i)·N + ix: slot (x, i) holds the post-collision f*_i(x) − w_i.
     pub populations: Vec<T>,
     /// Pending point forces x (lattice units), index iy·N + ix.
     pub force_x: Vec<T>,

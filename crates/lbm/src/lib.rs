@@ -89,7 +89,9 @@
 //! N = 64, 2000 steps, τ − ½ from 1e-5 to 0.5, initial lattice Mach 0.05–0.4, f64; the
 //! lowest τ − ½ from which every larger τ survived (release build, 936 runs, 75 s; rerun
 //! with the in-place kernel, `lbm --out DIR stability`: the same table, the same 302
-//! failures, none with a non-finite last state, 60 s at load ≈ 3):
+//! failures, none with a non-finite last state, 60 s at load ≈ 3; rerun after the padded
+//! rows, the momentum form and FMA, on the AMD box: the same table and 302 failures, no
+//! non-finite last state, 25 s):
 //!
 //! | flow | BGK | TRT | MRT |
 //! |---|---|---|---|
@@ -110,122 +112,99 @@
 //! f32 and 144 B in f64 ([`Lattice::BYTES_PER_NODE`]). The two-lattice pull kernel adds
 //! the write-allocate read of each destination line: 27 values
 //! ([`Lattice::BYTES_PER_NODE_TWO_LATTICE`]). Bound = copy bandwidth / bytes per node.
-//! The kernels are auto-vectorised, with an AVX2 copy selected at run time (same
-//! arithmetic, no FMA contraction, so results do not depend on the CPU's vector width).
-//! The in-place kernel also returns the guard's look-ahead bound (an integer max over
-//! the bit patterns of |g*|/w: 9 absolute values, 9 maxima and 3 products per node); steps it cannot
-//! prove safe pay one extra read-only pass (see [`lattice`]).
 //!
-//! Measured on the shared 2-core development machine (Xeon; lscpu reports a 480 MiB L3,
-//! which the in-place f64 lattice at 2048², 302 MB, would fit in and the 256 MiB copy's
-//! 512 MiB would not) while other agents compiled and benchmarked (load average 2.9–3.5),
-//! one thread, `cargo run --release -p lbm --example cputime`, run three times: medians of the rates
-//! per second of the thread's *CPU time* (Taylor–Green, u0 = 0.02, τ = 0.8, two steps per
-//! call). Bound from the median of the six 256 MiB memcpy measurements of those runs, taken
-//! the same way (19.5 GB/s per CPU second, read + write; single values 17.4–21.1): 270
-//! MLUPS f32 and 135 MLUPS f64 for 18 values per node.
+//! What the kernel does to get there:
 //!
-//! | operator | precision | N | in place | two lattices | ratio | in place / 18-value bound |
-//! |---|---|---|---|---|---|---|
-//! | BGK | f32 | 128² | 190 | 157 | 1.21 | 70 % |
-//! | BGK | f32 | 512² | 213 | 165 | 1.29 | 79 % |
-//! | BGK | f32 | 1024² | 215 | 127 | 1.69 | 80 % |
-//! | BGK | f32 | 2048² | 209 | 131 | 1.60 | 77 % |
-//! | BGK | f64 | 128² | 99 | 79 | 1.25 | 73 % |
-//! | BGK | f64 | 512² | 107 | 61 | 1.75 | 79 % |
-//! | BGK | f64 | 1024² | 91 | 59 | 1.54 | 67 % |
-//! | BGK | f64 | 2048² | 97 | 68 | 1.43 | 72 % |
-//! | TRT | f32 | 512² | 220 | 158 | 1.39 | 81 % |
-//! | TRT | f32 | 2048² | 234 | 128 | 1.83 | 87 % |
-//! | TRT | f64 | 512² | 95 | 79 | 1.20 | 70 % |
-//! | MRT | f32 | 512² | 255 | 201 | 1.27 | 94 % |
-//! | MRT | f32 | 2048² | 197 | 138 | 1.43 | 73 % |
-//! | MRT | f64 | 512² | 105 | 85 | 1.24 | 78 % |
+//! * Auto-vectorised loops over struct-of-arrays rows, with an AVX2 + FMA copy chosen at
+//!   run time. Fused multiply-adds are written out ([`Real::mul_add`]; the baseline copy
+//!   calls libm's `fma`), so the values are the same on either path (unit test
+//!   `vector_paths_match_the_baseline_bit_for_bit`).
+//! * Rows padded so that the nine slot rows a kernel streams through at once start a cache
+//!   line apart modulo 4 KiB (`lattice::row_stride`; 2048 → 2064 values in f32, 2056 in
+//!   f64). Without it, N a power of two put all nine streams in the same L1 sets (8 ways
+//!   for 9 streams): unpadded, f32 at 2048² ran at 223 and 237 MLUPS per CPU second in two
+//!   alternating runs, against 292–363 at 2032², 2040², 2056², 2064² and 2080².
+//! * Second-order terms written in the momentum, ρ(c·u)² = (c·j)²/ρ, so that the division
+//!   by ρ ends each population's dependency chain instead of starting it, and moment sums
+//!   as pairwise trees (f32 at 512², in L3: 255 → 354 MLUPS per CPU second, one
+//!   alternated pair).
+//! * Without a force field, an unforced collision (`collide_unforced`, the same values as
+//!   a zero force, tested) instead of force terms the compiler cannot drop (x + 0.0 is not
+//!   x for −0.0, 0·x is not 0 for ∞).
+//! * The guard's look-ahead bound as three running integer maxima per row over the bit
+//!   patterns of |g*| (rest, axis, diagonal weights), scaled once per row; it costs about
+//!   a fifth of an f64 step (AVX2 has no 64-bit integer max) and far less than the
+//!   read-only check it lets the kernel skip (see [`lattice`]).
 //!
-//! The three runs spread by up to ±10 % (two-lattice TRT and MRT f64 at 512² by ±20 %):
-//! the other agents' jobs share the caches and the memory bus, which CPU time does not
-//! factor out, so read a difference of a few per cent as noise. The in-place kernel was
-//! faster in every row of those three runs. A fourth run of the same binary when the load
-//! had dropped to 1.1–1.4 (memcpy 19.5 and 19.9 GB/s, bound 270 / 135 MLUPS) gave, in
-//! place against two lattices: BGK f32 189/172, 223/186, 250/154, 212/132 at 128², 512²,
-//! 1024², 2048² (2048²: 79 % of the bound); BGK f64 109/93, 110/85, 98/65, 103/69
-//! (2048²: 76 %); TRT f32 2048² 251/144 (93 %); MRT f32 2048² 274/153 (101 %: the
-//! in-place f32 lattice at 2048², 151 MB, fits in the reported L3, so the copy of
-//! 512 MiB is not a strict bound for it); and one tie, MRT f64 512² 121/122. The same
-//! run timed [`Lattice::fields`] at 512² f64: 3.7 ms after an even
-//! and 4.0 ms after an odd number of in-place steps (swapped layout), 3.6 / 3.8 ms with
-//! two lattices, i.e. more than one step (about 2.4 ms). Against the one-core
-//! references: lbmpy 190–240 MLUPS f32 and ~100 f64 at 512² (here 213 and 107), NumPy 13–20 f32 at 1024²
-//! (here 215, 11–17×), a plain C in-place kernel 285 f32 at 2048² (here 209). Short of
-//! the target of 80 % of the bound at 2048²: f32 77 %, f64 72 %.
-//!
-//! **Second machine, unforced path.** On a 2-core AMD EPYC (Zen 3, 32 MiB L3; the box
-//! of a later session) the copy runs at 25–29 GB/s per CPU second, so the 18-value bound
-//! is 350–400 MLUPS f32 and 175–200 f64, and the kernel is compute-bound: at 128² (in L2)
-//! it ran no faster than at 2048². Without a force field the kernel now calls an unforced
-//! collision ([`collision`]'s `collide_unforced`, same values as a zero force, tested)
-//! instead of computing force terms that the compiler cannot remove (x + 0.0 is not x for
-//! −0.0, 0·x is not 0 for ∞), and the guard's bound keeps three running maxima per row
-//! instead of scaling each node's. Old and new `cputime` binaries run alternately twice,
-//! quiet machine (load average 1.0–1.5), in place, MLUPS per CPU second (new / old):
-//!
-//! | operator | precision | 128² | 512² | 1024² | 2048² | 2048², fraction of the bound |
-//! |---|---|---|---|---|---|---|
-//! | BGK | f32 | 182, 188 / 140, 141 | 247, 264 / 199, 196 | 203, 207 / 169, 171 | 221, 221 / 175, 166 | 57–63 % / 42–46 % |
-//! | BGK | f64 | 111, 114 / 86, 86 | 99, 105 / 83, 83 | 101, 99 / 82, 82 | 110, 109 / 85, 79 | 57–62 % / 40–45 % |
-//! | TRT | f32 | – | 262, 247 / 204, 149 | – | 218, 203 / 183, 177 | 56–57 % / 44–49 % |
-//! | MRT | f32 | – | 270, 264 / 253, 243 | – | 237, 226 / 216, 214 | 61–64 % / 53–57 % |
-//!
-//! BGK is 1.2–1.4× faster at every size; at 2048² it reaches 57–63 % of this machine's
-//! bound in f32 and f64 on one thread, short of the 80 % target.
-//!
-//! The criterion benchmark on the same box, quiet (load average 1.3–1.7), then
-//! `mlups_table.py` (wall-clock medians; memcpy 33.5 GB/s with one thread and 33.3 GB/s
-//! with two: a second core adds no copy bandwidth here):
-//!
-//! | precision | N | threads | in place | two lattices | ratio | in place / 18-value bound |
-//! |---|---|---|---|---|---|---|
-//! | f32 | 128² | 1 / 2 | 198 / 197 | 193 / 194 | 1.02 / 1.02 | 42 % / 42 % |
-//! | f32 | 512² | 1 / 2 | 268 / 522 | 165 / 409 | 1.63 / 1.28 | 58 % / 113 % (in L3) |
-//! | f32 | 2048² | 1 / 2 | 218 / 427 | 105 / 207 | 2.07 / 2.06 | 47 % / **92 %** |
-//! | f64 | 128² | 1 / 2 | 122 / 121 | 121 / 121 | 1.01 / 1.00 | 52 % / 52 % |
-//! | f64 | 512² | 1 / 2 | 104 / 200 | 74 / 135 | 1.41 / 1.48 | 45 % / 86 % |
-//! | f64 | 2048² | 1 / 2 | 108 / 202 | 57 / 112 | 1.90 / 1.80 | 47 % / **87 %** |
-//!
-//! (128² is one rayon task, so two threads do not help there.) Two threads reach 92 % (f32)
-//! and 87 % (f64) of the copy bound at 2048²; one Zen 3 core cannot keep the memory bus
-//! busy with this kernel's arithmetic. Against a vectorised NumPy solver on the same box
-//! (`benches/reference/numpy_lbm.py`, the study's approach: whole-array equilibrium,
-//! `np.roll` streaming, f32), alternating three times at 1024²: NumPy 16.3, 18.9, 19.8
-//! MLUPS per CPU second, `cputime --quick 1024` 218, 215, 206 (11.4×, median against
-//! median); at 2048² NumPy 12.8 against 206–221. Tried and dropped: the inner loops in
-//! blocks of 64 nodes with software prefetches 1 KiB ahead in each of the nine streams
-//! (f32 at 512² fell from 234–264 to 163–172 MLUPS).
-//!
-//! The criterion benchmark (`cargo bench -p lbm --bench mlups -- --warm-up-time 1
+//! **Criterion benchmark** (`cargo bench -p lbm --bench mlups -- --warm-up-time 1
 //! --measurement-time 3`, then `python3 benches/reference/mlups_table.py
-//! $CARGO_TARGET_DIR/criterion`) measures *wall-clock* medians, one run at load average
-//! 3.5–4.4, so it is the less reliable of the two: memcpy 18.4 GB/s with one thread,
-//! 12.4 GB/s with two (slower: the other jobs compete for the bus).
+//! $CARGO_TARGET_DIR/criterion`; wall-clock medians, BGK, Taylor–Green start). Two runs
+//! back to back on a 2-core AMD EPYC (Zen 3, 32 MiB L3), load average 1.1–1.5; the memcpy
+//! of the same run, one thread: 28.7 and 26.8 GB/s (bound 399 / 372 MLUPS f32, 199 / 186
+//! f64). MLUPS, run 1 / run 2:
 //!
-//! | precision | N | threads | in place | two lattices | ratio |
+//! | precision | N | threads | in place | two lattices | in place / 18-value bound |
 //! |---|---|---|---|---|---|
-//! | f32 | 128² | 1 / 2 | 189 / 184 | 134 / 128 | 1.41 / 1.44 |
-//! | f32 | 512² | 1 / 2 | 181 / 127 | 122 / 97 | 1.49 / 1.31 |
-//! | f32 | 2048² | 1 / 2 | 125 / 125 | 81 / 81 | 1.53 / 1.53 |
-//! | f64 | 128² | 1 / 2 | 56 / 74 | 62 / 61 | 0.90 / 1.21 |
-//! | f64 | 512² | 1 / 2 | 77 / 74 | 57 / 53 | 1.36 / 1.39 |
-//! | f64 | 2048² | 1 / 2 | 65 / 59 | 47 / 42 | 1.38 / 1.41 |
+//! | f32 | 128² | 1 | 290 / 287 | 251 / 255 | 73 % / 77 % |
+//! | f32 | 512² | 1 | 396 / 407 | 175 / 174 | 99 % / 110 % (in L3) |
+//! | f32 | 2048² | 1 | 341 / 338 | 202 / 203 | **86 % / 91 %** |
+//! | f64 | 128² | 1 | 169 / 171 | 166 / 167 | 85 % / 92 % |
+//! | f64 | 512² | 1 | 163 / 171 | 86 / 95 | 82 % / 92 % |
+//! | f64 | 2048² | 1 | 172 / 170 | 113 / 112 | **86 % / 91 %** |
+//! | f32 | 128² | 2 | 292 / 284 | 245 / 260 | (one rayon task) |
+//! | f32 | 512² | 2 | 751 / 833 | 308 / 432 | – |
+//! | f32 | 2048² | 2 | 585 / 601 | 316 / 330 | – |
+//! | f64 | 128² | 2 | 167 / 168 | 161 / 165 | (one rayon task) |
+//! | f64 | 512² | 2 | 305 / 343 | 145 / 190 | – |
+//! | f64 | 2048² | 2 | 318 / 260 | 187 / 159 | – |
 //!
-//! The one row where the in-place kernel's median is slower (f64, 128², one thread) has
-//! criterion's slope estimate the other way round (489 µs against 536 µs per two steps;
-//! the in-place median's 95 % interval is 460–636 µs) and is within this run's noise; the
-//! CPU-time runs above had the in-place kernel ahead at 128² f64 in all three (97–104
-//! against 76–79). Two threads were no faster than one on the
-//! loaded machine, so no two-thread scaling is claimed; rerun both tools on a quiet
-//! machine. The in-place kernel is the default because it was faster everywhere else and
-//! uses a third of the memory; [`Streaming::TwoLattice`] remains for
-//! [`Lattice::stress_neq`] and as the reference of tests/streaming.rs.
+//! On this box the two-thread copy (each thread copying half with glibc's `memcpy`) ran at
+//! 25.4–25.8 GB/s, slower than one thread, while the two-thread in-place step at 2048²
+//! moved 585 × 72 B = 42 GB/s: the copy is no bound for two threads here, so no fraction
+//! is given; the two-thread step is 1.7–1.8× the one-thread step in f32 at 2048².
+//! Criterion's memcpy varied between 26.8 and 33.6 GB/s across runs on the same box;
+//! against the highest (bound 465 / 232 MLUPS) the one-thread 2048² rates are 73 % (f32)
+//! and 74 % (f64), which is why each fraction above uses its own run's copy.
+//!
+//! **Per CPU second** (`cargo run --release -p lbm --example cputime`: rates per second
+//! of the thread's CPU time, so time slicing on a shared machine does not count; memcpy
+//! 29.1 GB/s per CPU second at the start, 26.2 at the end; bound from the first), one run,
+//! in place / two lattices, MLUPS:
+//!
+//! | operator | precision | 128² | 512² | 1024² | 2048² | 2048², in place / bound |
+//! |---|---|---|---|---|---|---|
+//! | BGK | f32 | 265 / 213 | 399 / 183 | 290 / 168 | 323 / 184 | 80 % |
+//! | BGK | f64 | 160 / 148 | 157 / 96 | 149 / 96 | 157 / 109 | 78 % |
+//! | TRT | f32 | – | 319 / 160 | – | 315 / 186 | 78 % |
+//! | TRT | f64 | – | 128 / 92 | – | – | – |
+//! | MRT | f32 | – | 310 / 155 | – | 299 / 194 | 74 % |
+//! | MRT | f64 | – | 140 / 92 | – | – | – |
+//!
+//! (TRT and MRT have the momentum form but not the fused multiply-adds.) The same binary's
+//! `--quick 512,2048` (BGK in place only), alternated with the previous binaries, gave
+//! f32 2048² 318–360 and f64 166–167 (87–97 % of its copy bound); before the four changes
+//! above, 196–220 and 89–108. [`Lattice::fields`] at 512² f64: 6.1–7.1 ms, more
+//! than a step (about 1.7 ms).
+//!
+//! **References.** A vectorised NumPy solver (`benches/reference/numpy_lbm.py`, the
+//! study's approach: whole-array equilibrium, `np.roll` streaming), alternated three times
+//! with `cputime --quick 1024` on the same box: NumPy f32 17.0, 16.4, 15.9 and f64 6.7,
+//! 6.9, 6.8 MLUPS per CPU second; ours 350, 320, 327 (f32) and 166, 155, 163 (f64): 20×
+//! and 24×, median against median. The one-core references on its machine:
+//! lbmpy's generated C 190–240 MLUPS f32 and about 100 f64 at 512² (here 396–407 and
+//! 163–171), a plain C in-place kernel 285 f32 at 2048² (here 338–341).
+//!
+//! Earlier measurements (a 2-core Xeon box, memcpy 19.5 GB/s per CPU second, before the
+//! padding, the momentum form, FMA and the unforced path): BGK in place f32 190–215 and
+//! f64 91–107 MLUPS per CPU second at 128²–2048² (77 % and 72 % of that box's bound at
+//! 2048²). Tried and dropped: the inner loops in blocks of 64 nodes with software
+//! prefetches 1 KiB ahead in each of the nine streams (f32 at 512² fell from 234–264 to
+//! 163–172 MLUPS); a 64-bit max of the bound's bit patterns as two 32-bit maxima (the
+//! compiler scalarised the f64 loop: 55 MLUPS).
+//!
+//! The in-place kernel is the default: faster at every size (f64 at 128², in L2, nearly a
+//! tie) and a third of the memory; [`Streaming::TwoLattice`]
+//! remains for [`Lattice::stress_neq`] and as the reference of tests/streaming.rs.
 //!
 //! ## References
 //!
