@@ -387,6 +387,16 @@ pub(crate) fn row_stride(n: usize, bytes: usize) -> usize {
     (n..).find(|&s| apart(s)).expect("S·bytes ≡ 448 mod 4096 passes, and some S < N + 1024 has it")
 }
 
+/// The guard's verdict on one node's pre-collision moments: 0 < ρ < ∞ and |u|² within
+/// the Mach limit (NaN fails every comparison). ρ = +∞ needs its own test: a +∞ rest
+/// population with finite others gives ρ = +∞ > 0 and u = j/ρ = 0, and the step after
+/// would be NaN.
+#[inline(always)]
+fn passes<T: Real>(rho: T, u2: T, lim: T) -> bool {
+    // In f32, f64::MAX rounds to +∞, so this is ρ < +∞ in either precision.
+    (rho > T::ZERO) & (rho < T::from_f64(f64::MAX)) & (u2 <= lim)
+}
+
 #[inline(always)]
 fn wrap(i: usize, c: i32, n: usize) -> usize {
     // Upstream index i − c, periodic; c ∈ {−1, 0, 1}.
@@ -415,7 +425,7 @@ fn row_kernel<T: Real, C: Collide<T>, F: ForceField<T>>(
     for x in [0, n - 1] {
         let mut g: [T; 9] = std::array::from_fn(|q| srows[q][wrap(x, CX[q], n)]);
         let (rho, u2) = collide_at(op, force, &mut g, y, x);
-        ok &= (rho > T::ZERO) & (u2 <= lim);
+        ok &= passes(rho, u2, lim);
         for q in 0..9 {
             drows[q][x] = g[q];
         }
@@ -430,7 +440,7 @@ fn row_kernel<T: Real, C: Collide<T>, F: ForceField<T>>(
     for i in 0..m {
         let mut g: [T; 9] = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i], s[6][i], s[7][i], s[8][i]];
         let (rho, u2) = collide_at(op, force, &mut g, y, i + 1);
-        ok &= (rho > T::ZERO) & (u2 <= lim);
+        ok &= passes(rho, u2, lim);
         d0[i] = g[0];
         d1[i] = g[1];
         d2[i] = g[2];
@@ -705,7 +715,7 @@ fn check_row<T: Real, F: ForceField<T>>(
     let pass = |g: &[T; 9], x: usize| {
         let (fx, fy) = force.at(y, x);
         let (_, rho, ux, uy) = macroscopic(g, fx, fy, half);
-        (rho > T::ZERO) & (ux * ux + uy * uy <= lim)
+        passes(rho, ux * ux + uy * uy, lim)
     };
     let mut ok = true;
     for x in [0, n - 1] {
@@ -1102,7 +1112,7 @@ impl<T: Real> Lattice<T> {
             let fy = self.force_y[k] + T::from_f64(self.body[1]);
             let (_, rho, ux, uy) = macroscopic(&g, fx, fy, T::from_f64(0.5));
             let u2 = ux * ux + uy * uy;
-            if !((rho > T::ZERO) & (u2 <= lim)) {
+            if !passes(rho, u2, lim) {
                 let (rho, u2) = (rho.to_f64(), u2.to_f64());
                 let max = self.cfg.max_mach;
                 // A node at the threshold in T may pass in f64: it is still a Mach failure.

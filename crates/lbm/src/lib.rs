@@ -19,7 +19,7 @@
 //! * ν = (τ − ½)/3 in lattice units; the viscous stress σ = ρν(∇u + ∇uᵀ) by centred
 //!   differences ([`Lattice::fields`]) and, as a cross-check, from the non-equilibrium
 //!   moments ([`Lattice::stress_neq`], two-lattice scheme only); vorticity ω = ∂x u_y − ∂y u_x.
-//! * A stability guard: NaN, ρ ≤ 0 or lattice Mach |u|√3 above the limit stop the run
+//! * A stability guard: NaN, ρ ≤ 0, ρ = ∞ or lattice Mach |u|√3 above the limit stop the run
 //!   with [`Error::Unstable`] naming the step and the node, keeping the last good state,
 //!   so nothing non-finite is ever exported (in place: decided before the step writes,
 //!   by a look-ahead bound or an exact read-only check).

@@ -132,6 +132,32 @@ fn guard_after_odd_steps() {
     lat.run(3).unwrap();
 }
 
+/// A +∞ rest population with finite others (ρ = +∞ > 0, u = j/ρ = 0) stops the run as
+/// not finite, before the step, in both schemes and both precisions, keeping the state.
+#[test]
+fn infinite_rest_population_stops_the_run() {
+    fn check<T: Real>(streaming: Streaming) {
+        let mut lat = noisy::<T>(Operator::Bgk, 12, streaming);
+        lat.run(3).unwrap();
+        let good = lat.snapshot();
+        lat.poke(5, 6, 0, T::from_f64(f64::INFINITY));
+        match lat.step_once() {
+            Err(Error::Unstable { step: 4, ix: 5, iy: 6, kind: lbm::Instability::NotFinite }) => {}
+            other => {
+                panic!("{} {streaming:?}: expected a non-finite failure at step 4, node (5, 6): {other:?}", T::NAME)
+            }
+        }
+        let now = lat.snapshot();
+        assert_eq!(now.step, 3);
+        let changed = now.populations.iter().zip(&good.populations).filter(|(x, y)| x.to_f64() != y.to_f64()).count();
+        assert_eq!(changed, 1, "only the poked population differs from the last good state");
+    }
+    for streaming in [Streaming::InPlace, Streaming::TwoLattice] {
+        check::<f64>(streaming);
+        check::<f32>(streaming);
+    }
+}
+
 /// The in-place kernel's result does not depend on the thread count (odd step count).
 #[test]
 fn in_place_independent_of_thread_count() {
