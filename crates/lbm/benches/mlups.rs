@@ -1,6 +1,7 @@
 //! MLUPS of the fused collide-and-stream step at 128², 512², 2048² in f32 and f64 with 1
 //! and 2 threads, for the in-place (AA) and the two-lattice kernel, and a large memory copy
-//! measured in the same run as the bandwidth bound.
+//! measured in the same run as the bandwidth bound; also [`lbm::Lattice::fields`] at 512²
+//! f64 with 1 and 2 threads (group `fields_f64`).
 //!
 //! Read the results as: bound (MLUPS) = copy bandwidth / bytes per node, with
 //! [`lbm::Lattice::BYTES_PER_NODE`] = 18 values for the in-place kernel (9 loads and 9
@@ -74,5 +75,23 @@ fn step<T: Real>(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, memcpy, step::<f32>, step::<f64>);
+/// [`Lattice::fields`] (ρ, u, stress, vorticity of every node), which the particle stage
+/// calls after every lattice step: 512² f64 in place, after an odd step count (swapped
+/// layout), 1 and 2 threads.
+fn fields(c: &mut Criterion) {
+    let mut g = c.benchmark_group("fields_f64");
+    let n = 512;
+    g.throughput(Throughput::Elements((n * n) as u64));
+    let mut lat = lattice::<f64>(n, Streaming::InPlace);
+    lat.run(1).expect("stable");
+    for threads in [1usize, 2] {
+        let p = pool(threads);
+        g.bench_with_input(BenchmarkId::new(format!("{threads}t"), n), &n, |b, _| {
+            p.install(|| b.iter(|| black_box(lat.fields())))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, memcpy, step::<f32>, step::<f64>, fields);
 criterion_main!(benches);

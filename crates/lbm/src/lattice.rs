@@ -1129,6 +1129,37 @@ impl<T: Real> Lattice<T> {
         std::array::from_fn(|q| buf[self.slot(ix, iy, q)])
     }
 
+    /// [`Lattice::node_velocity`] of every node of row iy, the same values, with the nine
+    /// populations read from nine row slices instead of through [`Self::slot`] per value:
+    /// slot direction i of the node at x sits at `x + shift[i]` (periodic) of slice i.
+    fn row_velocity(&self, iy: usize, rho: &mut [f64], ux: &mut [f64], uy: &mut [f64]) {
+        let (n, s) = (self.cfg.n, self.stride);
+        let buf = &self.bufs[self.cur];
+        let (rows, shift): ([usize; 9], [i32; 9]) = if self.swapped {
+            // f*_q(x) has streamed to x + c_q, into slot direction q̄ of row y + c_qy.
+            let ahead = |c: i32| (iy + n).wrapping_add(c as isize as usize) % n;
+            (std::array::from_fn(|q| ahead(CY[q]) * 9 + OPP[q]), CX)
+        } else {
+            (std::array::from_fn(|q| iy * 9 + q), [0; 9])
+        };
+        let sl: [&[T]; 9] = std::array::from_fn(|q| &buf[rows[q] * s..][..n]);
+        let at = |q: usize, ix: usize| sl[q][(ix + n).wrapping_add(shift[q] as isize as usize) % n];
+        let node = |ix: usize, g: [T; 9]| {
+            let g: [f64; 9] = std::array::from_fn(|q| g[q].to_f64());
+            let (fx, fy) = self.node_force(iy * n + ix);
+            let (_, r, x, y) = macroscopic(&g, fx, fy, -0.5);
+            (r, x, y)
+        };
+        for ix in [0, n - 1] {
+            (rho[ix], ux[ix], uy[ix]) = node(ix, std::array::from_fn(|q| at(q, ix)));
+        }
+        // Interior nodes: no wrapping, x + shift stays in 0..n.
+        let inner: [&[T]; 9] = std::array::from_fn(|q| &sl[q][(1 + shift[q]) as usize..][..n - 2]);
+        for i in 0..n - 2 {
+            (rho[i + 1], ux[i + 1], uy[i + 1]) = node(i + 1, std::array::from_fn(|q| inner[q][i]));
+        }
+    }
+
     /// (ρ, u_x, u_y) of the current state at node (ix, iy) in f64:
     /// u = (Σ f* c − F(n)/2)/ρ = (Σ f c + F(n)/2)/ρ.
     pub fn node_velocity(&self, ix: usize, iy: usize) -> (f64, f64, f64) {
@@ -1165,12 +1196,15 @@ impl<T: Real> Lattice<T> {
         let mut rho = vec![0.0; nodes];
         let mut ux = vec![0.0; nodes];
         let mut uy = vec![0.0; nodes];
-        for iy in 0..n {
-            for ix in 0..n {
-                let k = iy * n + ix;
-                (rho[k], ux[k], uy[k]) = self.node_velocity(ix, iy);
-            }
-        }
+        // Rows in parallel; every node's values are computed alone, so the result does not
+        // depend on the thread count.
+        let min_rows = (16_384 / n).max(1);
+        rho.par_chunks_mut(n)
+            .zip(ux.par_chunks_mut(n))
+            .zip(uy.par_chunks_mut(n))
+            .enumerate()
+            .with_min_len(min_rows)
+            .for_each(|(iy, ((r, x), y))| self.row_velocity(iy, r, x, y));
         let nu = self.cfg.viscosity();
         let mut f = Fields {
             n,
@@ -1180,19 +1214,33 @@ impl<T: Real> Lattice<T> {
             vorticity: vec![0.0; nodes],
             ..Fields::default()
         };
-        for iy in 0..n {
-            for ix in 0..n {
-                let k = iy * n + ix;
-                let e = iy * n + (ix + 1) % n;
-                let w = iy * n + (ix + n - 1) % n;
-                let no = ((iy + 1) % n) * n + ix;
-                let so = ((iy + n - 1) % n) * n + ix;
-                let grad =
-                    [0.5 * (ux[e] - ux[w]), 0.5 * (uy[e] - uy[w]), 0.5 * (ux[no] - ux[so]), 0.5 * (uy[no] - uy[so])];
-                let s = stress_sample(rho[k], ux[k], uy[k], grad, nu);
-                (f.sxx[k], f.sxy[k], f.syy[k], f.vorticity[k]) = (s.sxx, s.sxy, s.syy, s.vorticity);
-            }
-        }
+        let (rho_, ux_, uy_) = (&rho, &ux, &uy);
+        f.sxx
+            .par_chunks_mut(n)
+            .zip(f.sxy.par_chunks_mut(n))
+            .zip(f.syy.par_chunks_mut(n))
+            .zip(f.vorticity.par_chunks_mut(n))
+            .enumerate()
+            .with_min_len(min_rows)
+            .for_each(|(iy, (((sxx, sxy), syy), vort))| {
+                let (ux, uy) = (ux_, uy_);
+                // Row offsets and the periodic neighbours without a division per node.
+                let (row, north, south) = (iy * n, (iy + 1) % n * n, (iy + n - 1) % n * n);
+                for ix in 0..n {
+                    let k = row + ix;
+                    let e = row + if ix + 1 == n { 0 } else { ix + 1 };
+                    let w = row + if ix == 0 { n - 1 } else { ix - 1 };
+                    let (no, so) = (north + ix, south + ix);
+                    let grad = [
+                        0.5 * (ux[e] - ux[w]),
+                        0.5 * (uy[e] - uy[w]),
+                        0.5 * (ux[no] - ux[so]),
+                        0.5 * (uy[no] - uy[so]),
+                    ];
+                    let s = stress_sample(rho_[k], ux[k], uy[k], grad, nu);
+                    (sxx[ix], sxy[ix], syy[ix], vort[ix]) = (s.sxx, s.sxy, s.syy, s.vorticity);
+                }
+            });
         f.rho = rho;
         f.ux = ux;
         f.uy = uy;
@@ -1420,6 +1468,29 @@ mod tests {
         }
         check::<f32>();
         check::<f64>();
+    }
+
+    /// The row-wise gather of [`Lattice::fields`] gives the values of the per-node
+    /// accessor, in both layouts (even and odd step counts), with forces.
+    #[test]
+    fn fields_match_node_velocity() {
+        let n = 11;
+        for steps in [2, 3] {
+            let mut lat = Lattice::<f32>::new(LatticeConfig::new(n, 0.7)).unwrap();
+            lat.set_equilibrium(|ix, iy| flows::grid_noise(n, 0.05, 3, ix, iy));
+            lat.set_body_force(1e-4, -2e-4);
+            for _ in 0..steps {
+                lat.add_node_force(3, 7, 1e-3, 2e-3);
+                lat.step_once().unwrap();
+            }
+            let f = lat.fields();
+            for iy in 0..n {
+                for ix in 0..n {
+                    let k = iy * n + ix;
+                    assert_eq!((f.rho[k], f.ux[k], f.uy[k]), lat.node_velocity(ix, iy), "node ({ix}, {iy})");
+                }
+            }
+        }
     }
 
     /// 1/w_i as the kernel multiplies by it.

@@ -183,8 +183,14 @@
 //! (TRT and MRT have the momentum form but not the fused multiply-adds.) The same binary's
 //! `--quick 512,2048` (BGK in place only), alternated with the previous binaries, gave
 //! f32 2048² 318–360 and f64 166–167 (87–97 % of its copy bound); before the four changes
-//! above, 196–220 and 89–108. [`Lattice::fields`] at 512² f64: 6.1–7.1 ms, more
-//! than a step (about 1.7 ms).
+//! above, 196–220 and 89–108.
+//!
+//! [`Lattice::fields`], which the particle stage calls after every lattice step, reads each
+//! row's nine populations from row slices and runs its rows in parallel (criterion group
+//! `fields_f64`, 512² f64 in place after an odd step count, wall-clock medians): 6.95 ms
+//! with one thread and 5.05 with two when it went node by node through the layout, 3.82
+//! and 2.38 ms now, against about 1.7 ms for a step. Its seven output planes are allocated
+//! on every call.
 //!
 //! **References.** A vectorised NumPy solver (`benches/reference/numpy_lbm.py`, the
 //! study's approach: whole-array equilibrium, `np.roll` streaming), alternated three times

@@ -208,10 +208,12 @@ fn result_independent_of_thread_count() {
         pool.install(|| {
             let mut lat = noisy::<f32>(Operator::Trt { magic: 3.0 / 16.0 }, 256);
             lat.run(8).unwrap();
-            lat.snapshot()
+            (lat.snapshot(), lat.fields())
         })
     };
-    assert!(run(1) == run(3), "1 and 3 threads differ");
+    let (one, three) = (run(1), run(3));
+    assert!(one.0 == three.0, "1 and 3 threads: populations differ");
+    assert!(one.1 == three.1, "1 and 3 threads: fields differ");
 }
 
 fn fluid_config(precision: Precision, collision: Collision) -> FluidConfig {
