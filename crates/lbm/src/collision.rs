@@ -471,13 +471,7 @@ mod tests {
     #[test]
     fn unforced_paths_equal_zero_force() {
         fn check<T: Real>() {
-            let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-            let mut rand = move || {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-            };
+            let mut rand = crate::uniform_noise(0x9e37_79b9_7f4a_7c15u64);
             let ops: [Box<dyn Collide<T>>; 3] =
                 [Box::new(Bgk::new(0.61)), Box::new(Trt::new(0.61, 3.0 / 16.0)), Box::new(Mrt::new(0.61))];
             for trial in 0..2000 {

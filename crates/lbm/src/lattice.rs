@@ -1436,13 +1436,7 @@ mod tests {
             }
             let n = 37;
             let stride = row_stride(n, T::BYTES);
-            let mut seed = 0x853c_49e6_748f_ea9bu64;
-            let mut rand = move || {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-            };
+            let mut rand = crate::uniform_noise(0x853c_49e6_748f_ea9bu64);
             let row: Vec<T> = (0..9 * stride).map(|k| T::from_f64(0.02 * rand() / (1 + k % 9) as f64)).collect();
             let fx: Vec<T> = (0..n * n).map(|_| T::from_f64(1e-3 * rand())).collect();
             let fy: Vec<T> = (0..n * n).map(|_| T::from_f64(1e-3 * rand())).collect();
@@ -1501,13 +1495,7 @@ mod tests {
     /// in f32 and f64, up to and beyond the point where the bound gives up.
     fn bound_is_sound<T: Real>() {
         let n = 6;
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rand = crate::uniform_noise(0x2545_f491_4f6c_dd1du64);
         let (mut proven, mut refuted) = (0, 0);
         for trial in 0..3000 {
             let amp = 0.6 * (trial % 100) as f64 / 100.0;

@@ -245,3 +245,14 @@ pub use error::{Error, Instability, Result};
 pub use fluid::{Fluid, FluidSnapshot};
 pub use lattice::{Fields, Lattice, LatticeConfig, Sample, Snapshot, Streaming};
 pub use real::Real;
+
+/// A xorshift64 stream of uniform numbers in [−1, 1), for the unit tests' random states.
+#[cfg(test)]
+pub(crate) fn uniform_noise(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
