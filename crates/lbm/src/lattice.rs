@@ -373,10 +373,10 @@ impl<T: Real> ForceField<T> for Planes<'_, T> {
 /// The buffers' row stride for N nodes of `bytes` each: the smallest S ≥ N for which the
 /// nine slot rows of a lattice row, S values apart, start at least one cache line
 /// (64 bytes) apart modulo 4 KiB. With S = N a power of two, the nine streams a kernel reads
-/// and writes at once all map to the same L1 sets (8 ways for 9 streams), and the
-/// in-place step ran at 60 % of its speed at N = 2048 (`cputime` on a Zen 3 core:
-/// 220–237 MLUPS f32 at 2048² against 305–363 at 2032², 2040², 2064², 2080²). The padding
-/// is under 1 % of the memory at N ≥ 1024.
+/// and writes at once all map to the same L1 sets (8 ways for 9 streams): unpadded, the
+/// in-place f32 step ran at 223 and 237 MLUPS per CPU second at 2048² against 292–363 at
+/// 2032², 2040², 2056², 2064², 2080² (`cputime --quick`, a Zen 3 core, two runs; see the
+/// crate docs). The padding is under 1 % of the memory at N ≥ 1024.
 pub(crate) fn row_stride(n: usize, bytes: usize) -> usize {
     let apart = |s: usize| {
         (1..9).all(|k| {
@@ -395,6 +395,13 @@ pub(crate) fn row_stride(n: usize, bytes: usize) -> usize {
 fn passes<T: Real>(rho: T, u2: T, lim: T) -> bool {
     // In f32, f64::MAX rounds to +∞, so this is ρ < +∞ in either precision.
     (rho > T::ZERO) & (rho < T::from_f64(f64::MAX)) & (u2 <= lim)
+}
+
+/// Whether this CPU runs the `*_avx2` copies of the row kernels (compiled with AVX2 and
+/// FMA): the one place that decides, so every kernel takes the same path.
+#[cfg(target_arch = "x86_64")]
+fn vector_path() -> bool {
+    std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
 }
 
 #[inline(always)]
@@ -466,12 +473,12 @@ fn run_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
     // About 16k nodes per rayon task: small lattices run on one thread without overhead.
     let min_rows = (16_384 / n).max(1);
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+    if vector_path() {
         return dst
             .par_chunks_mut(9 * stride)
             .enumerate()
             .with_min_len(min_rows)
-            // SAFETY: the CPU supports AVX2, checked just above.
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             .map(|(y, row)| unsafe { row_kernel_avx2(src, row, n, stride, y, op, force, lim) })
             .collect();
     }
@@ -656,20 +663,20 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
 ) -> T {
     let min_rows = (16_384 / n).max(1);
     #[cfg(target_arch = "x86_64")]
-    let avx2 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+    let vector = vector_path();
     #[cfg(not(target_arch = "x86_64"))]
-    let avx2 = false;
+    let vector = false;
     let bound = if swapped {
         buf.par_chunks_mut(9 * stride)
             .enumerate()
             .with_min_len(min_rows)
             .map(|(y, row)| {
                 #[cfg(target_arch = "x86_64")]
-                if avx2 {
-                    // SAFETY: the CPU supports AVX2, checked above.
+                if vector {
+                    // SAFETY: the CPU supports AVX2 and FMA, checked above.
                     return unsafe { local_row_avx2(row, n, stride, y, op, force) };
                 }
-                let _ = avx2;
+                let _ = vector;
                 local_row(row, n, stride, y, op, force)
             })
             .max()
@@ -686,11 +693,11 @@ fn in_place_rows<T: Real, C: Collide<T>, F: ForceField<T>>(
             .with_min_len(min_rows)
             .map(|(y, u)| {
                 #[cfg(target_arch = "x86_64")]
-                if avx2 {
-                    // SAFETY: the CPU supports AVX2, checked above.
+                if vector {
+                    // SAFETY: the CPU supports AVX2 and FMA, checked above.
                     return unsafe { push_row_avx2(u, n, y, op, force) };
                 }
-                let _ = avx2;
+                let _ = vector;
                 push_row(u, n, y, op, force)
             })
             .max()
@@ -764,8 +771,8 @@ fn check_rows<T: Real, F: ForceField<T>>(
                 (std::array::from_fn(|q| &buf[(wrap(y, CY[q], n) * 9 + q) * stride..][..n]), CX)
             };
             #[cfg(target_arch = "x86_64")]
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                // SAFETY: the CPU supports AVX2, checked just above.
+            if vector_path() {
+                // SAFETY: the CPU supports AVX2 and FMA, checked just above.
                 return unsafe { check_row_avx2(srows, shift, n, y, force, lim) };
             }
             check_row(srows, shift, n, y, force, lim)
@@ -1144,12 +1151,7 @@ impl<T: Real> Lattice<T> {
         };
         let sl: [&[T]; 9] = std::array::from_fn(|q| &buf[rows[q] * s..][..n]);
         let at = |q: usize, ix: usize| sl[q][(ix + n).wrapping_add(shift[q] as isize as usize) % n];
-        let node = |ix: usize, g: [T; 9]| {
-            let g: [f64; 9] = std::array::from_fn(|q| g[q].to_f64());
-            let (fx, fy) = self.node_force(iy * n + ix);
-            let (_, r, x, y) = macroscopic(&g, fx, fy, -0.5);
-            (r, x, y)
-        };
+        let node = |ix: usize, g: [T; 9]| self.velocity_of(g, iy * n + ix);
         for ix in [0, n - 1] {
             (rho[ix], ux[ix], uy[ix]) = node(ix, std::array::from_fn(|q| at(q, ix)));
         }
@@ -1163,9 +1165,15 @@ impl<T: Real> Lattice<T> {
     /// (ρ, u_x, u_y) of the current state at node (ix, iy) in f64:
     /// u = (Σ f* c − F(n)/2)/ρ = (Σ f c + F(n)/2)/ρ.
     pub fn node_velocity(&self, ix: usize, iy: usize) -> (f64, f64, f64) {
-        let g = self.node_populations(ix, iy);
+        self.velocity_of(self.node_populations(ix, iy), iy * self.cfg.n + ix)
+    }
+
+    /// (ρ, u_x, u_y) in f64 from the stored populations `g` of node k = iy·N + ix and its
+    /// applied force.
+    #[inline(always)]
+    fn velocity_of(&self, g: [T; 9], k: usize) -> (f64, f64, f64) {
         let g: [f64; 9] = std::array::from_fn(|q| g[q].to_f64());
-        let (fx, fy) = self.node_force(iy * self.cfg.n + ix);
+        let (fx, fy) = self.node_force(k);
         let (_, rho, ux, uy) = macroscopic(&g, fx, fy, -0.5);
         (rho, ux, uy)
     }
@@ -1214,7 +1222,6 @@ impl<T: Real> Lattice<T> {
             vorticity: vec![0.0; nodes],
             ..Fields::default()
         };
-        let (rho_, ux_, uy_) = (&rho, &ux, &uy);
         f.sxx
             .par_chunks_mut(n)
             .zip(f.sxy.par_chunks_mut(n))
@@ -1223,7 +1230,6 @@ impl<T: Real> Lattice<T> {
             .enumerate()
             .with_min_len(min_rows)
             .for_each(|(iy, (((sxx, sxy), syy), vort))| {
-                let (ux, uy) = (ux_, uy_);
                 // Row offsets and the periodic neighbours without a division per node.
                 let (row, north, south) = (iy * n, (iy + 1) % n * n, (iy + n - 1) % n * n);
                 for ix in 0..n {
@@ -1237,7 +1243,7 @@ impl<T: Real> Lattice<T> {
                         0.5 * (ux[no] - ux[so]),
                         0.5 * (uy[no] - uy[so]),
                     ];
-                    let s = stress_sample(rho_[k], ux[k], uy[k], grad, nu);
+                    let s = stress_sample(rho[k], ux[k], uy[k], grad, nu);
                     (sxx[ix], sxy[ix], syy[ix], vort[ix]) = (s.sxx, s.sxy, s.syy, s.vorticity);
                 }
             });
@@ -1431,7 +1437,7 @@ mod tests {
     #[test]
     fn vector_paths_match_the_baseline_bit_for_bit() {
         fn check<T: Real>() {
-            if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+            if !vector_path() {
                 return;
             }
             let n = 37;
