@@ -187,10 +187,11 @@
 //!
 //! [`Lattice::fields`], which the particle stage calls after every lattice step, reads each
 //! row's nine populations from row slices and runs its rows in parallel (criterion group
-//! `fields_f64`, 512² f64 in place after an odd step count, wall-clock medians): 6.95 ms
-//! with one thread and 5.05 with two when it went node by node through the layout, 3.82
-//! and 2.38 ms now, against about 1.7 ms for a step. Its seven output planes are allocated
-//! on every call.
+//! `fields_f64`, 512² f64 in place after an odd step count, wall-clock medians). The
+//! version that went node by node through the layout and the current one, alternated three
+//! times at load average 1.8: one thread 10.7–11.1 ms against 5.0–7.0, two threads
+//! 10.7–11.5 against 4.1–5.1 (1.8× and 2.4×, median against median); a step takes about
+//! 1.7 ms on a quiet machine. Its seven output planes are allocated on every call.
 //!
 //! **References.** A vectorised NumPy solver (`benches/reference/numpy_lbm.py`, the
 //! study's approach: whole-array equilibrium, `np.roll` streaming), alternated three times
