@@ -60,10 +60,19 @@ const NONE: u32 = u32::MAX;
 /// both well ahead of merges only).
 const HEAP_SWITCH_LEN: usize = 256;
 
+/// A merge of a column at least this many times longer than the other finds the short
+/// one's keys by galloping and copies the long one's runs between them.
+const GALLOP_RATIO: usize = 8;
+
 /// Graphs with at most this many nodes also get their adjacency as bit rows and a dense
 /// node-pair table of arcs (n² entries, 256 KiB at this size), so that common neighbours
 /// are found by a word-wise AND instead of a merge of two rows.
 const BITSET_MAX_NODES: usize = 256;
+
+/// Graphs with at most this many nodes get [`Workspace::rank_pass`] (a bit row per node
+/// for the edges seen so far: 512 KiB at this size) and columns without their provably
+/// positive triangles; larger ones the triangle pass of [`Workspace::apparent_pairs`].
+const PRUNE_MAX_NODES: usize = 2048;
 
 /// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
 /// in cache whatever their order).
@@ -255,6 +264,7 @@ struct Tuning {
     relabel_min_nodes: usize,
     heap_switch_len: usize,
     bitset_max_nodes: usize,
+    prune_max_nodes: usize,
 }
 
 impl Default for Tuning {
@@ -263,6 +273,7 @@ impl Default for Tuning {
             relabel_min_nodes: RELABEL_MIN_NODES,
             heap_switch_len: HEAP_SWITCH_LEN,
             bitset_max_nodes: BITSET_MAX_NODES,
+            prune_max_nodes: PRUNE_MAX_NODES,
         }
     }
 }
@@ -301,6 +312,12 @@ pub struct Workspace {
     r_data: Vec<u64>,
     cache: Vec<u64>,
     mark: Vec<u32>,
+    pmask: Vec<u64>,
+    low: Vec<(u32, u32, u32, u32)>,
+    rank_packed: Vec<u64>,
+    by_rank: Vec<[u32; 3]>,
+    row_bits: Vec<u64>,
+    seen: Vec<[u32; 3]>,
 }
 
 impl std::fmt::Debug for Workspace {
@@ -349,7 +366,7 @@ impl Workspace {
         self.load(graph)?;
         let mut diagram = Diagram { nodes: graph.nodes, edges: graph.edges(), ..Default::default() };
         self.reduce_h0(&mut diagram, options);
-        self.apparent_pairs(&mut diagram, options);
+        self.pairs_without_columns(&mut diagram, options);
         self.reduce_h1(&mut diagram, options);
         Ok(diagram)
     }
@@ -364,7 +381,7 @@ impl Workspace {
         let mut diagram = Diagram { nodes: graph.nodes, edges: graph.edges(), ..Default::default() };
         self.reduce_h0(&mut diagram, options);
         let t1 = clock.elapsed().as_secs_f64();
-        self.apparent_pairs(&mut diagram, options);
+        self.pairs_without_columns(&mut diagram, options);
         let t2 = clock.elapsed().as_secs_f64();
         self.reduce_h1(&mut diagram, options);
         let t3 = clock.elapsed().as_secs_f64();
@@ -514,6 +531,12 @@ impl Workspace {
                 self.packed[slot] = (tgt as u64) << 32 | r as u64;
             }
         }
+        let prune = n <= self.tuning.prune_max_nodes;
+        if prune {
+            // The scatter went in rank order: these are the rows in rank order.
+            self.rank_packed.clear();
+            self.rank_packed.extend_from_slice(&self.packed);
+        }
         self.nbr.resize(arcs, 0);
         self.arank.resize(arcs, 0);
         for v in 0..n {
@@ -539,6 +562,22 @@ impl Workspace {
                         i: lo.min(hi),
                         j: lo.max(hi),
                     });
+                }
+            }
+        }
+        self.by_rank.clear();
+        if prune {
+            // The rows in rank order as (rank, neighbour, position in the row sorted by
+            // neighbour), for `rank_pass`.
+            self.fill.resize(n, 0);
+            for v in 0..n {
+                let (s, e) = (self.start[v] as usize, self.start[v + 1] as usize);
+                for k in s..e {
+                    self.fill[self.nbr[k] as usize] = (k - s) as u32;
+                }
+                for &p in &self.rank_packed[s..e] {
+                    let x = (p >> 32) as u32;
+                    self.by_rank.push([p as u32, x, self.fill[x as usize]]);
                 }
             }
         }
@@ -686,6 +725,195 @@ impl Workspace {
             }
         }
         d.stats.triangles = triangles;
+        self.init_slots();
+        for u in 0..n {
+            for a in self.fwd[u] as usize..self.start[u + 1] as usize {
+                self.slots[self.arank[a] as usize].apparent = self.best[a];
+            }
+        }
+        self.record_apparent(d, opt);
+    }
+
+    /// The apparent pairs, and for small graphs the positive triangles.
+    fn pairs_without_columns(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        if d.nodes <= self.tuning.prune_max_nodes {
+            self.rank_pass(d, opt);
+        } else {
+            self.pmask.clear();
+            self.apparent_pairs(d, opt);
+        }
+    }
+
+    /// The apparent pairs and the positive triangles, edge by edge in filtration order,
+    /// for graphs of at most 2,048 nodes (instead of [`Workspace::apparent_pairs`]).
+    ///
+    /// The *lower triangles* of edge h = {p, q} are those whose latest edge it is: the
+    /// common neighbours x of p and q in the graph of the edges before h, found by marking
+    /// the prefix of p's row in rank order and scanning the prefix of q's. Sorted by their
+    /// middle rank, the first is h's apparent partner. The j-th, {p, q, x_j}, is the
+    /// latest facet of the tetrahedron {p, q, x_i, x_j} whose three other facets come
+    /// before it whenever an earlier apex x_i is joined to x_j by an edge before h (a bit
+    /// row per node holds the edges before h); its boundary then bounds already, so it is
+    /// positive (it creates a 2-cycle and kills no H1 class). Its bit is set in the masks
+    /// of both arcs of h, at the apex's position in the arc's source row (positions from 64
+    /// on are left unmarked).
+    fn rank_pass(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        let (n, m) = (d.nodes, self.ends.len());
+        let words = n.div_ceil(64);
+        self.init_slots();
+        self.pmask.clear();
+        self.pmask.resize(self.nbr.len(), 0);
+        self.row_bits.clear();
+        self.row_bits.resize(n * words, 0);
+        self.seen.clear();
+        self.seen.resize(n, [NONE; 3]);
+        if self.words > 0 {
+            self.rank_pass_bits(d, opt);
+            return;
+        }
+        let max_degree = (0..n).map(|v| self.start[v + 1] - self.start[v]).max().unwrap_or(0) as usize;
+        let mut low = std::mem::take(&mut self.low);
+        low.clear();
+        low.resize(max_degree, (0, 0, 0, 0));
+        let Self { by_rank, seen, row_bits, pmask, slots, lends, forest, start, .. } = self;
+        let mut triangles = 0u64;
+        for h in 0..m {
+            let [p, q] = lends[h];
+            let (p, q) = (p as usize, q as usize);
+            let h32 = h as u32;
+            if !forest[h] {
+                let (sp, sq) = (start[p] as usize, start[q] as usize);
+                // The prefix of p's row before h, marked with the rank and position of
+                // each arc; it ends at the arc p → q.
+                let mut k = sp;
+                let q_at = loop {
+                    let [rank, x, at] = by_rank[k];
+                    if rank == h32 {
+                        break at;
+                    }
+                    seen[x as usize] = [h32, rank, at];
+                    k += 1;
+                };
+                // The prefix of q's row: the neighbours marked are the lower apices
+                // (written every step, kept when marked: no branch to mispredict).
+                let mut len = 0;
+                let mut k = sq;
+                let p_at = loop {
+                    let [rank, x, at] = by_rank[k];
+                    if rank == h32 {
+                        break at;
+                    }
+                    let [stamp, rank_p, at_p] = seen[x as usize];
+                    low[len] = (rank.max(rank_p), x, at_p, at);
+                    len += (stamp == h32) as usize;
+                    k += 1;
+                };
+                triangles += len as u64;
+                if len > 0 {
+                    let low = &low[..len];
+                    slots[h].apparent = low.iter().map(|t| t.0).min().expect("not empty");
+                    let (pq, qp) = (sp + q_at as usize, sq + p_at as usize);
+                    for &(mid, xj, at_p, at_q) in low {
+                        if at_p >= 64 && at_q >= 64 {
+                            continue;
+                        }
+                        let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
+                        let joined =
+                            low.iter().any(|&(mi, xi, _, _)| mi < mid && row[xi as usize / 64] >> (xi % 64) & 1 == 1);
+                        if joined {
+                            if at_p < 64 {
+                                pmask[pq] |= 1 << at_p;
+                            }
+                            if at_q < 64 {
+                                pmask[qp] |= 1 << at_q;
+                            }
+                        }
+                    }
+                }
+            }
+            row_bits[p * words + q / 64] |= 1 << (q % 64);
+            row_bits[q * words + p / 64] |= 1 << (p % 64);
+        }
+        self.low = low;
+        d.stats.triangles = triangles;
+        self.record_apparent(d, opt);
+    }
+
+    /// [`Workspace::rank_pass`] for graphs with bit rows (at most 256 nodes by default): the lower
+    /// apices of h are the AND of the bit rows of its ends (the edges before h), their
+    /// ranks come from the arc table, and an apex is joined to an earlier one if the AND
+    /// of its bit row with the apices holds one with a smaller middle rank.
+    fn rank_pass_bits(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        let (n, m) = (d.nodes, self.ends.len());
+        let words = self.words;
+        let mut mid_of = std::mem::take(&mut self.seen);
+        mid_of.clear();
+        mid_of.resize(n, [NONE; 3]);
+        let mut low = std::mem::take(&mut self.low);
+        let Self { row_bits, pmask, slots, lends, forest, start, arc_at, arank, .. } = self;
+        let mut triangles = 0u64;
+        let mut apices = vec![0u64; words];
+        for h in 0..m {
+            let [p, q] = lends[h];
+            let (p, q) = (p as usize, q as usize);
+            if !forest[h] {
+                let (sp, sq) = (start[p], start[q]);
+                low.clear();
+                for w in 0..words {
+                    let mut c = row_bits[p * words + w] & row_bits[q * words + w];
+                    apices[w] = c;
+                    while c != 0 {
+                        let x = w * 64 + c.trailing_zeros() as usize;
+                        c &= c - 1;
+                        let (a, b) = (arc_at[p * n + x], arc_at[q * n + x]);
+                        let mid = arank[a as usize].max(arank[b as usize]);
+                        mid_of[x][0] = mid;
+                        low.push((mid, x as u32, a - sp, b - sq));
+                    }
+                }
+                triangles += low.len() as u64;
+                if let Some(first) = low.iter().map(|t| t.0).min() {
+                    slots[h].apparent = first;
+                    let (pq, qp) = (arc_at[p * n + q] as usize, arc_at[q * n + p] as usize);
+                    for &(mid, xj, at_p, at_q) in low.iter() {
+                        if at_p >= 64 && at_q >= 64 {
+                            continue;
+                        }
+                        let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
+                        let mut joined = false;
+                        'words: for w in 0..words {
+                            let mut c = row[w] & apices[w];
+                            while c != 0 {
+                                let xi = w * 64 + c.trailing_zeros() as usize;
+                                c &= c - 1;
+                                if mid_of[xi][0] < mid {
+                                    joined = true;
+                                    break 'words;
+                                }
+                            }
+                        }
+                        if joined {
+                            if at_p < 64 {
+                                pmask[pq] |= 1 << at_p;
+                            }
+                            if at_q < 64 {
+                                pmask[qp] |= 1 << at_q;
+                            }
+                        }
+                    }
+                }
+            }
+            row_bits[p * words + q / 64] |= 1 << (q % 64);
+            row_bits[q * words + p / 64] |= 1 << (p % 64);
+        }
+        self.low = low;
+        self.seen = mid_of;
+        d.stats.triangles = triangles;
+        self.record_apparent(d, opt);
+    }
+
+    /// One pivot slot per edge, nothing claimed yet.
+    fn init_slots(&mut self) {
         self.slots.clear();
         self.slots.extend(self.lends.iter().map(|&ends| PivotSlot {
             ends,
@@ -694,12 +922,11 @@ impl Workspace {
             stored_col: NONE,
             cached: Column { start: 0, len: 0 },
         }));
-        for u in 0..n {
-            for a in fwd[u] as usize..start[u + 1] as usize {
-                self.slots[ar[a] as usize].apparent = self.best[a];
-            }
-        }
-        for r in 0..m {
+    }
+
+    /// Counts the apparent pairs in the slots and reports them (in rank order) if asked.
+    fn record_apparent(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        for r in 0..self.slots.len() {
             if self.slots[r].apparent != NONE {
                 d.stats.apparent_pairs += 1;
                 if opt.keep_zero_length {
@@ -720,32 +947,72 @@ impl Workspace {
         }
     }
 
-    /// Pushes the keys of every triangle containing edge `r` (merge of the full rows).
+    /// The arc from `p` to `q`, if they are adjacent.
+    fn arc(&self, p: u32, q: u32) -> Option<usize> {
+        if self.words > 0 {
+            let a = self.arc_at[p as usize * (self.start.len() - 1) + q as usize];
+            return (a != NONE).then_some(a as usize);
+        }
+        let (s, e) = (self.start[p as usize] as usize, self.start[p as usize + 1] as usize);
+        self.nbr[s..e].binary_search(&q).ok().map(|k| s + k)
+    }
+
+    /// Pushes the keys of the triangles containing edge `r`, leaving out those that
+    /// [`Workspace::rank_pass`] found positive (graphs of at most 2,048 nodes). A positive
+    /// triangle is never a pivot, so leaving its row out of every column changes no
+    /// pairing: a reduction only ever looks at a column's smallest key, and a key that is
+    /// nobody's pivot is never that key while the column is being reduced (it would
+    /// otherwise become the column's pivot). The columns get three to four times shorter.
     fn cofacets(&self, r: u32, out: &mut Vec<u64>) {
         let [u, v] = self.slots[r as usize].ends;
+        let (u, v) = (u as usize, v as usize);
+        let (su, sv) = (self.start[u] as usize, self.start[v] as usize);
+        let prune = !self.pmask.is_empty();
+        // With masks: the arcs u → v and v → u, and the positions of v in u's row and of u
+        // in v's.
+        let (uv, vu) = if prune {
+            (self.arc(u as u32, v as u32).expect("an edge's arc"), self.arc(v as u32, u as u32).expect("an edge's arc"))
+        } else {
+            (su, sv)
+        };
+        let (v_at, u_at) = (uv - su, vu - sv);
+        // The triangle {u, v, x} with arcs a = u → x and b = v → x.
+        let mut emit = |a: usize, b: usize| {
+            let (ru, rv) = (self.arank[a], self.arank[b]);
+            let (hi, mid) = max_mid(r, ru, rv);
+            if prune {
+                // The latest edge's arc out of u or v, and the apex's position in its row.
+                let (arc, bit) = if hi == r {
+                    (uv, a - su)
+                } else if hi == ru {
+                    (a, v_at)
+                } else {
+                    (b, u_at)
+                };
+                if bit < 64 && self.pmask[arc] >> bit & 1 == 1 {
+                    return;
+                }
+            }
+            out.push(key(hi, mid));
+        };
         if self.words > 0 {
             let (n, words) = (self.start.len() - 1, self.words);
-            let (u, v) = (u as usize, v as usize);
             for w in 0..words {
                 let mut common = self.bits[u * words + w] & self.bits[v * words + w];
                 while common != 0 {
                     let x = w * 64 + common.trailing_zeros() as usize;
                     common &= common - 1;
-                    let (ru, rv) =
-                        (self.arank[self.arc_at[u * n + x] as usize], self.arank[self.arc_at[v * n + x] as usize]);
-                    let (hi, mid) = max_mid(r, ru, rv);
-                    out.push(key(hi, mid));
+                    emit(self.arc_at[u * n + x] as usize, self.arc_at[v * n + x] as usize);
                 }
             }
             return;
         }
-        let (mut a, ea) = (self.start[u as usize] as usize, self.start[u as usize + 1] as usize);
-        let (mut b, eb) = (self.start[v as usize] as usize, self.start[v as usize + 1] as usize);
+        let (mut a, ea) = (su, self.start[u + 1] as usize);
+        let (mut b, eb) = (sv, self.start[v + 1] as usize);
         while a < ea && b < eb {
             let (x, y) = (self.nbr[a], self.nbr[b]);
             if x == y {
-                let (hi, mid) = max_mid(r, self.arank[a], self.arank[b]);
-                out.push(key(hi, mid));
+                emit(a, b);
             }
             a += (x <= y) as usize;
             b += (y <= x) as usize;
@@ -1139,6 +1406,29 @@ impl RadixHeap {
 /// heads were equal.
 fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
     out.clear();
+    let (long, short) = if a.len() >= b.len() { (a, b) } else { (b, a) };
+    if long.len() >= GALLOP_RATIO * short.len() {
+        // Each short key's place found by galloping, the runs between copied whole.
+        let mut i = 0;
+        for &y in short {
+            let mut step = 1;
+            while i + step < long.len() && long[i + step] < y {
+                step *= 2;
+            }
+            let lo = i + step / 2;
+            let hi = (i + step).min(long.len());
+            let k = lo + long[lo..hi].partition_point(|&x| x < y);
+            out.extend_from_slice(&long[i..k]);
+            if k < long.len() && long[k] == y {
+                i = k + 1;
+            } else {
+                out.push(y);
+                i = k;
+            }
+        }
+        out.extend_from_slice(&long[i..]);
+        return;
+    }
     out.resize(a.len() + b.len(), 0);
     let (mut i, mut j, mut k) = (0, 0, 0);
     while i < a.len() && j < b.len() {
@@ -1187,6 +1477,27 @@ mod tests {
         assert_eq!(out, vec![5]);
         merge_mod2(&[5, 6], &[5, 6], &mut out);
         assert!(out.is_empty());
+        // Long against short (the galloping path), against a set's symmetric difference.
+        let mut rng = crate::generate::SplitMix64::new(5);
+        for (la, lb) in [(500, 3), (3, 500), (200, 25), (64, 1), (1000, 0), (40, 40)] {
+            let mut set = |len: usize| {
+                let mut v: Vec<u64> = (0..len).map(|_| rng.below(2000)).collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
+            let (a, b) = (set(la), set(lb));
+            let expected: Vec<u64> = a
+                .iter()
+                .filter(|x| b.binary_search(x).is_err())
+                .chain(b.iter().filter(|x| a.binary_search(x).is_err()))
+                .copied()
+                .collect::<std::collections::BTreeSet<_>>()
+                .into_iter()
+                .collect();
+            merge_mod2(&a, &b, &mut out);
+            assert_eq!(out, expected, "lengths {la}, {lb}");
+        }
     }
 
     #[test]
@@ -1240,14 +1551,19 @@ mod tests {
     fn every_vertex_order_and_column_representation_gives_the_same_pairs() {
         use crate::generate::WeightKind;
         let keep = PersistenceOptions { keep_zero_length: true };
+        // (relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes)
         let paths = [
-            (usize::MAX, HEAP_SWITCH_LEN, 0),
-            (0, HEAP_SWITCH_LEN, 0),
-            (0, 0, 0),
-            (usize::MAX, usize::MAX, 0),
-            (0, 8, 0),
-            (usize::MAX, HEAP_SWITCH_LEN, usize::MAX),
-            (0, 0, usize::MAX),
+            (usize::MAX, HEAP_SWITCH_LEN, 0, 0),
+            (0, HEAP_SWITCH_LEN, 0, 0),
+            (0, 0, 0, 0),
+            (usize::MAX, usize::MAX, 0, 0),
+            (0, 8, 0, 0),
+            (usize::MAX, HEAP_SWITCH_LEN, usize::MAX, 0),
+            (0, 0, usize::MAX, 0),
+            (usize::MAX, HEAP_SWITCH_LEN, 0, usize::MAX),
+            (0, 0, 0, usize::MAX),
+            (usize::MAX, HEAP_SWITCH_LEN, usize::MAX, usize::MAX),
+            (0, usize::MAX, usize::MAX, usize::MAX),
         ];
         for (n, degree, kind, seed) in [
             (300, 28.0, WeightKind::Uniform, 1),
@@ -1256,8 +1572,8 @@ mod tests {
         ] {
             let g = geometric(n, degree, kind, seed);
             let mut results = Vec::new();
-            for (relabel_min_nodes, heap_switch_len, bitset_max_nodes) in paths {
-                let tuning = Tuning { relabel_min_nodes, heap_switch_len, bitset_max_nodes };
+            for (relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes) in paths {
+                let tuning = Tuning { relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes };
                 let mut ws = Workspace { tuning, ..Workspace::default() };
                 let d = ws.compute(g.as_ref(), &keep).unwrap();
                 // The workspace, reused, gives the same again.
@@ -1266,6 +1582,11 @@ mod tests {
             }
             let long = results[0].stats.column_additions;
             assert!(long > 0 && results.iter().all(|d| d.bars == results[0].bars), "n = {n} seed {seed}");
+            // Pruning changes the columns, not the pairs: the same additions, fewer keys.
+            let (full, pruned) = (results[0].stats, results[7].stats);
+            assert_eq!(full.column_additions, pruned.column_additions);
+            assert_eq!(full.triangles, pruned.triangles);
+            assert!(pruned.merged_entries < full.merged_entries, "{full:?} {pruned:?}");
         }
     }
 
