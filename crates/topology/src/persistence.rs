@@ -294,7 +294,7 @@ pub struct Workspace {
     fwd: Vec<u32>,
     words: usize,
     bits: Vec<u64>,
-    arc_at: Vec<u32>,
+    rank_at: Vec<u32>,
     fill: Vec<u32>,
     packed: Vec<u64>,
     nbr: Vec<u32>,
@@ -583,17 +583,21 @@ impl Workspace {
         }
         self.words = 0;
         self.bits.clear();
-        self.arc_at.clear();
-        if n <= self.tuning.bitset_max_nodes {
+        self.rank_at.clear();
+        let max_degree = (0..n).map(|v| self.start[v + 1] - self.start[v]).max().unwrap_or(0);
+        // (The packed table needs ranks below 2^24 and positions below 256: always so
+        // for the default size limit.)
+        if n <= self.tuning.bitset_max_nodes && m < 1 << 24 && max_degree < 256 {
             let words = n.div_ceil(64);
             self.words = words;
             self.bits.resize(n * words, 0);
-            self.arc_at.resize(n * n, NONE);
+            self.rank_at.resize(n * n, NONE);
             for u in 0..n {
-                for a in self.start[u] as usize..self.start[u + 1] as usize {
+                let s = self.start[u] as usize;
+                for a in s..self.start[u + 1] as usize {
                     let x = self.nbr[a] as usize;
                     self.bits[u * words + x / 64] |= 1 << (x % 64);
-                    self.arc_at[u * n + x] = a as u32;
+                    self.rank_at[u * n + x] = self.arank[a] << 8 | (a - s) as u32;
                 }
             }
         }
@@ -677,7 +681,7 @@ impl Workspace {
             }
         };
         if self.words > 0 {
-            let (words, bits, arc_at) = (self.words, &self.bits[..], &self.arc_at[..]);
+            let (words, bits, rank_at) = (self.words, &self.bits[..], &self.rank_at[..]);
             for u in 0..n {
                 for a in fwd[u] as usize..start[u + 1] as usize {
                     let v = nbr[a] as usize;
@@ -691,7 +695,9 @@ impl Workspace {
                             let x = w * 64 + common.trailing_zeros() as usize;
                             common &= common - 1;
                             triangles += 1;
-                            let (arc, mid) = latest(a, arc_at[u * n + x] as usize, arc_at[v * n + x] as usize);
+                            let (c, b) = (rank_at[u * n + x] & 255, rank_at[v * n + x] & 255);
+                            let (c, b) = (start[u] as usize + c as usize, start[v] as usize + b as usize);
+                            let (arc, mid) = latest(a, c, b);
                             best[arc] = best[arc].min(mid);
                         }
                     }
@@ -850,14 +856,14 @@ impl Workspace {
         mid_of.clear();
         mid_of.resize(n, [NONE; 3]);
         let mut low = std::mem::take(&mut self.low);
-        let Self { row_bits, pmask, slots, lends, forest, start, arc_at, arank, .. } = self;
+        let Self { row_bits, pmask, slots, lends, forest, start, rank_at, .. } = self;
         let mut triangles = 0u64;
         let mut apices = vec![0u64; words];
         for h in 0..m {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
             if !forest[h] {
-                let (sp, sq) = (start[p], start[q]);
+                let (sp, sq) = (start[p] as usize, start[q] as usize);
                 low.clear();
                 for w in 0..words {
                     let mut c = row_bits[p * words + w] & row_bits[q * words + w];
@@ -865,16 +871,16 @@ impl Workspace {
                     while c != 0 {
                         let x = w * 64 + c.trailing_zeros() as usize;
                         c &= c - 1;
-                        let (a, b) = (arc_at[p * n + x], arc_at[q * n + x]);
-                        let mid = arank[a as usize].max(arank[b as usize]);
+                        let (a, b) = (rank_at[p * n + x], rank_at[q * n + x]);
+                        let mid = (a >> 8).max(b >> 8);
                         mid_of[x][0] = mid;
-                        low.push((mid, x as u32, a - sp, b - sq));
+                        low.push((mid, x as u32, a & 255, b & 255));
                     }
                 }
                 triangles += low.len() as u64;
                 if let Some(first) = low.iter().map(|t| t.0).min() {
                     slots[h].apparent = first;
-                    let (pq, qp) = (arc_at[p * n + q] as usize, arc_at[q * n + p] as usize);
+                    let (pq, qp) = (sp + (rank_at[p * n + q] & 255) as usize, sq + (rank_at[q * n + p] & 255) as usize);
                     for &(mid, xj, at_p, at_q) in low.iter() {
                         if at_p >= 64 && at_q >= 64 {
                             continue;
@@ -950,8 +956,8 @@ impl Workspace {
     /// The arc from `p` to `q`, if they are adjacent.
     fn arc(&self, p: u32, q: u32) -> Option<usize> {
         if self.words > 0 {
-            let a = self.arc_at[p as usize * (self.start.len() - 1) + q as usize];
-            return (a != NONE).then_some(a as usize);
+            let a = self.rank_at[p as usize * (self.start.len() - 1) + q as usize];
+            return (a != NONE).then_some(self.start[p as usize] as usize + (a & 255) as usize);
         }
         let (s, e) = (self.start[p as usize] as usize, self.start[p as usize + 1] as usize);
         self.nbr[s..e].binary_search(&q).ok().map(|k| s + k)
@@ -976,35 +982,41 @@ impl Workspace {
             (su, sv)
         };
         let (v_at, u_at) = (uv - su, vu - sv);
-        // The triangle {u, v, x} with arcs a = u → x and b = v → x.
-        let mut emit = |a: usize, b: usize| {
-            let (ru, rv) = (self.arank[a], self.arank[b]);
+        // The key of triangle {u, v, x} from the ranks of u–x and v–x and the positions
+        // of x in the rows of u and v, and whether it is kept (not pruned).
+        let triangle = |ru: u32, rv: u32, x_in_u: usize, x_in_v: usize| {
             let (hi, mid) = max_mid(r, ru, rv);
-            if prune {
+            let keep = !prune || {
                 // The latest edge's arc out of u or v, and the apex's position in its row.
                 let (arc, bit) = if hi == r {
-                    (uv, a - su)
+                    (uv, x_in_u)
                 } else if hi == ru {
-                    (a, v_at)
+                    (su + x_in_u, v_at)
                 } else {
-                    (b, u_at)
+                    (sv + x_in_v, u_at)
                 };
-                if bit < 64 && self.pmask[arc] >> bit & 1 == 1 {
-                    return;
-                }
-            }
-            out.push(key(hi, mid));
+                bit >= 64 || self.pmask[arc] >> bit & 1 == 0
+            };
+            (key(hi, mid), keep)
         };
         if self.words > 0 {
+            // Written every time, kept unless pruned (no branch to mispredict).
             let (n, words) = (self.start.len() - 1, self.words);
+            let base = out.len();
+            out.resize(base + (self.start[u + 1] as usize - su).min(self.start[v + 1] as usize - sv), 0);
+            let mut len = base;
             for w in 0..words {
                 let mut common = self.bits[u * words + w] & self.bits[v * words + w];
                 while common != 0 {
                     let x = w * 64 + common.trailing_zeros() as usize;
                     common &= common - 1;
-                    emit(self.arc_at[u * n + x] as usize, self.arc_at[v * n + x] as usize);
+                    let (a, b) = (self.rank_at[u * n + x], self.rank_at[v * n + x]);
+                    let (t, keep) = triangle(a >> 8, b >> 8, (a & 255) as usize, (b & 255) as usize);
+                    out[len] = t;
+                    len += keep as usize;
                 }
             }
+            out.truncate(len);
             return;
         }
         let (mut a, ea) = (su, self.start[u + 1] as usize);
@@ -1012,7 +1024,10 @@ impl Workspace {
         while a < ea && b < eb {
             let (x, y) = (self.nbr[a], self.nbr[b]);
             if x == y {
-                emit(a, b);
+                let (t, keep) = triangle(self.arank[a], self.arank[b], a - su, b - sv);
+                if keep {
+                    out.push(t);
+                }
             }
             a += (x <= y) as usize;
             b += (y <= x) as usize;
