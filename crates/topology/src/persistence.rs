@@ -34,11 +34,23 @@
 //!    an *apparent pair* with the earliest proposer (zero length: both enter at that edge's
 //!    weight). One pass, no reduction; the proposals are kept per arc of the two rows being
 //!    merged (in cache) and moved to the edges at the end.
+//!
+//!    Graphs of at most 1,024 nodes take another pass instead, over the edges in rank
+//!    order, which also finds *positive triangles*: the lower triangles of edge h (those
+//!    whose latest edge it is, the first of them h's apparent partner) are the common
+//!    neighbours of its ends in the graph of the earlier edges, and the j-th of them is
+//!    the latest facet of a tetrahedron whose other facets are all earlier whenever its
+//!    apex is joined by an earlier edge to an earlier one's. Such a triangle's boundary
+//!    already bounds, so it kills no H1 class and is never a pivot: its row is left out of
+//!    every column (a reduction only looks at a column's smallest key, which a triangle
+//!    that never becomes a pivot never is), which changes no pairing and makes the columns
+//!    three to four times shorter on the benchmark graphs.
 //! 4. The other edges' coboundary columns are reduced in cohomology (Ripser's
 //!    anti-transposed reduction), from the latest edge to the earliest. A column whose
 //!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
 //!    Otherwise the working column is a sorted vector of triangle keys, and an addition is
-//!    one merge that drops the keys present twice; a working column longer than 256 keys
+//!    one merge that drops the keys present twice (galloping through the longer column
+//!    when one is at least 8 times the other); a working column longer than 256 keys
 //!    is finished with a radix heap instead (an addition then costs the added column's
 //!    length, not the working column's). An apparent
 //!    edge's coboundary is enumerated from the adjacency rows the first time it is added,
@@ -70,9 +82,13 @@ const GALLOP_RATIO: usize = 8;
 const BITSET_MAX_NODES: usize = 256;
 
 /// Graphs with at most this many nodes get [`Workspace::rank_pass`] (a bit row per node
-/// for the edges seen so far: 512 KiB at this size) and columns without their provably
+/// for the edges seen so far: 128 KiB at this size) and columns without their provably
 /// positive triangles; larger ones the triangle pass of [`Workspace::apparent_pairs`].
-const PRUNE_MAX_NODES: usize = 2048;
+/// The pass costs more than the triangle pass, and more so as the bit rows outgrow the
+/// caches; with uniform weights the shorter columns repay it at every size timed (N =
+/// 2,000: 50 -> 37 ms), with smooth weights only up to about this size (N = 1,000:
+/// unchanged; N = 2,000: 12 -> 18 ms; `persistence_phases`, both builds alternated).
+const PRUNE_MAX_NODES: usize = 1024;
 
 /// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
 /// in cache whatever their order).
@@ -751,7 +767,7 @@ impl Workspace {
     }
 
     /// The apparent pairs and the positive triangles, edge by edge in filtration order,
-    /// for graphs of at most 2,048 nodes (instead of [`Workspace::apparent_pairs`]).
+    /// for graphs of at most 1,024 nodes (instead of [`Workspace::apparent_pairs`]).
     ///
     /// The *lower triangles* of edge h = {p, q} are those whose latest edge it is: the
     /// common neighbours x of p and q in the graph of the edges before h, found by marking
@@ -964,7 +980,7 @@ impl Workspace {
     }
 
     /// Pushes the keys of the triangles containing edge `r`, leaving out those that
-    /// [`Workspace::rank_pass`] found positive (graphs of at most 2,048 nodes). A positive
+    /// [`Workspace::rank_pass`] found positive (graphs of at most 1,024 nodes). A positive
     /// triangle is never a pivot, so leaving its row out of every column changes no
     /// pairing: a reduction only ever looks at a column's smallest key, and a key that is
     /// nobody's pivot is never that key while the column is being reduced (it would
