@@ -861,20 +861,17 @@ impl Workspace {
         self.record_apparent(d, opt);
     }
 
-    /// [`Workspace::rank_pass`] for graphs with bit rows (at most 256 nodes by default): the lower
-    /// apices of h are the AND of the bit rows of its ends (the edges before h), their
-    /// ranks come from the arc table, and an apex is joined to an earlier one if the AND
-    /// of its bit row with the apices holds one with a smaller middle rank.
+    /// [`Workspace::rank_pass`] for graphs with bit rows (at most 256 nodes by default):
+    /// the lower apices of h are the AND of the bit rows of its ends (the edges before h),
+    /// their ranks come from the packed table; taken in filtration order, an apex is joined
+    /// to an earlier one if its bit row meets the bits of the apices before it.
     fn rank_pass_bits(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
         let words = self.words;
-        let mut mid_of = std::mem::take(&mut self.seen);
-        mid_of.clear();
-        mid_of.resize(n, [NONE; 3]);
         let mut low = std::mem::take(&mut self.low);
         let Self { row_bits, pmask, slots, lends, forest, start, rank_at, .. } = self;
         let mut triangles = 0u64;
-        let mut apices = vec![0u64; words];
+        let mut earlier = vec![0u64; words];
         for h in 0..m {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
@@ -883,38 +880,24 @@ impl Workspace {
                 low.clear();
                 for w in 0..words {
                     let mut c = row_bits[p * words + w] & row_bits[q * words + w];
-                    apices[w] = c;
                     while c != 0 {
                         let x = w * 64 + c.trailing_zeros() as usize;
                         c &= c - 1;
                         let (a, b) = (rank_at[p * n + x], rank_at[q * n + x]);
-                        let mid = (a >> 8).max(b >> 8);
-                        mid_of[x][0] = mid;
-                        low.push((mid, x as u32, a & 255, b & 255));
+                        low.push(((a >> 8).max(b >> 8), x as u32, a & 255, b & 255));
                     }
                 }
                 triangles += low.len() as u64;
-                if let Some(first) = low.iter().map(|t| t.0).min() {
-                    slots[h].apparent = first;
+                if !low.is_empty() {
+                    // In filtration order; `earlier` holds the apices before the current one.
+                    low.sort_unstable_by_key(|t| t.0);
+                    slots[h].apparent = low[0].0;
                     let (pq, qp) = (sp + (rank_at[p * n + q] & 255) as usize, sq + (rank_at[q * n + p] & 255) as usize);
-                    for &(mid, xj, at_p, at_q) in low.iter() {
-                        if at_p >= 64 && at_q >= 64 {
-                            continue;
-                        }
-                        let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
-                        let mut joined = false;
-                        'words: for w in 0..words {
-                            let mut c = row[w] & apices[w];
-                            while c != 0 {
-                                let xi = w * 64 + c.trailing_zeros() as usize;
-                                c &= c - 1;
-                                if mid_of[xi][0] < mid {
-                                    joined = true;
-                                    break 'words;
-                                }
-                            }
-                        }
-                        if joined {
+                    earlier.fill(0);
+                    for &(_, xj, at_p, at_q) in low.iter() {
+                        let xj = xj as usize;
+                        let row = &row_bits[xj * words..(xj + 1) * words];
+                        if row.iter().zip(&earlier).any(|(r, e)| r & e != 0) {
                             if at_p < 64 {
                                 pmask[pq] |= 1 << at_p;
                             }
@@ -922,6 +905,7 @@ impl Workspace {
                                 pmask[qp] |= 1 << at_q;
                             }
                         }
+                        earlier[xj / 64] |= 1 << (xj % 64);
                     }
                 }
             }
@@ -929,7 +913,6 @@ impl Workspace {
             row_bits[q * words + p / 64] |= 1 << (p % 64);
         }
         self.low = low;
-        self.seen = mid_of;
         d.stats.triangles = triangles;
         self.record_apparent(d, opt);
     }
