@@ -36,7 +36,7 @@
 //!   a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
-//! * **Triangles by marks**: one pass enumerates each triangle once (u < v < x) from rows
+//! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each triangle once (u < v < x) from rows
 //!   built by one scatter and a sort per row: the upper neighbours of u are marked with
 //!   their arc, and each marked upper neighbour of an upper neighbour v closes a triangle
 //!   (one row read per arc instead of a merge of two).
@@ -45,9 +45,25 @@
 //!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
 //!   all H1 pairs and need no column at all. The proposals are kept per arc of the two
 //!   rows being read (in cache) and moved to the edges once at the end.
+//! * **Positive triangles left out of the columns** (graphs of at most 1,024 nodes,
+//!   where the bit rows below fit in cache). A triangle that is the latest facet of a
+//!   tetrahedron whose other three facets came earlier has a boundary that already
+//!   bounds: it kills no H1 class, so it is never a pivot, and since a reduction only
+//!   ever looks at a column's smallest key, its row can be dropped from every column
+//!   without changing any pairing (the reduction does the same additions). A pass over
+//!   the edges in rank order replaces the triangle pass: the *lower triangles* of edge
+//!   h (those whose latest edge it is) are the common neighbours of its ends among the
+//!   edges before h (bit rows AND-ed for at most 256 nodes, rank-ordered row prefixes
+//!   marked and scanned above that); the first of them in filtration order is h's
+//!   apparent partner, and a later one is positive when its apex is joined, by an edge
+//!   before h, to the apex of an earlier one (a bit row per node holds the edges before
+//!   h). The verdicts sit in a 64-bit mask per arc, read beside the arc's rank when a
+//!   coboundary is enumerated. On the benchmark graphs this removes 70–80 % of the keys
+//!   merged (N = 1,000 uniform: 545,361 → 155,003, with the same 13,068 additions).
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
-//!   is reduced. The working column is a sorted vector and an addition one merge mod 2;
+//!   is reduced. The working column is a sorted vector and an addition one merge mod 2
+//!   (galloping through the longer column when it is at least 8 times the other);
 //!   past 256 keys (the essential and long-lived classes) the column moves to a radix heap
 //!   (the keys pushed never fall below the last pivot, so a monotone queue suffices and
 //!   cancellation is the parity of its lowest bucket). The coboundary of an apparent edge
@@ -68,6 +84,13 @@
 //! * Dimension-2 columns: H2 is not needed, and H1 deaths come from the edge columns.
 //! * A homology (twist) reduction: on flag complexes the cohomology route with apparent
 //!   pairs leaves far fewer columns (Bauer 2021, §4).
+//! * Positive-triangle pruning above 1,024 nodes: the test needs the edges among the
+//!   lower apices of every edge, and with a bit row per node (n²/8 bytes) or a
+//!   per-vertex matrix of the edges among its neighbours it cost more than the shorter
+//!   columns saved for smooth weights (N = 2,000 smooth: 12 → 18 ms with the bit rows;
+//!   N = 20,000: the per-vertex matrix pass took 250 ms against the triangle pass's 42).
+//!   Uniform weights would gain (N = 2,000: 50 → 37 ms; N = 20,000 reduction 425 → 279
+//!   ms with the slow pass), so a cheaper test is the next step for large graphs.
 //! * Edge collapses or graph sparsification (Boissonnat–Pritam): they change which edges
 //!   are paired, and the loss needs the actual birth and death edges.
 //! * Approximate or truncated persistence: the crate is exact; ties are broken by a fixed
