@@ -109,54 +109,62 @@
 //! (`time.process_time()`), median of 3 runs (1 at N = 100,000). One script,
 //! `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours and the
 //! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
-//! again) on a shared 2-core box with a load average of 4 to 5 from other builds and
-//! benchmarks, so every number is inflated and noisy (±15 % between repeats).
+//! again). Box: 2-core AMD EPYC (Zen 3) VM, which ran about 1.6× slower than earlier the
+//! same day during this table (the old build's N = 120 smooth took 0.50 ms at the start
+//! and 0.84 ms then), so every number is inflated, ours and the references alike, and
+//! noisy (±15 % between repeats; the kernel here counts CPU time in 4 ms ticks, hence
+//! round medians such as 16.000).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.56 | 4.6 | 6.6 | 8.1× | 1.73 | 11.8 | 7.3 | 4.2× (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 5.3 | 19.4 | 47 | 3.7× | 20.3 | 148 | 71 | 3.5× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 111 | 451 | 2,175 | 4.0× | 393 | 1,974 | 2,659 | 5.0× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 649 | 3,925 | 17,630 | 6.0× | 2,553 | 13,618 | 21,474 | 5.3× |
+//! | 120 | 1,617 | 8,221 | 0.65 | 5.6 | 6.3 | 8.6× | 1.19 | 13.9 | 10.6 | 8.9× (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 5.4 | 24.1 | 69 | 4.5× | 13.6 | 187 | 111 | 8.2× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 150 | 844 | 3,884 | 5.6× | 602 | 3,166 | 4,647 | 5.3× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 1,024 | 4,212 | 23,876 | 4.1× | 2,974 | 15,619 | 24,528 | 5.3× |
 //!
-//! **The 10× target is not met** (3.5–8.1× over the fastest reference). Every diagram
+//! **The 10× target is not met** (4.1–8.9× over the fastest reference). Every diagram
 //! matched: GUDHI's exactly (largest difference 0 in every dimension, essential and
 //! finite bars apart), giotto-ph's within its float32 rounding (at most 3e-8), and
 //! `--example persistence_phases` (a hash of every bar's creator, destroyer, values and
-//! edges, with and without the zero-length bars) gave the same 16 hashes before and after
-//! this session's changes.
+//! edges, with and without the zero-length bars) gave the same hashes for N = 120, 1,000
+//! and 20,000, both kinds, before and after the pruning (and for every tuning in the unit
+//! test that forces each path).
 //!
-//! This session's changes (the coboundary cache, the 32-byte slots with the edge's ends,
-//! the next-pivot prefetch, the high-half radix sort, the marked triangle pass), against
-//! the previous build, both `persistence_cputime` binaries run alternately three times
-//! (median of the three): N = 120 smooth 0.61 → 0.52 ms, uniform 1.50 → 1.45; N = 1,000
-//! 4.85 → 4.00, 19.9 → 18.0; N = 20,000 135 → 112, 494 → 425; N = 100,000 876 → 722,
-//! 2,898 → 2,559 ms, i.e. 1.03–1.21× (the earlier table's numbers were taken on a less
-//! loaded box and are lower than this session's previous-build runs).
+//! The pruning of positive triangles, the rank-order pass and the galloping merges,
+//! against the build before them, both `persistence_cputime` binaries run alternately
+//! three times in the same slow period (median of the three): N = 120 smooth 0.85 → 0.64
+//! ms, uniform 2.29 → 1.14; N = 1,000 smooth 6.9 → 7.3 (wall-clock minima of
+//! `persistence_phases`, alternated six times: 5.0–6.6 against 6.7–7.0, so about 6 %
+//! slower; when the box was quiet 4.17–4.22 against 4.01–4.09), uniform 31.8 → 18.0; N =
+//! 20,000 and 100,000 unchanged (0.97–1.01×: the pruning is off there). On the quiet box
+//! (`persistence_phases`, sum of per-phase minima): N = 120 smooth 0.50 → 0.42 ms, uniform
+//! 1.37 → 0.79; N = 1,000 uniform 17.0 → 10.2.
+
+//! Where the time goes (`--example persistence_phases`, wall clock, minimum of 10, quiet
+//! box): N = 120 smooth load 0.08 ms, H0 0.01, the rank-order pass 0.20, the reduction
+//! 0.13 (uniform: pass 0.22, reduction 0.46–0.50); N = 1,000 smooth load 0.71, pass 2.0,
+//! reduction 1.2 (uniform: 2.7 and 6.7); N = 20,000 smooth load 25, triangle pass 29,
+//! reduction 42 (uniform reduction 275; there the merges and the heap take 39 % of the
+//! samples, the heap's final sorts 16 %, coboundary enumeration 11 %, pivot lookups 7 %).
+//! With the pruning the reduction at N = 1,000 uniform merges 155,003 keys instead of
+//! 545,361, and the rank-order pass becomes the largest step for small graphs.
 //!
-//! Where the time goes (`--example persistence_phases`, wall clock, min of 3, same load):
-//! at N = 100,000 smooth, load (sort, labels, rows) 0.25 s, the triangle pass 0.17 s,
-//! the reduction 0.35 s of 0.78; with uniform weights the reduction dominates (2.2 of 2.6
-//! s: 212,580 columns, 134,827 of them reduced with 1.07 million additions; 18,700 go to
-//! the radix heap and account for 461,000 of the additions, 23 million pushed keys and a
-//! final sort of 24 million keys; at N = 100,000 smooth 181,000 of the 203,000 apparent
-//! additions are the first of their edge, so the cache helps the uniform case only). A
-//! sampling profile (`perf record`) of the uniform case: the merges and the heap 36 %, the
-//! pivot-slot lookups 13 % (cache misses), cofacet enumeration 13 %, sorts 11 % (mostly
-//! the heap's final sort), the triangle pass 6.5 %. At N = 120 smooth two thirds of the
-//! additions (354 of 524) go to the two essential torus columns.
-//!
-//! Tried and left out (each timed against the committed build, alternately, on this
-//! box): a larger heap switch (1,024 keys: slower at N = 20,000 uniform); leaving
-//! heap-finished columns unsorted until first added (two thirds of them are added later;
-//! N = 120 uniform 1.33 → 1.29 ms, N = 20,000 uniform 407 → 423 ms: no gain beyond the
-//! noise); prefetching the adjacency rows of the next columns' ends (N = 20,000 uniform
-//! 380–400 → 425–430 ms, N = 100,000 unchanged). Next steps, not done: fewer heap
-//! columns, or cheaper ones (their stored reduced columns average 630 keys and make the
-//! columns they are added to long; storing them as the list of added columns, as Ripser
-//! does, would trade the final sort for re-enumeration), a shorter route to the
-//! essential classes, and one scatter fewer in the load step (the breadth-first labels
-//! and the rows each build their own adjacency).
+//! Tried and left out (each timed against the committed build, alternately): finding each
+//! edge's apparent partner by walking the rank-ordered rows of its ends until their first
+//! common neighbour, instead of the triangle pass (11–16 steps per edge, no fewer than the
+//! pass; N = 20,000 smooth 99 → 105–118 ms); computing the positive triangles of an edge
+//! lazily when a coboundary first meets it (N = 20,000 smooth 111 → 198 ms); a mark array
+//! instead of the row merge in the coboundary enumeration (N = 20,000 reduction 46–48 →
+//! 53–54 ms); a heap switch at 32, 64 or 128 keys now that the columns are shorter (all
+//! slower than 256 at N = 120 and 1,000); galloping from a ratio of 4, 16 or 32 instead of
+//! 8 (alike). From earlier sessions: a heap switch at 1,024 keys; heap-finished columns
+//! stored unsorted; prefetching the next columns' rows; draining the heap by repeated
+//! pops; a branch-free latest-edge select in the triangle pass; merges only, no heap (all
+//! slower or no gain). Next steps, not done: a positive-triangle test cheap enough for
+//! large graphs (the uniform case would gain most there), Ripser's representation of the
+//! heap-finished columns (the added columns instead of the reduced one), and one scatter
+//! fewer in the load step (the breadth-first labels and the rows each build their own
+//! adjacency).
 //!
 //! # Crates
 //!
