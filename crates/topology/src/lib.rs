@@ -31,7 +31,7 @@
 //!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
 //!   bar names input ids, so the diagram is unchanged (a unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
-//!   adjacency also as bit rows and an n × n table of arcs, so common neighbours (the
+//!   adjacency also as bit rows and an n × n table of each arc's rank and row position, so common neighbours (the
 //!   triangles of the pass below, the coboundaries enumerated in the reduction) come from
 //!   a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
@@ -58,7 +58,7 @@
 //!   apparent partner, and a later one is positive when its apex is joined, by an edge
 //!   before h, to the apex of an earlier one (a bit row per node holds the edges before
 //!   h). The verdicts sit in a 64-bit mask per arc, read beside the arc's rank when a
-//!   coboundary is enumerated. On the benchmark graphs this removes 70–80 % of the keys
+//!   coboundary is enumerated. On the benchmark graphs this removes 69–80 % of the keys
 //!   merged (N = 1,000 uniform: 545,361 → 155,003, with the same 13,068 additions).
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
@@ -112,7 +112,7 @@
 //! again). Box: 2-core AMD EPYC (Zen 3) VM, which ran about 1.6× slower than earlier the
 //! same day during this table (the old build's N = 120 smooth took 0.50 ms at the start
 //! and 0.84 ms then), so every number is inflated, ours and the references alike, and
-//! noisy (±15 % between repeats; the kernel here counts CPU time in 4 ms ticks, hence
+//! noisy (±15 % between repeats; on-CPU time here advanced in 4 ms steps, hence
 //! round medians such as 16.000).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
@@ -156,7 +156,7 @@
 //! lazily when a coboundary first meets it (N = 20,000 smooth 111 → 198 ms); a mark array
 //! instead of the row merge in the coboundary enumeration (N = 20,000 reduction 46–48 →
 //! 53–54 ms); a heap switch at 32, 64 or 128 keys now that the columns are shorter (all
-//! slower than 256 at N = 120 and 1,000); galloping from a ratio of 4, 16 or 32 instead of
+//! slower than 256 at N = 120, none faster at N = 1,000); galloping from a ratio of 4, 16 or 32 instead of
 //! 8 (alike). From earlier sessions: a heap switch at 1,024 keys; heap-finished columns
 //! stored unsorted; prefetching the next columns' rows; draining the heap by repeated
 //! pops; a branch-free latest-edge select in the triangle pass; merges only, no heap (all

@@ -77,7 +77,8 @@ const HEAP_SWITCH_LEN: usize = 256;
 const GALLOP_RATIO: usize = 8;
 
 /// Graphs with at most this many nodes also get their adjacency as bit rows and a dense
-/// node-pair table of arcs (n² entries, 256 KiB at this size), so that common neighbours
+/// node-pair table of each arc's rank and row position (n² entries, 256 KiB at this
+/// size), so that common neighbours
 /// are found by a word-wise AND instead of a merge of two rows.
 const BITSET_MAX_NODES: usize = 256;
 
@@ -86,8 +87,9 @@ const BITSET_MAX_NODES: usize = 256;
 /// positive triangles; larger ones the triangle pass of [`Workspace::apparent_pairs`].
 /// The pass costs more than the triangle pass, and more so as the bit rows outgrow the
 /// caches; with uniform weights the shorter columns repay it at every size timed (N =
-/// 2,000: 50 -> 37 ms), with smooth weights only up to about this size (N = 1,000:
-/// unchanged; N = 2,000: 12 -> 18 ms; `persistence_phases`, both builds alternated).
+/// 2,000: 49.6-54.3 -> 36.9-40.7 ms), with smooth weights only up to about this size
+/// (N = 1,000: alike; N = 2,000: 11.7-12.8 -> 17.5-18.6 ms; `persistence_phases`, builds
+/// without and with pruning at that size run twice each, alternately).
 const PRUNE_MAX_NODES: usize = 1024;
 
 /// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
@@ -334,6 +336,8 @@ pub struct Workspace {
     by_rank: Vec<[u32; 3]>,
     row_bits: Vec<u64>,
     seen: Vec<[u32; 3]>,
+    earlier: Vec<u64>,
+    max_degree: usize,
 }
 
 impl std::fmt::Debug for Workspace {
@@ -600,7 +604,8 @@ impl Workspace {
         self.words = 0;
         self.bits.clear();
         self.rank_at.clear();
-        let max_degree = (0..n).map(|v| self.start[v + 1] - self.start[v]).max().unwrap_or(0);
+        self.max_degree = (0..n).map(|v| self.start[v + 1] - self.start[v]).max().unwrap_or(0) as usize;
+        let max_degree = self.max_degree;
         // (The packed table needs ranks below 2^24 and positions below 256: always so
         // for the default size limit.)
         if n <= self.tuning.bitset_max_nodes && m < 1 << 24 && max_degree < 256 {
@@ -787,16 +792,15 @@ impl Workspace {
         self.pmask.resize(self.nbr.len(), 0);
         self.row_bits.clear();
         self.row_bits.resize(n * words, 0);
-        self.seen.clear();
-        self.seen.resize(n, [NONE; 3]);
         if self.words > 0 {
             self.rank_pass_bits(d, opt);
             return;
         }
-        let max_degree = (0..n).map(|v| self.start[v + 1] - self.start[v]).max().unwrap_or(0) as usize;
+        self.seen.clear();
+        self.seen.resize(n, [NONE; 3]);
         let mut low = std::mem::take(&mut self.low);
         low.clear();
-        low.resize(max_degree, (0, 0, 0, 0));
+        low.resize(self.max_degree, (0, 0, 0, 0));
         let Self { by_rank, seen, row_bits, pmask, slots, lends, forest, start, .. } = self;
         let mut triangles = 0u64;
         for h in 0..m {
@@ -869,9 +873,11 @@ impl Workspace {
         let (n, m) = (d.nodes, self.ends.len());
         let words = self.words;
         let mut low = std::mem::take(&mut self.low);
+        let mut earlier = std::mem::take(&mut self.earlier);
+        earlier.clear();
+        earlier.resize(words, 0);
         let Self { row_bits, pmask, slots, lends, forest, start, rank_at, .. } = self;
         let mut triangles = 0u64;
-        let mut earlier = vec![0u64; words];
         for h in 0..m {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
@@ -913,6 +919,7 @@ impl Workspace {
             row_bits[q * words + p / 64] |= 1 << (p % 64);
         }
         self.low = low;
+        self.earlier = earlier;
         d.stats.triangles = triangles;
         self.record_apparent(d, opt);
     }
@@ -1501,14 +1508,9 @@ mod tests {
                 v
             };
             let (a, b) = (set(la), set(lb));
-            let expected: Vec<u64> = a
-                .iter()
-                .filter(|x| b.binary_search(x).is_err())
-                .chain(b.iter().filter(|x| a.binary_search(x).is_err()))
-                .copied()
-                .collect::<std::collections::BTreeSet<_>>()
-                .into_iter()
-                .collect();
+            let (sa, sb): (std::collections::BTreeSet<u64>, std::collections::BTreeSet<u64>) =
+                (a.iter().copied().collect(), b.iter().copied().collect());
+            let expected: Vec<u64> = sa.symmetric_difference(&sb).copied().collect();
             merge_mod2(&a, &b, &mut out);
             assert_eq!(out, expected, "lengths {la}, {lb}");
         }
