@@ -23,9 +23,12 @@
 //! dimension ≤ 2 of a flag complex given as a graph):
 //!
 //! * **Radix sort of the edges** (stable, 11-bit digits on the high 32 bits of the
-//!   weight's bits only, digits on which all keys agree skipped: two or three passes),
-//!   then a stable sort of each run of equal high halves (short for real weights), so
-//!   equal weights stay in edge-id order.
+//!   weight's bits only, digits on which all keys agree skipped: two or three passes,
+//!   moving 8-byte items of those 32 bits and the edge id), then a sort of each run of
+//!   equal high halves by the whole key and id (short runs for real weights), so equal
+//!   weights stay in edge-id order. The adjacency rows come out sorted by neighbour from
+//!   two scatters, no sort: the arcs by source, then each row's arcs reversed into their
+//!   targets' rows in order of source.
 //! * **Vertex labels in breadth-first order** for graphs of at least 4,096 nodes: the
 //!   adjacency rows merged together then lie close in memory (the benchmark graphs number
 //!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
@@ -36,8 +39,7 @@
 //!   a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
-//! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each triangle once (u < v < x) from rows
-//!   built by one scatter and a sort per row: the upper neighbours of u are marked with
+//! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
 //!   their arc, and each marked upper neighbour of an upper neighbour v closes a triangle
 //!   (one row read per arc instead of a merge of two).
 //! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest

@@ -21,8 +21,9 @@
 //!    id order). Graphs of at least 4,096 nodes get internal vertex labels in breadth-first
 //!    order, so that the rows merged together lie close in memory (pairings depend only on
 //!    edge ranks; every bar names input ids). Build the adjacency rows, sorted by
-//!    neighbour, by one scatter and a sort per row; duplicates show up as equal neighbours
-//!    in a row.
+//!    neighbour, by two scatters (the arcs by source in rank order, then each row's arcs
+//!    reversed into their targets' rows, which receive their neighbours in increasing
+//!    order); duplicates show up as equal neighbours in a row.
 //! 2. H0 by Kruskal: a union-find over the edges in rank order; an edge joining two
 //!    components kills the younger one (the component whose oldest vertex has the larger
 //!    id: the elder rule, exactly what the standard reduction pairs). These forest edges are
@@ -300,8 +301,9 @@ impl Default for Tuning {
 #[derive(Default)]
 pub struct Workspace {
     tuning: Tuning,
-    sort: Vec<(u64, u32)>,
-    sort_tmp: Vec<(u64, u32)>,
+    sort: Vec<u64>,
+    sort_tmp: Vec<u64>,
+    counts: Vec<u32>,
     rank_edge: Vec<u32>,
     ends: Vec<[u32; 2]>,
     wr: Vec<f64>,
@@ -332,7 +334,6 @@ pub struct Workspace {
     mark: Vec<u32>,
     pmask: Vec<u64>,
     low: Vec<(u32, u32, u32, u32)>,
-    rank_packed: Vec<u64>,
     by_rank: Vec<[u32; 3]>,
     row_bits: Vec<u64>,
     seen: Vec<[u32; 3]>,
@@ -426,7 +427,6 @@ impl Workspace {
         if m > limit / 2 {
             return Err(Error::TooLarge { what: "edges", value: m, limit: limit / 2 });
         }
-        self.sort.clear();
         for k in 0..m {
             let (a, b) = (g.i[k], g.j[k]);
             for node in [a, b] {
@@ -444,21 +444,20 @@ impl Workspace {
             if !(0.0..=1.0).contains(&w) {
                 return Err(Error::BadWeight { edge: k, value: w, limit: "is outside the filtration range [0, 1]" });
             }
-            // `+ 0.0` turns −0.0 into +0.0, so the bit pattern is monotone in the value.
-            let bits = (w + 0.0).to_bits();
-            self.sort.push((!bits, k as u32));
         }
-        // Stable by key, and the edges were pushed in id order: ties stay in id order.
-        radix_sort(&mut self.sort, &mut self.sort_tmp);
+        // Largest weight first: the key is the negated bit pattern (`+ 0.0` turns −0.0
+        // into +0.0, so the pattern is monotone in the value); ties in id order.
+        sort_ids(m, |k| !(g.w[k] + 0.0).to_bits(), &mut self.sort, &mut self.sort_tmp, &mut self.counts);
 
         self.rank_edge.clear();
         self.ends.clear();
         self.wr.clear();
-        for &(bits, k) in &self.sort {
-            let (a, b) = (g.i[k as usize], g.j[k as usize]);
-            self.rank_edge.push(k);
+        for &x in &self.sort {
+            let k = x as u32 as usize;
+            let (a, b) = (g.i[k], g.j[k]);
+            self.rank_edge.push(k as u32);
             self.ends.push([a.min(b), a.max(b)]);
-            self.wr.push(f64::from_bits(!bits));
+            self.wr.push(g.w[k] + 0.0);
         }
         let n = g.nodes;
         let relabel = n >= self.tuning.relabel_min_nodes;
@@ -537,8 +536,7 @@ impl Workspace {
     fn build_rows(&mut self, n: usize) -> Result<()> {
         let m = self.lends.len();
         row_starts(&mut self.start, &self.lends, n);
-        // One scatter by source of (target, rank) packed in a u64, then each row sorted
-        // by target: a single pass of scattered writes, the sorts stay in cache.
+        // One scatter by source of (target, rank) packed in a u64, in rank order.
         let arcs = 2 * m;
         self.packed.clear();
         self.packed.resize(arcs, 0);
@@ -552,20 +550,22 @@ impl Workspace {
             }
         }
         let prune = n <= self.tuning.prune_max_nodes;
-        if prune {
-            // The scatter went in rank order: these are the rows in rank order.
-            self.rank_packed.clear();
-            self.rank_packed.extend_from_slice(&self.packed);
-        }
         self.nbr.resize(arcs, 0);
         self.arank.resize(arcs, 0);
+        // The rows sorted by neighbour, by a second scatter: walking the rows in order of
+        // their source v and writing each arc v -> x reversed into row x, every row
+        // receives its neighbours in increasing order (and a duplicate's arcs in rank
+        // order, as they lie in v's row).
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..n]);
         for v in 0..n {
-            let row = &mut self.packed[self.start[v] as usize..self.start[v + 1] as usize];
-            row.sort_unstable();
-        }
-        for (k, &p) in self.packed.iter().enumerate() {
-            self.nbr[k] = (p >> 32) as u32;
-            self.arank[k] = p as u32;
+            for &p in &self.packed[self.start[v] as usize..self.start[v + 1] as usize] {
+                let x = (p >> 32) as usize;
+                let slot = self.fill[x] as usize;
+                self.fill[x] += 1;
+                self.nbr[slot] = v as u32;
+                self.arank[slot] = p as u32;
+            }
         }
         // `fwd[v]`: the first arc of row v to a larger label.
         self.fwd.clear();
@@ -595,7 +595,7 @@ impl Workspace {
                 for k in s..e {
                     self.fill[self.nbr[k] as usize] = (k - s) as u32;
                 }
-                for &p in &self.rank_packed[s..e] {
+                for &p in &self.packed[s..e] {
                     let x = (p >> 32) as u32;
                     self.by_rank.push([p as u32, x, self.fill[x as usize]]);
                 }
@@ -1247,28 +1247,31 @@ impl Workspace {
     }
 }
 
-/// Sorts `v` by its `u64` key, equal keys keeping their order (stable). A
-/// least-significant-digit radix sort on the key's high 32 bits (8-bit digits for short
-/// inputs, 11-bit ones for long; digits on which all keys agree are skipped), then a
-/// stable sort of each run of equal high halves by the whole key. Edge weights rarely
-/// share 32 leading bits, so the runs are short and the sort costs two or three passes
-/// instead of the five or six of a full 64-bit radix sort.
-fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
-    let bits = if v.len() < 1 << 16 { 8 } else { 11 };
+/// Sorts the ids `0..keys.len()` into `out` by `key(id)`, equal keys in id order. A
+/// least-significant-digit radix sort on the key's high 32 bits of items `hi << 32 | id`
+/// (8 bytes each; 8-bit digits for short inputs, 11-bit ones for long; digits on which all
+/// keys agree are skipped), then a sort of each run of equal high halves by the whole key.
+/// Edge weights rarely share 32 leading bits, so the runs are short and the sort costs two
+/// or three passes instead of the five or six of a full 64-bit radix sort.
+fn sort_ids(len: usize, key: impl Fn(usize) -> u64, out: &mut Vec<u64>, tmp: &mut Vec<u64>, counts: &mut Vec<u32>) {
+    let bits = if len < 1 << 16 { 8 } else { 11 };
     let buckets = 1usize << bits;
     let passes = 32_usize.div_ceil(bits);
-    let digit = |k: u64, p: usize| ((k >> 32) >> (p * bits)) as usize & (buckets - 1);
-    let mut counts = vec![0u32; buckets * passes];
-    for &(k, _) in v.iter() {
+    let digit = |x: u64, p: usize| ((x >> 32) >> (p * bits)) as usize & (buckets - 1);
+    out.clear();
+    out.extend((0..len).map(|id| (key(id) >> 32) << 32 | id as u64));
+    counts.clear();
+    counts.resize(buckets * passes, 0);
+    for &x in out.iter() {
         for p in 0..passes {
-            counts[p * buckets + digit(k, p)] += 1;
+            counts[p * buckets + digit(x, p)] += 1;
         }
     }
     tmp.clear();
-    tmp.resize(v.len(), (0, 0));
+    tmp.resize(len, 0);
     for p in 0..passes {
         let c = &mut counts[p * buckets..(p + 1) * buckets];
-        if c.iter().any(|&x| x as usize == v.len()) {
+        if c.iter().any(|&x| x as usize == len) {
             continue;
         }
         let mut sum = 0;
@@ -1277,25 +1280,24 @@ fn radix_sort(v: &mut Vec<(u64, u32)>, tmp: &mut Vec<(u64, u32)>) {
             *x = sum;
             sum += k;
         }
-        for &(k, id) in v.iter() {
-            let d = digit(k, p);
-            tmp[c[d] as usize] = (k, id);
+        for &x in out.iter() {
+            let d = digit(x, p);
+            tmp[c[d] as usize] = x;
             c[d] += 1;
         }
-        std::mem::swap(v, tmp);
+        std::mem::swap(out, tmp);
     }
-    // Runs of equal high halves (in input order, the passes being stable): order by the
-    // whole key.
+    // Runs of equal high halves (in id order, the passes being stable): order by the whole
+    // key, then id.
     let mut i = 0;
-    while i < v.len() {
-        let hi = v[i].0 >> 32;
+    while i < out.len() {
+        let hi = out[i] >> 32;
         let mut j = i + 1;
-        while j < v.len() && v[j].0 >> 32 == hi {
+        while j < out.len() && out[j] >> 32 == hi {
             j += 1;
         }
         if j - i > 1 {
-            // A stable sort: equal keys keep their order.
-            v[i..j].sort_by_key(|&(k, _)| k);
+            out[i..j].sort_unstable_by_key(|&x| (key(x as u32 as usize), x as u32));
         }
         i = j;
     }
@@ -1534,7 +1536,7 @@ mod tests {
     }
 
     #[test]
-    fn radix_sort_is_stable_and_sorts_by_key() {
+    fn sort_ids_is_stable_and_sorts_by_key() {
         let mut rng = crate::generate::SplitMix64::new(3);
         for len in [0, 1, 5, 300, 70_000] {
             // Few distinct keys at every bit position; long runs of equal high halves with
@@ -1545,11 +1547,13 @@ mod tests {
                     1 => (rng.below(8) << 32) | rng.below(1 << 32),
                     _ => !((rng.below(1000) as f64 / 999.0 + 0.0).to_bits()),
                 };
-                let mut v: Vec<(u64, u32)> = (0..len).map(|k| (key(), k)).collect();
-                let mut expected = v.clone();
+                let keys: Vec<u64> = (0..len).map(|_| key()).collect();
+                let mut expected: Vec<(u64, u32)> = keys.iter().enumerate().map(|(k, &x)| (x, k as u32)).collect();
                 expected.sort_unstable();
-                radix_sort(&mut v, &mut Vec::new());
-                assert_eq!(v, expected, "length {len}, family {family}");
+                let mut ids = Vec::new();
+                sort_ids(len, |k| keys[k], &mut ids, &mut Vec::new(), &mut Vec::new());
+                let got: Vec<(u64, u32)> = ids.iter().map(|&x| (keys[x as u32 as usize], x as u32)).collect();
+                assert_eq!(got, expected, "length {len}, family {family}");
             }
         }
     }
