@@ -79,8 +79,11 @@ const GALLOP_RATIO: usize = 8;
 
 /// Graphs with at most this many nodes also get their adjacency as bit rows and a dense
 /// node-pair table of each arc's rank and row position (n² entries, 256 KiB at this
-/// size), so that common neighbours
-/// are found by a word-wise AND instead of a merge of two rows.
+/// size), so that common neighbours are found by a word-wise AND instead of a merge of
+/// two rows. Also the most a tuning may set: rows of at most four words, which
+/// [`Workspace::rank_pass_bits`] takes as fixed-size arrays. (Popcount positions instead
+/// of the table, with bit rows up to 1,024 nodes, were slower at N = 120 and at N =
+/// 1,000: rank-order pass 2.0 -> 3.3 ms.)
 const BITSET_MAX_NODES: usize = 256;
 
 /// Graphs with at most this many nodes get [`Workspace::rank_pass`] (a bit row per node
@@ -337,7 +340,7 @@ pub struct Workspace {
     by_rank: Vec<[u32; 3]>,
     row_bits: Vec<u64>,
     seen: Vec<[u32; 3]>,
-    earlier: Vec<u64>,
+    low_keys: Vec<u64>,
     max_degree: usize,
 }
 
@@ -608,7 +611,7 @@ impl Workspace {
         let max_degree = self.max_degree;
         // (The packed table needs ranks below 2^24 and positions below 256: always so
         // for the default size limit.)
-        if n <= self.tuning.bitset_max_nodes && m < 1 << 24 && max_degree < 256 {
+        if n <= self.tuning.bitset_max_nodes.min(BITSET_MAX_NODES) && m < 1 << 24 && max_degree < 256 {
             let words = n.div_ceil(64);
             self.words = words;
             self.bits.resize(n * words, 0);
@@ -793,7 +796,12 @@ impl Workspace {
         self.row_bits.clear();
         self.row_bits.resize(n * words, 0);
         if self.words > 0 {
-            self.rank_pass_bits(d, opt);
+            match self.words {
+                1 => self.rank_pass_bits::<1>(d, opt),
+                2 => self.rank_pass_bits::<2>(d, opt),
+                3 => self.rank_pass_bits::<3>(d, opt),
+                _ => self.rank_pass_bits::<4>(d, opt),
+            }
             return;
         }
         self.seen.clear();
@@ -865,17 +873,15 @@ impl Workspace {
         self.record_apparent(d, opt);
     }
 
-    /// [`Workspace::rank_pass`] for graphs with bit rows (at most 256 nodes by default):
-    /// the lower apices of h are the AND of the bit rows of its ends (the edges before h),
-    /// their ranks come from the packed table; taken in filtration order, an apex is joined
-    /// to an earlier one if its bit row meets the bits of the apices before it.
-    fn rank_pass_bits(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+    /// [`Workspace::rank_pass`] for graphs with bit rows (at most 256 nodes): the lower
+    /// apices of h are the AND of the bit rows of its ends (the edges before h), their
+    /// ranks come from the packed table; taken in filtration order, an apex is joined to an
+    /// earlier one if its bit row meets the bits of the apices before it. `W` is the
+    /// number of words per bit row, so that the row operations unroll.
+    fn rank_pass_bits<const W: usize>(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
-        let words = self.words;
-        let mut low = std::mem::take(&mut self.low);
-        let mut earlier = std::mem::take(&mut self.earlier);
-        earlier.clear();
-        earlier.resize(words, 0);
+        debug_assert_eq!(self.words, W);
+        let mut low = std::mem::take(&mut self.low_keys);
         let Self { row_bits, pmask, slots, lends, forest, start, rank_at, .. } = self;
         let mut triangles = 0u64;
         for h in 0..m {
@@ -884,26 +890,32 @@ impl Workspace {
             if !forest[h] {
                 let (sp, sq) = (start[p] as usize, start[q] as usize);
                 low.clear();
-                for w in 0..words {
-                    let mut c = row_bits[p * words + w] & row_bits[q * words + w];
+                let (rp, rq) = (words_at::<W>(row_bits, p), words_at::<W>(row_bits, q));
+                for w in 0..W {
+                    let mut c = rp[w] & rq[w];
                     while c != 0 {
                         let x = w * 64 + c.trailing_zeros() as usize;
                         c &= c - 1;
                         let (a, b) = (rank_at[p * n + x], rank_at[q * n + x]);
-                        low.push(((a >> 8).max(b >> 8), x as u32, a & 255, b & 255));
+                        // Middle rank, apex, positions in the rows of p and q, in one key.
+                        let mid = (a >> 8).max(b >> 8) as u64;
+                        low.push(mid << 24 | (x as u64) << 16 | ((a & 255) as u64) << 8 | (b & 255) as u64);
                     }
                 }
                 triangles += low.len() as u64;
                 if !low.is_empty() {
-                    // In filtration order; `earlier` holds the apices before the current one.
-                    low.sort_unstable_by_key(|t| t.0);
-                    slots[h].apparent = low[0].0;
+                    low.sort_unstable();
+                    slots[h].apparent = (low[0] >> 24) as u32;
+                }
+                if low.len() > 1 {
                     let (pq, qp) = (sp + (rank_at[p * n + q] & 255) as usize, sq + (rank_at[q * n + p] & 255) as usize);
-                    earlier.fill(0);
-                    for &(_, xj, at_p, at_q) in low.iter() {
-                        let xj = xj as usize;
-                        let row = &row_bits[xj * words..(xj + 1) * words];
-                        if row.iter().zip(&earlier).any(|(r, e)| r & e != 0) {
+                    // The apices before the current one, in filtration order.
+                    let mut earlier = [0u64; W];
+                    for &t in low.iter() {
+                        let xj = (t >> 16 & 255) as usize;
+                        let rj = words_at::<W>(row_bits, xj);
+                        if (0..W).any(|w| rj[w] & earlier[w] != 0) {
+                            let (at_p, at_q) = (t >> 8 & 255, t & 255);
                             if at_p < 64 {
                                 pmask[pq] |= 1 << at_p;
                             }
@@ -915,11 +927,10 @@ impl Workspace {
                     }
                 }
             }
-            row_bits[p * words + q / 64] |= 1 << (q % 64);
-            row_bits[q * words + p / 64] |= 1 << (p % 64);
+            row_bits[p * W + q / 64] |= 1 << (q % 64);
+            row_bits[q * W + p / 64] |= 1 << (p % 64);
         }
-        self.low = low;
-        self.earlier = earlier;
+        self.low_keys = low;
         d.stats.triangles = triangles;
         self.record_apparent(d, opt);
     }
@@ -994,13 +1005,9 @@ impl Workspace {
             let (hi, mid) = max_mid(r, ru, rv);
             let keep = !prune || {
                 // The latest edge's arc out of u or v, and the apex's position in its row.
-                let (arc, bit) = if hi == r {
-                    (uv, x_in_u)
-                } else if hi == ru {
-                    (su + x_in_u, v_at)
-                } else {
-                    (sv + x_in_v, u_at)
-                };
+                use std::hint::select_unpredictable as pick;
+                let side = pick(hi == ru, (su + x_in_u, v_at), (sv + x_in_v, u_at));
+                let (arc, bit) = pick(hi == r, (uv, x_in_u), side);
                 bit >= 64 || self.pmask[arc] >> bit & 1 == 0
             };
             (key(hi, mid), keep)
@@ -1317,6 +1324,12 @@ fn prefetch<T>(p: *const T) {
     let _ = p;
 }
 
+/// Bit row `x` of rows of `W` words each, copied.
+#[inline(always)]
+fn words_at<const W: usize>(rows: &[u64], x: usize) -> [u64; W] {
+    rows[x * W..(x + 1) * W].try_into().expect("a row of W words")
+}
+
 /// Union-find root with path halving.
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
@@ -1586,8 +1599,8 @@ mod tests {
             (0, usize::MAX, usize::MAX, usize::MAX),
         ];
         for (n, degree, kind, seed) in [
-            (300, 28.0, WeightKind::Uniform, 1),
-            (300, 28.0, WeightKind::Smooth, 2),
+            (250, 28.0, WeightKind::Uniform, 1),
+            (250, 28.0, WeightKind::Smooth, 2),
             (5000, 12.0, WeightKind::Uniform, 3),
         ] {
             let g = geometric(n, degree, kind, seed);
