@@ -320,6 +320,7 @@ pub struct Workspace {
     rank_at: Vec<u32>,
     fill: Vec<u32>,
     packed: Vec<u64>,
+    packed_in: Vec<u64>,
     nbr: Vec<u32>,
     arank: Vec<u32>,
     parent: Vec<u32>,
@@ -469,13 +470,13 @@ impl Workspace {
         } else {
             self.identity_order(n);
         }
-        if let Err(e) = self.build_rows(n) {
+        if let Err(e) = self.build_rows(n, relabel) {
             if !relabel {
                 return Err(e);
             }
             // Report the same duplicate as a scan in input order would.
             self.identity_order(n);
-            self.build_rows(n)?;
+            self.build_rows(n, false)?;
             unreachable!("a duplicate edge is found in any vertex order");
         }
         Ok(())
@@ -498,14 +499,18 @@ impl Workspace {
     fn breadth_first_order(&mut self, n: usize) {
         let m = self.ends.len();
         row_starts(&mut self.start, &self.ends, n);
-        self.nbr.resize(2 * m, 0);
+        // The rows by input id, in rank order, with each arc's rank: `build_rows` copies
+        // them in breadth-first order.
+        self.packed_in.clear();
+        self.packed_in.resize(2 * m, 0);
         self.fill.clear();
         self.fill.extend_from_slice(&self.start[..n]);
-        for &[a, b] in &self.ends {
-            self.nbr[self.fill[a as usize] as usize] = b;
-            self.fill[a as usize] += 1;
-            self.nbr[self.fill[b as usize] as usize] = a;
-            self.fill[b as usize] += 1;
+        for (r, &[a, b]) in self.ends.iter().enumerate() {
+            for (src, tgt) in [(a, b), (b, a)] {
+                let slot = self.fill[src as usize] as usize;
+                self.fill[src as usize] += 1;
+                self.packed_in[slot] = (tgt as u64) << 32 | r as u64;
+            }
         }
         self.label.clear();
         self.label.resize(n, NONE);
@@ -521,7 +526,7 @@ impl Workspace {
                 let v = self.vertex[head] as usize;
                 head += 1;
                 for a in self.start[v] as usize..self.start[v + 1] as usize {
-                    let x = self.nbr[a] as usize;
+                    let x = (self.packed_in[a] >> 32) as usize;
                     if self.label[x] == NONE {
                         self.label[x] = self.vertex.len() as u32;
                         self.vertex.push(x as u32);
@@ -536,20 +541,38 @@ impl Workspace {
 
     /// Adjacency rows in local labels, sorted by neighbour (ties, which are duplicates, by
     /// rank). Duplicates show up as equal neighbours in a row.
-    fn build_rows(&mut self, n: usize) -> Result<()> {
+    fn build_rows(&mut self, n: usize, relabelled: bool) -> Result<()> {
         let m = self.lends.len();
-        row_starts(&mut self.start, &self.lends, n);
-        // One scatter by source of (target, rank) packed in a u64, in rank order.
         let arcs = 2 * m;
         self.packed.clear();
         self.packed.resize(arcs, 0);
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.start[..n]);
-        for (r, &[a, b]) in self.lends.iter().enumerate() {
-            for (src, tgt) in [(a, b), (b, a)] {
-                let slot = self.fill[src as usize] as usize;
-                self.fill[src as usize] += 1;
-                self.packed[slot] = (tgt as u64) << 32 | r as u64;
+        if relabelled {
+            // The rows of `breadth_first_order` (by input id, in rank order) copied in
+            // label order, targets relabelled: one sequential copy per row instead of a
+            // scatter of single arcs.
+            self.fill.clear();
+            let mut at = 0;
+            for l in 0..n {
+                let v = self.vertex[l] as usize;
+                self.fill.push(at as u32);
+                for &p in &self.packed_in[self.start[v] as usize..self.start[v + 1] as usize] {
+                    self.packed[at] = (self.label[(p >> 32) as usize] as u64) << 32 | (p as u32 as u64);
+                    at += 1;
+                }
+            }
+            self.fill.push(at as u32);
+            std::mem::swap(&mut self.start, &mut self.fill);
+        } else {
+            // One scatter by source of (target, rank) packed in a u64, in rank order.
+            row_starts(&mut self.start, &self.lends, n);
+            self.fill.clear();
+            self.fill.extend_from_slice(&self.start[..n]);
+            for (r, &[a, b]) in self.lends.iter().enumerate() {
+                for (src, tgt) in [(a, b), (b, a)] {
+                    let slot = self.fill[src as usize] as usize;
+                    self.fill[src as usize] += 1;
+                    self.packed[slot] = (tgt as u64) << 32 | r as u64;
+                }
             }
         }
         let prune = n <= self.tuning.prune_max_nodes;
