@@ -1057,17 +1057,20 @@ impl Workspace {
         }
         let (mut a, ea) = (su, self.start[u + 1] as usize);
         let (mut b, eb) = (sv, self.start[v + 1] as usize);
+        // Branch-free: a key is written at every step of the merge and kept where the
+        // two rows meet (and it is not pruned).
+        let base = out.len();
+        out.resize(base + (ea - su).min(eb - sv) + 1, 0);
+        let mut len = base;
         while a < ea && b < eb {
             let (x, y) = (self.nbr[a], self.nbr[b]);
-            if x == y {
-                let (t, keep) = triangle(self.arank[a], self.arank[b], a - su, b - sv);
-                if keep {
-                    out.push(t);
-                }
-            }
+            let (t, keep) = triangle(self.arank[a], self.arank[b], a - su, b - sv);
+            out[len] = t;
+            len += (x == y && keep) as usize;
             a += (x <= y) as usize;
             b += (y <= x) as usize;
         }
+        out.truncate(len);
     }
 
     /// The column that owns pivot `t`, if any.
