@@ -342,6 +342,10 @@ pub struct Workspace {
     row_bits: Vec<u64>,
     seen: Vec<[u32; 3]>,
     low_keys: Vec<u64>,
+    cob: Vec<u64>,
+    cob_start: Vec<u32>,
+    cob_fill: Vec<u32>,
+    cob_on: bool,
     max_degree: usize,
 }
 
@@ -789,6 +793,7 @@ impl Workspace {
 
     /// The apparent pairs, and for small graphs the positive triangles.
     fn pairs_without_columns(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        self.cob_on = false;
         if d.nodes <= self.tuning.prune_max_nodes {
             self.rank_pass(d, opt);
         } else {
@@ -819,12 +824,15 @@ impl Workspace {
         self.row_bits.clear();
         self.row_bits.resize(n * words, 0);
         if self.words > 0 {
+            // The coboundaries are written out: no masks.
+            self.pmask.clear();
             match self.words {
                 1 => self.rank_pass_bits::<1>(d, opt),
                 2 => self.rank_pass_bits::<2>(d, opt),
                 3 => self.rank_pass_bits::<3>(d, opt),
                 _ => self.rank_pass_bits::<4>(d, opt),
             }
+            self.cob_on = true;
             return;
         }
         self.seen.clear();
@@ -896,22 +904,39 @@ impl Workspace {
         self.record_apparent(d, opt);
     }
 
-    /// [`Workspace::rank_pass`] for graphs with bit rows (at most 256 nodes): the lower
-    /// apices of h are the AND of the bit rows of its ends (the edges before h), their
-    /// ranks come from the packed table; taken in filtration order, an apex is joined to an
-    /// earlier one if its bit row meets the bits of the apices before it. `W` is the
-    /// number of words per bit row, so that the row operations unroll.
+    /// The rank-order pass of bit-row graphs that also writes every coboundary the
+    /// reduction can need (those of the edges outside the forest), sorted and without the
+    /// positive triangles, so that the reduction enumerates and sorts none. The lower
+    /// triangles of h are found in filtration order, h first, and a triangle is appended
+    /// to the lists of its three edges at its latest edge's step; the steps come in rank
+    /// order and each adds at most one key to an earlier edge's list (the apex fixes the
+    /// triangle), so every list comes out sorted. A list's length is the number of common
+    /// neighbours of the edge's ends, one AND and popcount of their bit rows.
     fn rank_pass_bits<const W: usize>(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
         debug_assert_eq!(self.words, W);
         let mut low = std::mem::take(&mut self.low_keys);
-        let Self { row_bits, pmask, slots, lends, forest, start, rank_at, .. } = self;
+        let Self { row_bits, bits, slots, lends, forest, rank_at, cob, cob_start, cob_fill, .. } = self;
+        cob_start.clear();
+        let mut total = 0u32;
+        for h in 0..m {
+            cob_start.push(total);
+            if !forest[h] {
+                let [p, q] = lends[h];
+                let (rp, rq) = (words_at::<W>(bits, p as usize), words_at::<W>(bits, q as usize));
+                total += (0..W).map(|w| (rp[w] & rq[w]).count_ones()).sum::<u32>();
+            }
+        }
+        cob_start.push(total);
+        cob.clear();
+        cob.resize(total as usize, 0);
+        cob_fill.clear();
+        cob_fill.extend_from_slice(&cob_start[..m]);
         let mut triangles = 0u64;
         for h in 0..m {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
             if !forest[h] {
-                let (sp, sq) = (start[p] as usize, start[q] as usize);
                 low.clear();
                 let (rp, rq) = (words_at::<W>(row_bits, p), words_at::<W>(row_bits, q));
                 for w in 0..W {
@@ -919,35 +944,32 @@ impl Workspace {
                     while c != 0 {
                         let x = w * 64 + c.trailing_zeros() as usize;
                         c &= c - 1;
-                        let (a, b) = (rank_at[p * n + x], rank_at[q * n + x]);
-                        // Middle rank, apex, positions in the rows of p and q, in one key.
-                        let mid = (a >> 8).max(b >> 8) as u64;
-                        low.push(mid << 24 | (x as u64) << 16 | ((a & 255) as u64) << 8 | (b & 255) as u64);
+                        let (a, b) = (rank_at[p * n + x] >> 8, rank_at[q * n + x] >> 8);
+                        // Middle rank, the other edge's rank and the apex, in one key.
+                        low.push((a.max(b) as u64) << 32 | (a.min(b) as u64) << 8 | x as u64);
                     }
                 }
                 triangles += low.len() as u64;
                 if !low.is_empty() {
                     low.sort_unstable();
-                    slots[h].apparent = (low[0] >> 24) as u32;
+                    slots[h].apparent = (low[0] >> 32) as u32;
                 }
-                if low.len() > 1 {
-                    let (pq, qp) = (sp + (rank_at[p * n + q] & 255) as usize, sq + (rank_at[q * n + p] & 255) as usize);
-                    // The apices before the current one, in filtration order.
-                    let mut earlier = [0u64; W];
-                    for &t in low.iter() {
-                        let xj = (t >> 16 & 255) as usize;
-                        let rj = words_at::<W>(row_bits, xj);
-                        if (0..W).any(|w| rj[w] & earlier[w] != 0) {
-                            let (at_p, at_q) = (t >> 8 & 255, t & 255);
-                            if at_p < 64 {
-                                pmask[pq] |= 1 << at_p;
-                            }
-                            if at_q < 64 {
-                                pmask[qp] |= 1 << at_q;
+                // The apices before the current one, in filtration order.
+                let mut earlier = [0u64; W];
+                for &t in low.iter() {
+                    let xj = (t & 255) as usize;
+                    let rj = words_at::<W>(row_bits, xj);
+                    if !(0..W).any(|w| rj[w] & earlier[w] != 0) {
+                        let (mid, other) = ((t >> 32) as usize, (t as u32 >> 8) as usize);
+                        let k = key(h as u32, mid as u32);
+                        for e in [h, mid, other] {
+                            if !forest[e] {
+                                cob[cob_fill[e] as usize] = k;
+                                cob_fill[e] += 1;
                             }
                         }
-                        earlier[xj / 64] |= 1 << (xj % 64);
                     }
+                    earlier[xj / 64] |= 1 << (xj % 64);
                 }
             }
             row_bits[p * W + q / 64] |= 1 << (q % 64);
@@ -995,10 +1017,6 @@ impl Workspace {
 
     /// The arc from `p` to `q`, if they are adjacent.
     fn arc(&self, p: u32, q: u32) -> Option<usize> {
-        if self.words > 0 {
-            let a = self.rank_at[p as usize * (self.start.len() - 1) + q as usize];
-            return (a != NONE).then_some(self.start[p as usize] as usize + (a & 255) as usize);
-        }
         let (s, e) = (self.start[p as usize] as usize, self.start[p as usize + 1] as usize);
         self.nbr[s..e].binary_search(&q).ok().map(|k| s + k)
     }
@@ -1121,8 +1139,13 @@ impl Workspace {
                 continue;
             }
             work.clear();
-            self.cofacets(r, &mut work);
-            work.sort_unstable();
+            if self.cob_on {
+                let (s, e) = (self.cob_start[r as usize] as usize, self.cob_fill[r as usize] as usize);
+                work.extend_from_slice(&self.cob[s..e]);
+            } else {
+                self.cofacets(r, &mut work);
+                work.sort_unstable();
+            }
             let mut additions = 0u64;
             let pivot = loop {
                 let Some(&t) = work.first() else { break None };
@@ -1200,6 +1223,10 @@ impl Workspace {
     /// stored reduced column.
     fn added_column<'s>(&'s mut self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
         let added = match owner {
+            Owner::Apparent(hi) if self.cob_on => {
+                stats.apparent_additions += 1;
+                &self.cob[self.cob_start[hi as usize] as usize..self.cob_fill[hi as usize] as usize]
+            }
             Owner::Apparent(hi) => {
                 stats.apparent_additions += 1;
                 let mut c = self.slots[hi as usize].cached;
@@ -1646,6 +1673,8 @@ mod tests {
             assert_eq!(full.column_additions, pruned.column_additions);
             assert_eq!(full.triangles, pruned.triangles);
             assert!(pruned.merged_entries < full.merged_entries, "{full:?} {pruned:?}");
+            // Coboundaries written out by the bit-row pass (n <= 256): the same additions.
+            assert_eq!(results[9].stats.column_additions, full.column_additions);
         }
     }
 
