@@ -192,7 +192,9 @@ pub struct Stats {
     pub merged_entries: u64,
     /// Additions of an apparent edge's coboundary.
     pub apparent_additions: u64,
-    /// Apparent edges whose coboundary was computed (on its first addition) and cached.
+    /// Apparent edges whose coboundary was computed (on its first addition) and cached;
+    /// 0 for graphs whose coboundaries the rank-order pass writes out (at most 1,024
+    /// nodes by default).
     pub cached_columns: usize,
 }
 
@@ -336,11 +338,10 @@ pub struct Workspace {
     r_data: Vec<u64>,
     cache: Vec<u64>,
     mark: Vec<u32>,
-    pmask: Vec<u64>,
-    low: Vec<(u32, u32, u32, u32)>,
-    by_rank: Vec<[u32; 3]>,
+    low: Vec<(u32, u32, u32)>,
+    by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
-    seen: Vec<[u32; 3]>,
+    seen: Vec<[u32; 2]>,
     low_keys: Vec<u64>,
     cob: Vec<u64>,
     cob_start: Vec<u32>,
@@ -617,19 +618,8 @@ impl Workspace {
         }
         self.by_rank.clear();
         if prune {
-            // The rows in rank order as (rank, neighbour, position in the row sorted by
-            // neighbour), for `rank_pass`.
-            self.fill.resize(n, 0);
-            for v in 0..n {
-                let (s, e) = (self.start[v] as usize, self.start[v + 1] as usize);
-                for k in s..e {
-                    self.fill[self.nbr[k] as usize] = (k - s) as u32;
-                }
-                for &p in &self.packed[s..e] {
-                    let x = (p >> 32) as u32;
-                    self.by_rank.push([p as u32, x, self.fill[x as usize]]);
-                }
-            }
+            // The rows in rank order as (rank, neighbour), for `rank_pass`.
+            self.by_rank.extend(self.packed.iter().map(|&p| [p as u32, (p >> 32) as u32]));
         }
         self.words = 0;
         self.bits.clear();
@@ -797,13 +787,13 @@ impl Workspace {
         if d.nodes <= self.tuning.prune_max_nodes {
             self.rank_pass(d, opt);
         } else {
-            self.pmask.clear();
             self.apparent_pairs(d, opt);
         }
     }
 
-    /// The apparent pairs and the positive triangles, edge by edge in filtration order,
-    /// for graphs of at most 1,024 nodes (instead of [`Workspace::apparent_pairs`]).
+    /// The apparent pairs, the positive triangles and the coboundaries, edge by edge in
+    /// filtration order, for graphs of at most 1,024 nodes (instead of
+    /// [`Workspace::apparent_pairs`]).
     ///
     /// The *lower triangles* of edge h = {p, q} are those whose latest edge it is: the
     /// common neighbours x of p and q in the graph of the edges before h, found by marking
@@ -812,85 +802,101 @@ impl Workspace {
     /// latest facet of the tetrahedron {p, q, x_i, x_j} whose three other facets come
     /// before it whenever an earlier apex x_i is joined to x_j by an edge before h (a bit
     /// row per node holds the edges before h); its boundary then bounds already, so it is
-    /// positive (it creates a 2-cycle and kills no H1 class). Its bit is set in the masks
-    /// of both arcs of h, at the apex's position in the arc's source row (positions from 64
-    /// on are left unmarked).
+    /// positive (it creates a 2-cycle and kills no H1 class) and is never a pivot. Every
+    /// other lower triangle is appended to the coboundary lists of its three edges (those
+    /// outside the forest, the only columns the reduction can build or add): the steps
+    /// come in rank order, h's own triangles in filtration order, and an earlier edge gets
+    /// at most one key per step (the apex is fixed by the edge and h), so every list comes
+    /// out sorted and the reduction reads its columns instead of enumerating and sorting
+    /// them. Leaving the positive rows out changes no pairing: a reduction only ever looks
+    /// at a column's smallest key, and a key that is nobody's pivot is never that key
+    /// while the column is being reduced (it would otherwise become the column's pivot).
     fn rank_pass(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
         let words = n.div_ceil(64);
         self.init_slots();
-        self.pmask.clear();
-        self.pmask.resize(self.nbr.len(), 0);
         self.row_bits.clear();
         self.row_bits.resize(n * words, 0);
+        self.cob_on = true;
         if self.words > 0 {
-            // The coboundaries are written out: no masks.
-            self.pmask.clear();
             match self.words {
                 1 => self.rank_pass_bits::<1>(d, opt),
                 2 => self.rank_pass_bits::<2>(d, opt),
                 3 => self.rank_pass_bits::<3>(d, opt),
                 _ => self.rank_pass_bits::<4>(d, opt),
             }
-            self.cob_on = true;
             return;
         }
         self.seen.clear();
-        self.seen.resize(n, [NONE; 3]);
+        self.seen.resize(n, [NONE; 2]);
         let mut low = std::mem::take(&mut self.low);
         low.clear();
-        low.resize(self.max_degree, (0, 0, 0, 0));
-        let Self { by_rank, seen, row_bits, pmask, slots, lends, forest, start, .. } = self;
+        low.resize(self.max_degree, (0, 0, 0));
+        let Self { by_rank, seen, row_bits, slots, lends, forest, start, cob, cob_start, cob_fill, .. } = self;
+        // Room for each list: an edge has fewer common neighbours than either end has
+        // neighbours.
+        cob_start.clear();
+        let mut total = 0u32;
+        for h in 0..m {
+            cob_start.push(total);
+            if !forest[h] {
+                let [p, q] = lends[h];
+                let degree = |v: u32| start[v as usize + 1] - start[v as usize];
+                total += degree(p).min(degree(q)) - 1;
+            }
+        }
+        cob_start.push(total);
+        cob.clear();
+        cob.resize(total as usize, 0);
+        cob_fill.clear();
+        cob_fill.extend_from_slice(&cob_start[..m]);
         let mut triangles = 0u64;
         for h in 0..m {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
             let h32 = h as u32;
             if !forest[h] {
-                let (sp, sq) = (start[p] as usize, start[q] as usize);
-                // The prefix of p's row before h, marked with the rank and position of
-                // each arc; it ends at the arc p → q.
-                let mut k = sp;
-                let q_at = loop {
-                    let [rank, x, at] = by_rank[k];
+                // The prefix of p's row before h, marked with the rank of each arc; it
+                // ends at the arc p → q.
+                let mut k = start[p] as usize;
+                loop {
+                    let [rank, x] = by_rank[k];
                     if rank == h32 {
-                        break at;
+                        break;
                     }
-                    seen[x as usize] = [h32, rank, at];
+                    seen[x as usize] = [h32, rank];
                     k += 1;
-                };
+                }
                 // The prefix of q's row: the neighbours marked are the lower apices
                 // (written every step, kept when marked: no branch to mispredict).
                 let mut len = 0;
-                let mut k = sq;
-                let p_at = loop {
-                    let [rank, x, at] = by_rank[k];
+                let mut k = start[q] as usize;
+                loop {
+                    let [rank, x] = by_rank[k];
                     if rank == h32 {
-                        break at;
+                        break;
                     }
-                    let [stamp, rank_p, at_p] = seen[x as usize];
-                    low[len] = (rank.max(rank_p), x, at_p, at);
+                    let [stamp, rank_p] = seen[x as usize];
+                    low[len] = (rank.max(rank_p), rank.min(rank_p), x);
                     len += (stamp == h32) as usize;
                     k += 1;
-                };
+                }
                 triangles += len as u64;
                 if len > 0 {
-                    let low = &low[..len];
-                    slots[h].apparent = low.iter().map(|t| t.0).min().expect("not empty");
-                    let (pq, qp) = (sp + q_at as usize, sq + p_at as usize);
-                    for &(mid, xj, at_p, at_q) in low {
-                        if at_p >= 64 && at_q >= 64 {
-                            continue;
-                        }
+                    let low = &mut low[..len];
+                    low.sort_unstable_by_key(|t| t.0);
+                    slots[h].apparent = low[0].0;
+                    for j in 0..len {
+                        let (mid, other, xj) = low[j];
                         let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
-                        let joined =
-                            low.iter().any(|&(mi, xi, _, _)| mi < mid && row[xi as usize / 64] >> (xi % 64) & 1 == 1);
-                        if joined {
-                            if at_p < 64 {
-                                pmask[pq] |= 1 << at_p;
-                            }
-                            if at_q < 64 {
-                                pmask[qp] |= 1 << at_q;
+                        let positive = low[..j].iter().any(|&(_, _, xi)| row[xi as usize / 64] >> (xi % 64) & 1 == 1);
+                        if !positive {
+                            let t = key(h32, mid);
+                            for e in [h, mid as usize, other as usize] {
+                                if !forest[e] {
+                                    cob[cob_fill[e] as usize] = t;
+                                    cob_fill[e] += 1;
+                                }
                             }
                         }
                     }
@@ -1015,76 +1021,39 @@ impl Workspace {
         }
     }
 
-    /// The arc from `p` to `q`, if they are adjacent.
-    fn arc(&self, p: u32, q: u32) -> Option<usize> {
-        let (s, e) = (self.start[p as usize] as usize, self.start[p as usize + 1] as usize);
-        self.nbr[s..e].binary_search(&q).ok().map(|k| s + k)
-    }
-
-    /// Pushes the keys of the triangles containing edge `r`, leaving out those that
-    /// [`Workspace::rank_pass`] found positive (graphs of at most 1,024 nodes). A positive
-    /// triangle is never a pivot, so leaving its row out of every column changes no
-    /// pairing: a reduction only ever looks at a column's smallest key, and a key that is
-    /// nobody's pivot is never that key while the column is being reduced (it would
-    /// otherwise become the column's pivot). The columns get three to four times shorter.
+    /// Pushes the keys of the triangles containing edge `r` (graphs whose coboundaries
+    /// the rank-order pass did not write out).
     fn cofacets(&self, r: u32, out: &mut Vec<u64>) {
         let [u, v] = self.slots[r as usize].ends;
         let (u, v) = (u as usize, v as usize);
         let (su, sv) = (self.start[u] as usize, self.start[v] as usize);
-        let prune = !self.pmask.is_empty();
-        // With masks: the arcs u → v and v → u, and the positions of v in u's row and of u
-        // in v's.
-        let (uv, vu) = if prune {
-            (self.arc(u as u32, v as u32).expect("an edge's arc"), self.arc(v as u32, u as u32).expect("an edge's arc"))
-        } else {
-            (su, sv)
-        };
-        let (v_at, u_at) = (uv - su, vu - sv);
-        // The key of triangle {u, v, x} from the ranks of u–x and v–x and the positions
-        // of x in the rows of u and v, and whether it is kept (not pruned).
-        let triangle = |ru: u32, rv: u32, x_in_u: usize, x_in_v: usize| {
+        let triangle = |ru: u32, rv: u32| {
             let (hi, mid) = max_mid(r, ru, rv);
-            let keep = !prune || {
-                // The latest edge's arc out of u or v, and the apex's position in its row.
-                use std::hint::select_unpredictable as pick;
-                let side = pick(hi == ru, (su + x_in_u, v_at), (sv + x_in_v, u_at));
-                let (arc, bit) = pick(hi == r, (uv, x_in_u), side);
-                bit >= 64 || self.pmask[arc] >> bit & 1 == 0
-            };
-            (key(hi, mid), keep)
+            key(hi, mid)
         };
         if self.words > 0 {
-            // Written every time, kept unless pruned (no branch to mispredict).
             let (n, words) = (self.start.len() - 1, self.words);
-            let base = out.len();
-            out.resize(base + (self.start[u + 1] as usize - su).min(self.start[v + 1] as usize - sv), 0);
-            let mut len = base;
             for w in 0..words {
                 let mut common = self.bits[u * words + w] & self.bits[v * words + w];
                 while common != 0 {
                     let x = w * 64 + common.trailing_zeros() as usize;
                     common &= common - 1;
-                    let (a, b) = (self.rank_at[u * n + x], self.rank_at[v * n + x]);
-                    let (t, keep) = triangle(a >> 8, b >> 8, (a & 255) as usize, (b & 255) as usize);
-                    out[len] = t;
-                    len += keep as usize;
+                    out.push(triangle(self.rank_at[u * n + x] >> 8, self.rank_at[v * n + x] >> 8));
                 }
             }
-            out.truncate(len);
             return;
         }
         let (mut a, ea) = (su, self.start[u + 1] as usize);
         let (mut b, eb) = (sv, self.start[v + 1] as usize);
         // Branch-free: a key is written at every step of the merge and kept where the
-        // two rows meet (and it is not pruned).
+        // two rows meet.
         let base = out.len();
         out.resize(base + (ea - su).min(eb - sv) + 1, 0);
         let mut len = base;
         while a < ea && b < eb {
             let (x, y) = (self.nbr[a], self.nbr[b]);
-            let (t, keep) = triangle(self.arank[a], self.arank[b], a - su, b - sv);
-            out[len] = t;
-            len += (x == y && keep) as usize;
+            out[len] = triangle(self.arank[a], self.arank[b]);
+            len += (x == y) as usize;
             a += (x <= y) as usize;
             b += (y <= x) as usize;
         }
