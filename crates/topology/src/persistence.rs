@@ -846,8 +846,10 @@ impl Workspace {
             }
         }
         cob_start.push(total);
-        cob.clear();
-        cob.resize(total as usize, 0);
+        // Every key is written before it is read: grow, never clear.
+        if cob.len() < total as usize {
+            cob.resize(total as usize, 0);
+        }
         cob_fill.clear();
         cob_fill.extend_from_slice(&cob_start[..m]);
         let mut triangles = 0u64;
@@ -934,8 +936,10 @@ impl Workspace {
             }
         }
         cob_start.push(total);
-        cob.clear();
-        cob.resize(total as usize, 0);
+        // Every key is written before it is read: grow, never clear.
+        if cob.len() < total as usize {
+            cob.resize(total as usize, 0);
+        }
         cob_fill.clear();
         cob_fill.extend_from_slice(&cob_start[..m]);
         let mut triangles = 0u64;
