@@ -34,9 +34,9 @@
 //!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
 //!   bar names input ids, so the diagram is unchanged (a unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
-//!   adjacency also as bit rows and an n × n table of each arc's rank and row position, so common neighbours (the
-//!   triangles of the pass below, the coboundaries enumerated in the reduction) come from
-//!   a word-wise AND instead of a merge of two rows.
+//!   adjacency also as bit rows (at most four words each, which the rank-order pass below
+//!   takes as fixed-size arrays) and an n × n table of each arc's rank and row position,
+//!   so common neighbours come from a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
 //! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
@@ -59,19 +59,29 @@
 //!   marked and scanned above that); the first of them in filtration order is h's
 //!   apparent partner, and a later one is positive when its apex is joined, by an edge
 //!   before h, to the apex of an earlier one (a bit row per node holds the edges before
-//!   h). The verdicts sit in a 64-bit mask per arc, read beside the arc's rank when a
-//!   coboundary is enumerated. On the benchmark graphs this removes 69–80 % of the keys
-//!   merged (N = 1,000 uniform: 545,361 → 155,003, with the same 13,068 additions).
+//!   h). On the benchmark graphs this removes 69–80 % of the keys merged (N = 1,000
+//!   uniform: 545,361 → 155,003, with the same 13,068 additions).
+//! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
+//!   not positive is appended, at its latest edge's step, to the lists of its three
+//!   edges outside the forest (the only columns a reduction builds or adds). The steps
+//!   come in rank order, h's own triangles in filtration order, and an earlier edge gets
+//!   at most one key per step (the apex is fixed by that edge and h), so every list comes
+//!   out sorted; a list has room for fewer keys than either end has neighbours (exactly
+//!   the common neighbours, a popcount, on bit-row graphs). The reduction then reads its
+//!   columns and the apparent edges' coboundaries instead of enumerating and sorting
+//!   them: at N = 120 its time fell to a third (smooth, 0.108 → 0.036 ms) and to 59 %
+//!   (uniform, 0.413 → 0.244), at N = 1,000 uniform 6.5 → 3.5 ms.
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
 //!   is reduced. The working column is a sorted vector and an addition one merge mod 2
 //!   (galloping through the longer column when it is at least 8 times the other);
 //!   past 256 keys (the essential and long-lived classes) the column moves to a radix heap
 //!   (the keys pushed never fall below the last pivot, so a monotone queue suffices and
-//!   cancellation is the parity of its lowest bucket). The coboundary of an apparent edge
-//!   is enumerated from the adjacency rows the first time it is added and then cached,
-//!   sorted (at N = 100,000 with uniform weights 685,000 apparent additions touch 421,000
-//!   edges). The reduced columns of the other pivots (1.5 to 10 % of the edges on the
+//!   cancellation is the parity of its lowest bucket). In graphs above 1,024 nodes the
+//!   coboundary of an apparent edge is enumerated from the adjacency rows (a branch-free
+//!   merge: a key is written at every step and kept where the rows meet) the first time it
+//!   is added and then cached, sorted (at N = 100,000 with uniform weights 685,000
+//!   apparent additions touch 421,000 edges). The reduced columns of the other pivots (1.5 to 10 % of the edges on the
 //!   benchmark graphs) are stored sorted, instead of Ripser's reduction-matrix columns, so
 //!   adding one is a copy. A pivot lookup reads one 32-byte slot per latest edge (its
 //!   apparent partner, its first stored pivot, the edge's ends and its cached coboundary,
@@ -92,7 +102,17 @@
 //!   columns saved for smooth weights (N = 2,000 smooth: 12 → 18 ms with the bit rows;
 //!   N = 20,000: the per-vertex matrix pass took 250 ms against the triangle pass's 42).
 //!   Uniform weights would gain (N = 2,000: 50 → 37 ms; N = 20,000 reduction 425 → 279
-//!   ms with the slow pass), so a cheaper test is the next step for large graphs.
+//!   ms with the slow pass), so a cheaper test is the next step for large graphs. With
+//!   the coboundaries written out the balance is the same (totals, both thresholds
+//!   alternated in one process): N = 1,500 uniform 25.5 → 14.7 ms, 2,000 41.5 → 18.7,
+//!   3,000 45.8 → 28.8, 5,000 77.4 → 54.4, but smooth 8.4 → 9.8, 10.2 → 14.2, 13.2 →
+//!   16.2, 29.7 → 42.7. Testing each lower triangle against the first one's apex only (a
+//!   mark of that apex's earlier neighbours instead of bit rows; at N = 1,000 this keeps
+//!   about half of the uniform saving: 545,361 → 277,710 keys merged, against 155,003 for
+//!   the full test) gave N = 2,000 uniform 31.1 → 22.2, smooth 9.7 → 12.2, and at N =
+//!   20,000 a pass of 121–145 ms against the triangle pass's 31–34 (reduction smooth 42
+//!   → 19, uniform 292 → 178; totals smooth 99 → 168, uniform 354 → 350): rank order
+//!   visits the rows at random, and the appends go to lists of some 50 MB.
 //! * Edge collapses or graph sparsification (Boissonnat–Pritam): they change which edges
 //!   are paired, and the loss needs the actual birth and death edges.
 //! * Approximate or truncated persistence: the crate is exact; ties are broken by a fixed
@@ -111,62 +131,71 @@
 //! (`time.process_time()`), median of 3 runs (1 at N = 100,000). One script,
 //! `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours and the
 //! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
-//! again). Box: 2-core AMD EPYC (Zen 3) VM, which ran about 1.6× slower than earlier the
-//! same day during this table (the old build's N = 120 smooth took 0.50 ms at the start
-//! and 0.84 ms then), so every number is inflated, ours and the references alike, and
-//! noisy (±15 % between repeats; on-CPU time here advanced in 4 ms steps, hence
-//! round medians such as 16.000).
+//! again); it was run twice in a row, and the table gives both runs (run 1 / run 2). Box:
+//! 2-core AMD EPYC (Zen 3) VM, shared and noisy: during both runs our N = 1,000 smooth
+//! diagram took 5.3–5.5 ms, against 3.2–3.4 ms in quiet minutes before and after (the
+//! references will have been slowed alike, but not measurably so), and on-CPU time here
+//! advances in 4 ms steps, hence round medians such as 11.000.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.65 | 5.6 | 6.3 | 8.6× | 1.19 | 13.9 | 10.6 | 8.9× (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 5.4 | 24.1 | 69 | 4.5× | 13.6 | 187 | 111 | 8.2× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 150 | 844 | 3,884 | 5.6× | 602 | 3,166 | 4,647 | 5.3× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 1,024 | 4,212 | 23,876 | 4.1× | 2,974 | 15,619 | 24,528 | 5.3× |
+//! | 120 | 1,617 | 8,221 | 0.38 / 0.36 | 5.4 / 5.3 | 7.7 / 7.8 | **14.1× / 14.8×** | 0.71 / 0.68 | 14.0 / 14.1 | 6.3 / 9.2 | 9.0× / **13.6×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 5.4 / 5.4 | 26.1 / 30.4 | 65 / 84 | 4.8× / 5.6× | 11.5 / 11.0 | 170 / 176 | 85 / 97 | 7.4× / 8.8× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 144 / 148 | 689 / 586 | 3,413 / 3,418 | 4.8× / 4.0× | 506 / 532 | 2,888 / 2,885 | 4,078 / 4,119 | 5.7× / 5.4× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 630 / 764 | 3,490 / 4,117 | 14,867 / 16,191 | 5.5× / 5.4× | 2,279 / 2,576 | 12,950 / 15,907 | 18,432 / 21,981 | 5.7× / 6.2× |
 //!
-//! **The 10× target is not met** (4.1–8.9× over the fastest reference). Every diagram
-//! matched: GUDHI's exactly (largest difference 0 in every dimension, essential and
-//! finite bars apart), giotto-ph's within its float32 rounding (at most 3e-8), and
-//! `--example persistence_phases` (a hash of every bar's creator, destroyer, values and
-//! edges, with and without the zero-length bars) gave the same hashes for N = 120, 1,000
-//! and 20,000, both kinds, before and after the pruning (and for every tuning in the unit
-//! test that forces each path).
+//! **The 10× target is met only at N = 120** (smooth in both runs, uniform in one; the
+//! study's size, a quarter of a millisecond per diagram when the box is quiet); elsewhere
+//! 4.0–8.8× over the fastest reference. Every diagram matched: GUDHI's exactly (largest
+//! difference 0 in every dimension, essential and finite bars apart), giotto-ph's within
+//! its float32 rounding (at most 3e-8), and `--example persistence_phases` (a hash of
+//! every bar's creator, destroyer, values and edges, with and without the zero-length
+//! bars) gave the same hashes for N = 120, 1,000 and 20,000, both kinds, after every
+//! change (and the unit test that forces each path checks every tuning against the
+//! others).
 //!
-//! The pruning of positive triangles, the rank-order pass and the galloping merges,
-//! against the build before them, both `persistence_cputime` binaries run alternately
-//! three times in the same slow period (median of the three): N = 120 smooth 0.85 → 0.64
-//! ms, uniform 2.29 → 1.14; N = 1,000 smooth 6.9 → 7.3 (wall-clock minima of
-//! `persistence_phases`, alternated six times: 5.0–6.6 against 6.7–7.0, so about 6 %
-//! slower; when the box was quiet 4.17–4.22 against 4.01–4.09), uniform 31.8 → 18.0; N =
-//! 20,000 and 100,000 unchanged (0.97–1.01×: the pruning is off there). On the quiet box
-//! (`persistence_phases`, sum of per-phase minima): N = 120 smooth 0.50 → 0.42 ms, uniform
-//! 1.37 → 0.79; N = 1,000 uniform 17.0 → 10.2.
-
-//! Where the time goes (`--example persistence_phases`, wall clock, minimum of 10, quiet
-//! box): N = 120 smooth load 0.08 ms, H0 0.01, the rank-order pass 0.20, the reduction
-//! 0.13 (uniform: pass 0.22, reduction 0.46–0.50); N = 1,000 smooth load 0.71, pass 2.0,
-//! reduction 1.2 (uniform: 2.7 and 6.7); N = 20,000 smooth load 25, triangle pass 29,
-//! reduction 42 (uniform reduction 275; there the merges and the heap take 39 % of the
-//! samples, the heap's final sorts 16 %, coboundary enumeration 11 %, pivot lookups 7 %).
-//! With the pruning the reduction at N = 1,000 uniform merges 155,003 keys instead of
-//! 545,361, and the rank-order pass becomes the largest step for small graphs.
+//! Against the build before the written-out coboundaries, the rank-pass unrolling, the
+//! sort without a row sort and the branch-free row merge (`persistence_cputime` of both
+//! builds alternated three times, medians): N = 120 smooth 0.438 → 0.234 ms, uniform
+//! 0.799 → 0.473; N = 1,000 smooth 5.00 → 3.43, uniform 11.0 → 7.3; N = 20,000 smooth
+//! 112 → 108, uniform 392 → 376; N = 100,000 smooth 655 → 644, uniform 2,240 → 2,160.
 //!
-//! Tried and left out (each timed against the committed build, alternately): finding each
+//! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000): N = 120 smooth load 0.052 ms, H0 0.006, the
+//! rank-order pass 0.140, the reduction 0.034 (uniform: pass 0.180, reduction 0.251);
+//! N = 1,000 smooth load 0.50, pass 2.32, reduction 0.29 (uniform: 2.92 and 3.51); N =
+//! 20,000 smooth load 25.6, triangle pass 31.0, reduction 42.4 (uniform reduction 293);
+//! N = 100,000 smooth load 213, pass 159, reduction 244 (uniform reduction 1,673). The
+//! rank-order pass is now the largest step for graphs it handles; above 1,024 nodes the
+//! reduction is, for both kinds.
+//!
+//! Tried and left out (each timed against the committed build, alternately, most of them
+//! by switching code paths within one process): finding each
 //! edge's apparent partner by walking the rank-ordered rows of its ends until their first
 //! common neighbour, instead of the triangle pass (11–16 steps per edge, no fewer than the
 //! pass; N = 20,000 smooth 99 → 105–118 ms); computing the positive triangles of an edge
 //! lazily when a coboundary first meets it (N = 20,000 smooth 111 → 198 ms); a mark array
 //! instead of the row merge in the coboundary enumeration (N = 20,000 reduction 46–48 →
 //! 53–54 ms); a heap switch at 32, 64 or 128 keys now that the columns are shorter (all
-//! slower than 256 at N = 120, none faster at N = 1,000); galloping from a ratio of 4, 16 or 32 instead of
-//! 8 (alike). From earlier sessions: a heap switch at 1,024 keys; heap-finished columns
-//! stored unsorted; prefetching the next columns' rows; draining the heap by repeated
-//! pops; a branch-free latest-edge select in the triangle pass; merges only, no heap (all
-//! slower or no gain). Next steps, not done: a positive-triangle test cheap enough for
-//! large graphs (the uniform case would gain most there), Ripser's representation of the
-//! heap-finished columns (the added columns instead of the reduced one), and one scatter
-//! fewer in the load step (the breadth-first labels and the rows each build their own
-//! adjacency).
+//! slower than 256 at N = 120, none faster at N = 1,000); galloping from a ratio of 4, 16
+//! or 32 instead of 8 (alike). Also tried: the bit-row pass without its sort (each pair
+//! of joined apices marks the later one, or each apex stops at the first earlier one; no
+//! gain at N = 120 in three variants); bit rows up to 1,024 nodes with row
+//! positions from popcounts instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a
+//! branch-free triangle pass with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one
+//! that reads the other arc's rank from the mark (−2 %); merges into uncleared spare
+//! capacity (alike); prefetching the weights gathered into rank order (−5 % of the load
+//! at N = 100,000 only); 8-bit digits for the large edge sort (no faster); in the rank-order
+//! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
+//! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
+//! row prefixes against a bit row (2.6 → 3.1 ms). From earlier sessions: a heap switch at
+//! 1,024 keys; heap-finished columns stored unsorted; prefetching the next columns' rows;
+//! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
+//! pass; merges only, no heap (all slower or no gain). Next steps, not done: a
+//! positive-triangle test, or a pass in rank order, cheap enough for large graphs (the
+//! uniform case would gain most there), Ripser's representation of the heap-finished
+//! columns (the added columns instead of the reduced one), and a cheaper rank-order pass
+//! for the mid-sized graphs (at N = 1,000 it is 73 % of the time).
 //!
 //! # Crates
 //!

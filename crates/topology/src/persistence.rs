@@ -21,9 +21,10 @@
 //!    id order). Graphs of at least 4,096 nodes get internal vertex labels in breadth-first
 //!    order, so that the rows merged together lie close in memory (pairings depend only on
 //!    edge ranks; every bar names input ids). Build the adjacency rows, sorted by
-//!    neighbour, by two scatters (the arcs by source in rank order, then each row's arcs
-//!    reversed into their targets' rows, which receive their neighbours in increasing
-//!    order); duplicates show up as equal neighbours in a row.
+//!    neighbour, without a sort: the arcs by source in rank order (a scatter, or for
+//!    relabelled graphs a copy of the breadth-first pass's rows in label order), then each
+//!    row's arcs reversed into their targets' rows, which receive their neighbours in
+//!    increasing order; duplicates show up as equal neighbours in a row.
 //! 2. H0 by Kruskal: a union-find over the edges in rank order; an edge joining two
 //!    components kills the younger one (the component whose oldest vertex has the larger
 //!    id: the elder rule, exactly what the standard reduction pairs). These forest edges are
@@ -45,7 +46,10 @@
 //!    already bounds, so it kills no H1 class and is never a pivot: its row is left out of
 //!    every column (a reduction only looks at a column's smallest key, which a triangle
 //!    that never becomes a pivot never is), which changes no pairing and makes the columns
-//!    three to four times shorter on the benchmark graphs.
+//!    three to five times shorter on the benchmark graphs. The same pass writes out the
+//!    coboundary of every edge outside the forest, already sorted (each kept triangle is
+//!    appended to its three edges' lists at its latest edge's step), so the reduction of
+//!    these graphs enumerates and sorts no column.
 //! 4. The other edges' coboundary columns are reduced in cohomology (Ripser's
 //!    anti-transposed reduction), from the latest edge to the earliest. A column whose
 //!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
@@ -53,11 +57,12 @@
 //!    one merge that drops the keys present twice (galloping through the longer column
 //!    when one is at least 8 times the other); a working column longer than 256 keys
 //!    is finished with a radix heap instead (an addition then costs the added column's
-//!    length, not the working column's). An apparent
-//!    edge's coboundary is enumerated from the adjacency rows the first time it is added,
-//!    then cached, sorted; the reduced columns of the other pivots (a few per cent of the
-//!    edges) are kept, sorted, so adding one is a copy rather than a re-enumeration of a
-//!    whole reduction-matrix column.
+//!    length, not the working column's). In graphs without written-out coboundaries an
+//!    apparent edge's coboundary is enumerated from the adjacency rows (a branch-free
+//!    merge of its ends' rows) the first time it is added, then cached, sorted; the
+//!    reduced columns of the other pivots (a few per cent of the edges) are kept, sorted,
+//!    so adding one is a copy rather than a re-enumeration of a whole reduction-matrix
+//!    column.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
