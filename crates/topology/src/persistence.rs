@@ -507,21 +507,9 @@ impl Workspace {
     /// memory. Only the memory layout depends on it: every pairing is made on edge ranks,
     /// and bars name input ids.
     fn breadth_first_order(&mut self, n: usize) {
-        let m = self.ends.len();
-        row_starts(&mut self.start, &self.ends, n);
         // The rows by input id, in rank order, with each arc's rank: `build_rows` copies
         // them in breadth-first order.
-        self.packed_in.clear();
-        self.packed_in.resize(2 * m, 0);
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.start[..n]);
-        for (r, &[a, b]) in self.ends.iter().enumerate() {
-            for (src, tgt) in [(a, b), (b, a)] {
-                let slot = self.fill[src as usize] as usize;
-                self.fill[src as usize] += 1;
-                self.packed_in[slot] = (tgt as u64) << 32 | r as u64;
-            }
-        }
+        scatter_arcs(&self.ends, n, &mut self.start, &mut self.fill, &mut self.packed_in);
         self.label.clear();
         self.label.resize(n, NONE);
         self.vertex.clear();
@@ -554,12 +542,12 @@ impl Workspace {
     fn build_rows(&mut self, n: usize, relabelled: bool) -> Result<()> {
         let m = self.lends.len();
         let arcs = 2 * m;
-        self.packed.clear();
-        self.packed.resize(arcs, 0);
         if relabelled {
             // The rows of `breadth_first_order` (by input id, in rank order) copied in
             // label order, targets relabelled: one sequential copy per row instead of a
             // scatter of single arcs.
+            self.packed.clear();
+            self.packed.resize(arcs, 0);
             self.fill.clear();
             let mut at = 0;
             for l in 0..n {
@@ -573,17 +561,7 @@ impl Workspace {
             self.fill.push(at as u32);
             std::mem::swap(&mut self.start, &mut self.fill);
         } else {
-            // One scatter by source of (target, rank) packed in a u64, in rank order.
-            row_starts(&mut self.start, &self.lends, n);
-            self.fill.clear();
-            self.fill.extend_from_slice(&self.start[..n]);
-            for (r, &[a, b]) in self.lends.iter().enumerate() {
-                for (src, tgt) in [(a, b), (b, a)] {
-                    let slot = self.fill[src as usize] as usize;
-                    self.fill[src as usize] += 1;
-                    self.packed[slot] = (tgt as u64) << 32 | r as u64;
-                }
-            }
+            scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         }
         let prune = n <= self.tuning.prune_max_nodes;
         self.nbr.resize(arcs, 0);
@@ -840,23 +818,8 @@ impl Workspace {
         let Self { by_rank, seen, row_bits, slots, lends, forest, start, cob, cob_start, cob_fill, .. } = self;
         // Room for each list: an edge has fewer common neighbours than either end has
         // neighbours.
-        cob_start.clear();
-        let mut total = 0u32;
-        for h in 0..m {
-            cob_start.push(total);
-            if !forest[h] {
-                let [p, q] = lends[h];
-                let degree = |v: u32| start[v as usize + 1] - start[v as usize];
-                total += degree(p).min(degree(q)) - 1;
-            }
-        }
-        cob_start.push(total);
-        // Every key is written before it is read: grow, never clear.
-        if cob.len() < total as usize {
-            cob.resize(total as usize, 0);
-        }
-        cob_fill.clear();
-        cob_fill.extend_from_slice(&cob_start[..m]);
+        let degree = |v: u32| start[v as usize + 1] - start[v as usize];
+        lay_out_lists(lends, forest, |p, q| degree(p).min(degree(q)) - 1, cob, cob_start, cob_fill);
         let mut triangles = 0u64;
         for h in 0..m {
             let [p, q] = lends[h];
@@ -930,23 +893,11 @@ impl Workspace {
         debug_assert_eq!(self.words, W);
         let mut low = std::mem::take(&mut self.low_keys);
         let Self { row_bits, bits, slots, lends, forest, rank_at, cob, cob_start, cob_fill, .. } = self;
-        cob_start.clear();
-        let mut total = 0u32;
-        for h in 0..m {
-            cob_start.push(total);
-            if !forest[h] {
-                let [p, q] = lends[h];
-                let (rp, rq) = (words_at::<W>(bits, p as usize), words_at::<W>(bits, q as usize));
-                total += (0..W).map(|w| (rp[w] & rq[w]).count_ones()).sum::<u32>();
-            }
-        }
-        cob_start.push(total);
-        // Every key is written before it is read: grow, never clear.
-        if cob.len() < total as usize {
-            cob.resize(total as usize, 0);
-        }
-        cob_fill.clear();
-        cob_fill.extend_from_slice(&cob_start[..m]);
+        let common = |p: u32, q: u32| {
+            let (rp, rq) = (words_at::<W>(bits, p as usize), words_at::<W>(bits, q as usize));
+            (0..W).map(|w| (rp[w] & rq[w]).count_ones()).sum::<u32>()
+        };
+        lay_out_lists(lends, forest, common, cob, cob_start, cob_fill);
         let mut triangles = 0u64;
         for h in 0..m {
             let [p, q] = lends[h];
@@ -1355,6 +1306,34 @@ fn prefetch<T>(p: *const T) {
     let _ = p;
 }
 
+/// Lays out one coboundary list per edge outside the forest, with room for `room(p, q)`
+/// keys for the edge {p, q}: `starts` gets the offsets (and the total last), `fill` each
+/// list's end (all empty), and `cob` grows to hold them (every key is written before it
+/// is read, so it is never cleared).
+fn lay_out_lists(
+    lends: &[[u32; 2]],
+    forest: &[bool],
+    room: impl Fn(u32, u32) -> u32,
+    cob: &mut Vec<u64>,
+    starts: &mut Vec<u32>,
+    fill: &mut Vec<u32>,
+) {
+    starts.clear();
+    let mut total = 0u32;
+    for (&[p, q], &cleared) in lends.iter().zip(forest) {
+        starts.push(total);
+        if !cleared {
+            total += room(p, q);
+        }
+    }
+    starts.push(total);
+    if cob.len() < total as usize {
+        cob.resize(total as usize, 0);
+    }
+    fill.clear();
+    fill.extend_from_slice(&starts[..lends.len()]);
+}
+
 /// Bit row `x` of rows of `W` words each, copied.
 #[inline(always)]
 fn words_at<const W: usize>(rows: &[u64], x: usize) -> [u64; W] {
@@ -1508,6 +1487,24 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
     out.truncate(k);
     out.extend_from_slice(&a[i..]);
     out.extend_from_slice(&b[j..]);
+}
+
+/// The arcs of the undirected edges `ends` (in rank order) on `n` vertices, by source:
+/// `start` gets the row offsets (see [`row_starts`]) and `out[start[v]..start[v + 1]]` the
+/// arcs out of v, each as `target << 32 | rank`, in rank order. `fill` is scratch.
+fn scatter_arcs(ends: &[[u32; 2]], n: usize, start: &mut Vec<u32>, fill: &mut Vec<u32>, out: &mut Vec<u64>) {
+    row_starts(start, ends, n);
+    out.clear();
+    out.resize(2 * ends.len(), 0);
+    fill.clear();
+    fill.extend_from_slice(&start[..n]);
+    for (r, &[a, b]) in ends.iter().enumerate() {
+        for (src, tgt) in [(a, b), (b, a)] {
+            let slot = fill[src as usize] as usize;
+            fill[src as usize] += 1;
+            out[slot] = (tgt as u64) << 32 | r as u64;
+        }
+    }
 }
 
 /// Compressed-row offsets of the undirected edges `ends` on `n` vertices: `start[v]..start[v + 1]`
