@@ -1310,6 +1310,7 @@ fn prefetch<T>(p: *const T) {
 /// keys for the edge {p, q}: `starts` gets the offsets (and the total last), `fill` each
 /// list's end (all empty), and `cob` grows to hold them (every key is written before it
 /// is read, so it is never cleared).
+#[inline(always)]
 fn lay_out_lists(
     lends: &[[u32; 2]],
     forest: &[bool],
