@@ -92,13 +92,13 @@ const GALLOP_RATIO: usize = 8;
 const BITSET_MAX_NODES: usize = 256;
 
 /// Graphs with at most this many nodes get [`Workspace::rank_pass`] (a bit row per node
-/// for the edges seen so far: 128 KiB at this size) and columns without their provably
-/// positive triangles; larger ones the triangle pass of [`Workspace::apparent_pairs`].
-/// The pass costs more than the triangle pass, and more so as the bit rows outgrow the
-/// caches; with uniform weights the shorter columns repay it at every size timed (N =
-/// 2,000: 49.6-54.3 -> 36.9-40.7 ms), with smooth weights only up to about this size
-/// (N = 1,000: alike; N = 2,000: 11.7-12.8 -> 17.5-18.6 ms; `persistence_phases`, builds
-/// without and with pruning at that size run twice each, alternately).
+/// for the edges seen so far: 128 KiB at this size), columns without their provably
+/// positive triangles, and their coboundaries written out by the pass; larger ones the
+/// triangle pass of [`Workspace::apparent_pairs`]. The pass costs more than the triangle
+/// pass, and more so as the bit rows outgrow the caches; with uniform weights the shorter,
+/// ready-made columns repay it at every size timed, with smooth weights only up to about
+/// this size (totals, both paths alternated in one process: N = 1,000 smooth 3.9 -> 3.4
+/// ms, uniform 16.2 -> 7.0; N = 2,000 smooth 10.2 -> 14.2, uniform 41.5 -> 18.7).
 const PRUNE_MAX_NODES: usize = 1024;
 
 /// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
