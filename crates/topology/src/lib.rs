@@ -112,7 +112,8 @@
 //!   the full test) gave N = 2,000 uniform 31.1 → 22.2, smooth 9.7 → 12.2, and at N =
 //!   20,000 a pass of 121–145 ms against the triangle pass's 31–34 (reduction smooth 42
 //!   → 19, uniform 292 → 178; totals smooth 99 → 168, uniform 354 → 350): rank order
-//!   visits the rows at random, and the appends go to lists of some 50 MB.
+//!   visits the rows at random, and the appends go to lists with room for 54 MB (6,774,225
+//!   keys at N = 20,000 smooth, counted over the exported graph).
 //! * Edge collapses or graph sparsification (Boissonnat–Pritam): they change which edges
 //!   are paired, and the loss needs the actual birth and death edges.
 //! * Approximate or truncated persistence: the crate is exact; ties are broken by a fixed
@@ -133,8 +134,8 @@
 //! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
 //! again); it was run twice in a row, and the table gives both runs (run 1 / run 2). Box:
 //! 2-core AMD EPYC (Zen 3) VM, shared and noisy: during both runs our N = 1,000 smooth
-//! diagram took 5.3–5.5 ms, against 3.2–3.4 ms in quiet minutes before and after (the
-//! references will have been slowed alike, but not measurably so), and on-CPU time here
+//! diagram took 5.3–5.5 ms, against 3.2–3.4 ms in quiet minutes before and after (whether the
+//! references were slowed alike cannot be told from these runs), and on-CPU time here
 //! advances in 4 ms steps, hence round medians such as 11.000.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |

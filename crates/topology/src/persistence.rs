@@ -599,11 +599,6 @@ impl Workspace {
                 }
             }
         }
-        self.by_rank.clear();
-        if prune {
-            // The rows in rank order as (rank, neighbour), for `rank_pass`.
-            self.by_rank.extend(self.packed.iter().map(|&p| [p as u32, (p >> 32) as u32]));
-        }
         self.words = 0;
         self.bits.clear();
         self.rank_at.clear();
@@ -624,6 +619,12 @@ impl Workspace {
                     self.rank_at[u * n + x] = self.arank[a] << 8 | (a - s) as u32;
                 }
             }
+        }
+        self.by_rank.clear();
+        if prune && self.words == 0 {
+            // The rows in rank order as (rank, neighbour), for `rank_pass` (its bit-row
+            // variant reads none).
+            self.by_rank.extend(self.packed.iter().map(|&p| [p as u32, (p >> 32) as u32]));
         }
         Ok(())
     }
