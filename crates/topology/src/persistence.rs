@@ -460,8 +460,13 @@ impl Workspace {
             }
         }
         // Largest weight first: the key is the negated bit pattern (`+ 0.0` turns −0.0
-        // into +0.0, so the pattern is monotone in the value); ties in id order.
-        sort_ids(m, |k| !(g.w[k] + 0.0).to_bits(), &mut self.sort, &mut self.sort_tmp, &mut self.counts);
+        // into +0.0, so the pattern is monotone in the value); ties in id order. The coarse
+        // key is the weight in 32-bit fixed point (negated): a float's high 32 bits keep
+        // only 20 bits of mantissa, and at N = 100,000 (1.4 million edges in [0, 1]) they
+        // left 200,000 runs of equal high halves to sort; the fixed-point key leaves a
+        // few hundred.
+        let fixed = |k: usize| !(fixed_point(g.w[k]));
+        sort_ids(m, fixed, |k| !(g.w[k] + 0.0).to_bits(), &mut self.sort, &mut self.sort_tmp, &mut self.counts);
 
         self.rank_edge.clear();
         self.ends.clear();
@@ -1237,19 +1242,27 @@ impl Workspace {
     }
 }
 
-/// Sorts the ids `0..keys.len()` into `out` by `key(id)`, equal keys in id order. A
-/// least-significant-digit radix sort on the key's high 32 bits of items `hi << 32 | id`
-/// (8 bytes each; 8-bit digits for short inputs, 11-bit ones for long; digits on which all
-/// keys agree are skipped), then a sort of each run of equal high halves by the whole key.
-/// Edge weights rarely share 32 leading bits, so the runs are short and the sort costs two
-/// or three passes instead of the five or six of a full 64-bit radix sort.
-fn sort_ids(len: usize, key: impl Fn(usize) -> u64, out: &mut Vec<u64>, tmp: &mut Vec<u64>, counts: &mut Vec<u32>) {
+/// Sorts the ids `0..len` into `out` by `key(id)`, equal keys in id order, given a coarse
+/// 32-bit key that never decreases as the key grows (`key(a) < key(b)` implies `coarse(a) <=
+/// coarse(b)`). A least-significant-digit radix sort of items `coarse << 32 | id` (8 bytes
+/// each; 8-bit digits for short inputs, 11-bit ones for long; digits on which all items
+/// agree are skipped), then a sort of each run of equal coarse keys by the whole key. With
+/// a coarse key that resolves the values finely the runs are few and short, and the sort
+/// costs two or three passes instead of the five or six of a full 64-bit radix sort.
+fn sort_ids(
+    len: usize,
+    coarse: impl Fn(usize) -> u32,
+    key: impl Fn(usize) -> u64,
+    out: &mut Vec<u64>,
+    tmp: &mut Vec<u64>,
+    counts: &mut Vec<u32>,
+) {
     let bits = if len < 1 << 16 { 8 } else { 11 };
     let buckets = 1usize << bits;
     let passes = 32_usize.div_ceil(bits);
     let digit = |x: u64, p: usize| ((x >> 32) >> (p * bits)) as usize & (buckets - 1);
     out.clear();
-    out.extend((0..len).map(|id| (key(id) >> 32) << 32 | id as u64));
+    out.extend((0..len).map(|id| (coarse(id) as u64) << 32 | id as u64));
     counts.clear();
     counts.resize(buckets * passes, 0);
     for &x in out.iter() {
@@ -1291,6 +1304,12 @@ fn sort_ids(len: usize, key: impl Fn(usize) -> u64, out: &mut Vec<u64>, tmp: &mu
         }
         i = j;
     }
+}
+
+/// A weight in [0, 1] as 32-bit fixed point, rounded down (1 maps to the largest value):
+/// never decreasing in the weight.
+fn fixed_point(w: f64) -> u32 {
+    ((w * 4_294_967_296.0) as u64).min(u32::MAX as u64) as u32
 }
 
 /// Asks the processor to start loading the cache line at `p` (a hint: nothing is read,
@@ -1583,18 +1602,24 @@ mod tests {
         let mut rng = crate::generate::SplitMix64::new(3);
         for len in [0, 1, 5, 300, 70_000] {
             // Few distinct keys at every bit position; long runs of equal high halves with
-            // random low halves; negated weight bits as `load` makes them.
-            for family in 0..3 {
+            // random low halves; negated weight bits with the coarse key of `load`, for
+            // weights with many ties and for weights closer than the fixed point resolves.
+            for family in 0..4 {
                 let mut key = || match family {
                     0 => rng.below(50) << (rng.below(4) * 16),
                     1 => (rng.below(8) << 32) | rng.below(1 << 32),
-                    _ => !((rng.below(1000) as f64 / 999.0 + 0.0).to_bits()),
+                    2 => !((rng.below(1000) as f64 / 999.0 + 0.0).to_bits()),
+                    _ => !((0.5 + rng.below(1 << 12) as f64 * 2f64.powi(-40) + 0.0).to_bits()),
                 };
                 let keys: Vec<u64> = (0..len).map(|_| key()).collect();
+                let coarse = |k: usize| match family {
+                    0 | 1 => (keys[k] >> 32) as u32,
+                    _ => !fixed_point(f64::from_bits(!keys[k])),
+                };
                 let mut expected: Vec<(u64, u32)> = keys.iter().enumerate().map(|(k, &x)| (x, k as u32)).collect();
                 expected.sort_unstable();
                 let mut ids = Vec::new();
-                sort_ids(len, |k| keys[k], &mut ids, &mut Vec::new(), &mut Vec::new());
+                sort_ids(len, coarse, |k| keys[k], &mut ids, &mut Vec::new(), &mut Vec::new());
                 let got: Vec<(u64, u32)> = ids.iter().map(|&x| (keys[x as u32 as usize], x as u32)).collect();
                 assert_eq!(got, expected, "length {len}, family {family}");
             }
