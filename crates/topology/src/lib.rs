@@ -22,11 +22,14 @@
 //! Used (the route of Ripser, U. Bauer, J. Appl. Comput. Topol. 5, 2021, specialised to
 //! dimension ≤ 2 of a flag complex given as a graph):
 //!
-//! * **Radix sort of the edges** (stable, 11-bit digits on the high 32 bits of the
-//!   weight's bits only, digits on which all keys agree skipped: two or three passes,
-//!   moving 8-byte items of those 32 bits and the edge id), then a sort of each run of
-//!   equal high halves by the whole key and id (short runs for real weights), so equal
-//!   weights stay in edge-id order. The adjacency rows come out sorted by neighbour from
+//! * **Radix sort of the edges** (stable, 11-bit digits on the weight in 32-bit fixed
+//!   point, digits on which all keys agree skipped: two or three passes, moving 8-byte
+//!   items of that key and the edge id), then a sort of each run of equal fixed-point keys
+//!   by the whole weight and id, so equal weights stay in edge-id order. At N = 100,000
+//!   that leaves 324 runs (648 edges) with smooth weights and 215 with uniform; the
+//!   float's high 32 bits, the coarse key before, hold only 20 bits of mantissa and left
+//!   some 200,000 runs of 430,000 edges (load 241 → 228 ms, smooth, minima of six runs
+//!   of each alternated in one process). The adjacency rows come out sorted by neighbour from
 //!   two scatters, no sort: the arcs by source, then each row's arcs reversed into their
 //!   targets' rows in order of source.
 //! * **Vertex labels in breadth-first order** for graphs of at least 4,096 nodes: the
@@ -74,7 +77,11 @@
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
 //!   is reduced. The working column is a sorted vector and an addition one merge mod 2
-//!   (galloping through the longer column when it is at least 8 times the other);
+//!   (galloping through the longer column when it is at least 8 times the other, else
+//!   branch-free from both ends at once: two independent chains of compares, each of
+//!   which would otherwise wait for the one before; reduction at N = 120 uniform 0.244 →
+//!   0.229 ms, N = 1,000 uniform 3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of
+//!   runs alternated in one process);
 //!   past 256 keys (the essential and long-lived classes) the column moves to a radix heap
 //!   (the keys pushed never fall below the last pivot, so a monotone queue suffices and
 //!   cancellation is the parity of its lowest bucket). In graphs above 1,024 nodes the
@@ -189,7 +196,13 @@
 //! at N = 100,000 only); 8-bit digits for the large edge sort (no faster); in the rank-order
 //! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
 //! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
-//! row prefixes against a bit row (2.6 → 3.1 ms). From earlier sessions: a heap switch at
+//! row prefixes against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank
+//! so that the lower triangles come out in filtration order with no sort (N = 1,000 pass
+//! 2.90 → 3.33 ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one
+//! before); in the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key
+//! against 12–15 for the comparison sort, at 256 to over 4,096 keys) and sorting each
+//! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
+//! 308 ms, N = 100,000 alike). From earlier sessions: a heap switch at
 //! 1,024 keys; heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
 //! pass; merges only, no heap (all slower or no gain). Next steps, not done: a

@@ -1470,7 +1470,7 @@ impl RadixHeap {
 
 /// `out` = the sorted keys in exactly one of the sorted, duplicate-free `a` and `b` (their
 /// sum mod 2). Branch-free: the smaller head is written every step, and kept unless the
-/// heads were equal.
+/// heads were equal; from both ends at once while both inputs last.
 fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
     out.clear();
     let (long, short) = if a.len() >= b.len() { (a, b) } else { (b, a) };
@@ -1496,18 +1496,41 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
         out.extend_from_slice(&long[i..]);
         return;
     }
-    out.resize(a.len() + b.len(), 0);
+    // From both ends at once: the smallest remaining key goes to the front, the largest to
+    // the back, two independent chains of loads and compares instead of one (each step of
+    // a branch-free merge waits for the previous one's compare). While both inputs have two
+    // keys left the two ends cannot take the same key, and the output written at either end
+    // is at most what was read there, so the ends cannot meet.
+    let total = a.len() + b.len();
+    out.resize(total, 0);
     let (mut i, mut j, mut k) = (0, 0, 0);
-    while i < a.len() && j < b.len() {
+    let (mut ia, mut jb, mut kb) = (a.len(), b.len(), total);
+    while i + 2 <= ia && j + 2 <= jb {
+        let (x, y) = (a[i], b[j]);
+        out[k] = x.min(y);
+        k += (x != y) as usize;
+        i += (x <= y) as usize;
+        j += (y <= x) as usize;
+        let (x, y) = (a[ia - 1], b[jb - 1]);
+        out[kb - 1] = x.max(y);
+        kb -= (x != y) as usize;
+        ia -= (x >= y) as usize;
+        jb -= (y >= x) as usize;
+    }
+    // The middle, then the back part moved down behind it.
+    while i < ia && j < jb {
         let (x, y) = (a[i], b[j]);
         out[k] = x.min(y);
         k += (x != y) as usize;
         i += (x <= y) as usize;
         j += (y <= x) as usize;
     }
-    out.truncate(k);
-    out.extend_from_slice(&a[i..]);
-    out.extend_from_slice(&b[j..]);
+    for rest in [&a[i..ia], &b[j..jb]] {
+        out[k..k + rest.len()].copy_from_slice(rest);
+        k += rest.len();
+    }
+    out.copy_within(kb..total, k);
+    out.truncate(k + total - kb);
 }
 
 /// The arcs of the undirected edges `ends` (in rank order) on `n` vertices, by source:
@@ -1562,21 +1585,29 @@ mod tests {
         assert_eq!(out, vec![5]);
         merge_mod2(&[5, 6], &[5, 6], &mut out);
         assert!(out.is_empty());
-        // Long against short (the galloping path), against a set's symmetric difference.
+        // Long against short (the galloping path) and alike (the merge from both ends),
+        // against a set's symmetric difference.
         let mut rng = crate::generate::SplitMix64::new(5);
-        for (la, lb) in [(500, 3), (3, 500), (200, 25), (64, 1), (1000, 0), (40, 40)] {
-            let mut set = |len: usize| {
-                let mut v: Vec<u64> = (0..len).map(|_| rng.below(2000)).collect();
-                v.sort_unstable();
-                v.dedup();
-                v
-            };
-            let (a, b) = (set(la), set(lb));
-            let (sa, sb): (std::collections::BTreeSet<u64>, std::collections::BTreeSet<u64>) =
-                (a.iter().copied().collect(), b.iter().copied().collect());
-            let expected: Vec<u64> = sa.symmetric_difference(&sb).copied().collect();
-            merge_mod2(&a, &b, &mut out);
-            assert_eq!(out, expected, "lengths {la}, {lb}");
+        let mut sizes = vec![(500, 3), (3, 500), (200, 25), (64, 1), (1000, 0), (40, 40)];
+        // Every pair of short lengths, and lengths on both sides of the galloping ratio,
+        // from a small range (many common keys) and a large one (few).
+        sizes.extend((0..12).flat_map(|x| (0..12).map(move |y| (x, y))));
+        sizes.extend([(56, 7), (57, 7), (63, 8), (100, 13), (13, 100), (300, 290)]);
+        for (la, lb) in sizes {
+            for range in [2000, (la + lb).max(1) as u64] {
+                let mut set = |len: usize| {
+                    let mut v: Vec<u64> = (0..len).map(|_| rng.below(range)).collect();
+                    v.sort_unstable();
+                    v.dedup();
+                    v
+                };
+                let (a, b) = (set(la), set(lb));
+                let (sa, sb): (std::collections::BTreeSet<u64>, std::collections::BTreeSet<u64>) =
+                    (a.iter().copied().collect(), b.iter().copied().collect());
+                let expected: Vec<u64> = sa.symmetric_difference(&sb).copied().collect();
+                merge_mod2(&a, &b, &mut out);
+                assert_eq!(out, expected, "lengths {la}, {lb}, keys below {range}");
+            }
         }
     }
 
