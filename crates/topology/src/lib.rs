@@ -143,7 +143,10 @@
 //! 2-core AMD EPYC (Zen 3) VM, shared and noisy: during both runs our N = 1,000 smooth
 //! diagram took 5.3–5.5 ms, against 3.2–3.4 ms in quiet minutes before and after (whether the
 //! references were slowed alike cannot be told from these runs), and on-CPU time here
-//! advances in 4 ms steps, hence round medians such as 11.000.
+//! advances in 4 ms steps, hence round medians such as 11.000. The table was measured
+//! before the fixed-point sort key and the merge from both ends (above): those gained a
+//! few per cent each in alternated runs, less than these runs' spread, and the table was
+//! not run again for them.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|
