@@ -140,39 +140,39 @@
 //! `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours and the
 //! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
 //! again); it was run twice in a row, and the table gives both runs (run 1 / run 2). Box:
-//! 2-core AMD EPYC (Zen 3) VM, shared and noisy: during both runs our N = 1,000 smooth
-//! diagram took 5.3–5.5 ms, against 3.2–3.4 ms in quiet minutes before and after (whether the
-//! references were slowed alike cannot be told from these runs), and on-CPU time here
-//! advances in 4 ms steps, hence round medians such as 11.000. The table was measured
-//! before the fixed-point sort key and the merge from both ends (above): those gained a
-//! few per cent each in alternated runs, less than these runs' spread, and the table was
-//! not run again for them.
+//! 2-core AMD EPYC (Zen 3) VM, shared and noisy, and on-CPU time here advances in 4 ms
+//! steps, hence round medians such as 12.000. In the minutes of these runs a loop of 30
+//! calls at N = 1,000 smooth took 5.5–5.8 ms a call on the wall clock (and as much CPU
+//! time), with single calls as fast as 3.6 ms: the wall-clock minima of
+//! `persistence_phases` quoted below are such fast calls, and the slow periods come and
+//! go over minutes (whether they slow the references alike cannot be told).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.38 / 0.36 | 5.4 / 5.3 | 7.7 / 7.8 | **14.1× / 14.8×** | 0.71 / 0.68 | 14.0 / 14.1 | 6.3 / 9.2 | 9.0× / **13.6×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 5.4 / 5.4 | 26.1 / 30.4 | 65 / 84 | 4.8× / 5.6× | 11.5 / 11.0 | 170 / 176 | 85 / 97 | 7.4× / 8.8× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 144 / 148 | 689 / 586 | 3,413 / 3,418 | 4.8× / 4.0× | 506 / 532 | 2,888 / 2,885 | 4,078 / 4,119 | 5.7× / 5.4× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 630 / 764 | 3,490 / 4,117 | 14,867 / 16,191 | 5.5× / 5.4× | 2,279 / 2,576 | 12,950 / 15,907 | 18,432 / 21,981 | 5.7× / 6.2× |
+//! | 120 | 1,617 | 8,221 | 0.40 / 0.41 | 5.4 / 5.1 | 7.2 / 6.2 | **13.5× / 12.6×** | 0.77 / 0.77 | 15.5 / 14.2 | 9.5 / 8.5 | **12.4× / 11.1×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 5.5 / 5.9 | 30.4 / 26.7 | 62 / 63 | 5.5× / 4.6× | 12.0 / 12.0 | 182 / 181 | 104 / 114 | 8.7× / 9.5× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 154 / 128 | 695 / 732 | 3,015 / 3,200 | 4.5× / 5.7× | 556 / 478 | 2,369 / 2,686 | 3,330 / 3,711 | 4.3× / 5.6× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 708 / 630 | 3,994 / 3,854 | 17,487 / 16,944 | 5.6× / 6.1× | 2,484 / 2,472 | 12,640 / 13,187 | 21,260 / 19,417 | 5.1× / 5.3× |
 //!
-//! **The 10× target is met only at N = 120** (smooth in both runs, uniform in one; the
-//! study's size, a quarter of a millisecond per diagram when the box is quiet); elsewhere
-//! 4.0–8.8× over the fastest reference. Every diagram matched: GUDHI's exactly (largest
-//! difference 0 in every dimension, essential and finite bars apart), giotto-ph's within
-//! its float32 rounding (at most 3e-8), and `--example persistence_phases` (a hash of
-//! every bar's creator, destroyer, values and edges, with and without the zero-length
-//! bars) gave the same hashes for N = 120, 1,000 and 20,000, both kinds, after every
-//! change (and the unit test that forces each path checks every tuning against the
-//! others).
+//! **The 10× target is met only at N = 120** (both kinds in both runs; the study's size,
+//! 0.4–0.8 ms per diagram in these runs, 0.23–0.47 ms as the fastest calls); elsewhere
+//! 4.3–9.5× over the fastest reference. Every diagram matched: GUDHI's exactly (largest difference 0 in every
+//! dimension, essential and finite bars apart), giotto-ph's within its float32 rounding
+//! (at most 3.0e-8), and `--example persistence_phases` (a hash of every bar's creator,
+//! destroyer, values and edges, with and without the zero-length bars) gave the same
+//! hashes for N = 120, 1,000 and 20,000, both kinds, after every change (and the unit
+//! test that forces each path checks every tuning against the others).
 //!
-//! Against the build before the written-out coboundaries, the rank-pass unrolling, the
-//! sort without a row sort and the branch-free row merge (`persistence_cputime` of both
+//! In the previous stop, against the build before the written-out coboundaries, the
+//! rank-pass unrolling, the sort without a row sort and the branch-free row merge
+//! (`persistence_cputime` of both
 //! builds alternated three times, medians): N = 120 smooth 0.438 → 0.234 ms, uniform
 //! 0.799 → 0.473; N = 1,000 smooth 5.00 → 3.43, uniform 11.0 → 7.3; N = 20,000 smooth
 //! 112 → 108, uniform 392 → 376; N = 100,000 smooth 655 → 644, uniform 2,240 → 2,160.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000): N = 120 smooth load 0.052 ms, H0 0.006, the
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; the previous stop's build, in a fast
+//! period: this stop's two changes are the few per cent above): N = 120 smooth load 0.052 ms, H0 0.006, the
 //! rank-order pass 0.140, the reduction 0.034 (uniform: pass 0.180, reduction 0.251);
 //! N = 1,000 smooth load 0.50, pass 2.32, reduction 0.29 (uniform: 2.92 and 3.51); N =
 //! 20,000 smooth load 25.6, triangle pass 31.0, reduction 42.4 (uniform reduction 293);
@@ -205,7 +205,9 @@
 //! before); in the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key
 //! against 12–15 for the comparison sort, at 256 to over 4,096 keys) and sorting each
 //! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
-//! 308 ms, N = 100,000 alike). From earlier sessions: a heap switch at
+//! 308 ms, N = 100,000 alike); carrying each edge's ends through the radix passes as an
+//! 8-byte payload, so that only the weight is gathered into rank order (load at N =
+//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7). From earlier sessions: a heap switch at
 //! 1,024 keys; heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
 //! pass; merges only, no heap (all slower or no gain). Next steps, not done: a
