@@ -32,10 +32,18 @@
 //!   of each alternated in one process). The adjacency rows come out sorted by neighbour from
 //!   two scatters, no sort: the arcs by source, then each row's arcs reversed into their
 //!   targets' rows in order of source.
-//! * **Vertex labels in breadth-first order** for graphs of at least 4,096 nodes: the
-//!   adjacency rows merged together then lie close in memory (the benchmark graphs number
-//!   their nodes in random spatial order). Pairings depend only on edge ranks, and every
-//!   bar names input ids, so the diagram is unchanged (a unit test runs both orders).
+//! * **Vertex labels in depth-first order of the maximum spanning forest** for graphs of
+//!   at least 4,096 nodes: consecutive labels are joined by a forest edge, so the
+//!   adjacency rows merged together lie close in memory (the benchmark graphs number
+//!   their nodes in random spatial order). H0 runs first, on input ids, and its forest
+//!   gives the order at the cost of a scatter of its n − 1 edges; the breadth-first order
+//!   of the whole graph used before needed a scatter of every arc in input ids and a copy
+//!   of the rows in label order (load at N = 100,000 smooth 222 → 178 ms, uniform 232 →
+//!   175 to 259 → 193; N = 20,000 smooth 29.9 → 24.7, uniform 30.3 → 26.7 and 30.3 → 24.7;
+//!   minima, both orders alternated in one process; the passes and the reduction moved
+//!   by −8 % to +8 % between runs, uniform weights taking the worse end). Pairings depend
+//!   only on edge ranks, and every bar names input ids, so the diagram is unchanged (a
+//!   unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
 //!   adjacency also as bit rows (at most four words each, which the rank-order pass below
 //!   takes as fixed-size arrays) and an n × n table of each arc's rank and row position,

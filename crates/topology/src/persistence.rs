@@ -18,17 +18,18 @@
 //! # The route (steps named as in Ripser, Bauer 2021)
 //!
 //! 1. Sort the edges (step 2 above; a stable radix sort on the weight's bits, so ties keep
-//!    id order). Graphs of at least 4,096 nodes get internal vertex labels in breadth-first
-//!    order, so that the rows merged together lie close in memory (pairings depend only on
-//!    edge ranks; every bar names input ids). Build the adjacency rows, sorted by
-//!    neighbour, without a sort: the arcs by source in rank order (a scatter, or for
-//!    relabelled graphs a copy of the breadth-first pass's rows in label order), then each
-//!    row's arcs reversed into their targets' rows, which receive their neighbours in
-//!    increasing order; duplicates show up as equal neighbours in a row.
-//! 2. H0 by Kruskal: a union-find over the edges in rank order; an edge joining two
-//!    components kills the younger one (the component whose oldest vertex has the larger
-//!    id: the elder rule, exactly what the standard reduction pairs). These forest edges are
-//!    *cleared*: their coboundary columns are zero in dimension 1 and are never built.
+//!    id order).
+//! 2. H0 by Kruskal: a union-find over the edges in rank order (on input ids); an edge
+//!    joining two components kills the younger one (the component whose oldest vertex has
+//!    the larger id: the elder rule, exactly what the standard reduction pairs). These
+//!    forest edges are *cleared*: their coboundary columns are zero in dimension 1 and are
+//!    never built. Graphs of at least 4,096 nodes then get internal vertex labels in
+//!    depth-first preorder of this forest, so that the rows merged together lie close in
+//!    memory (pairings depend only on edge ranks; every bar names input ids). Build the
+//!    adjacency rows, sorted by neighbour, without a sort: the arcs scattered by source in
+//!    rank order, then each row's arcs reversed into their targets' rows, which receive
+//!    their neighbours in increasing order; duplicates show up as equal neighbours in a
+//!    row.
 //! 3. Triangles are enumerated once: the upper neighbours of u are marked, and each
 //!    marked upper neighbour x of an upper neighbour v of u is a triangle u < v < x (a
 //!    word-wise AND of bit rows for graphs of at most 256 nodes). Each triangle
@@ -101,8 +102,8 @@ const BITSET_MAX_NODES: usize = 256;
 /// ms, uniform 16.2 -> 7.0; N = 2,000 smooth 10.2 -> 14.2, uniform 41.5 -> 18.7).
 const PRUNE_MAX_NODES: usize = 1024;
 
-/// Graphs with at least this many nodes get breadth-first local labels (smaller ones fit
-/// in cache whatever their order).
+/// Graphs with at least this many nodes get local labels in depth-first order of the
+/// maximum spanning forest (smaller ones fit in cache whatever their order).
 const RELABEL_MIN_NODES: usize = 4096;
 
 /// A weighted graph, borrowed: node count and edges as three columns (edge id = row).
@@ -327,7 +328,11 @@ pub struct Workspace {
     rank_at: Vec<u32>,
     fill: Vec<u32>,
     packed: Vec<u64>,
-    packed_in: Vec<u64>,
+    /// The forest's edges and arcs (input ids) and the depth-first stack of
+    /// `forest_order`.
+    tree: Vec<[u32; 2]>,
+    tree_arcs: Vec<u64>,
+    stack: Vec<u32>,
     nbr: Vec<u32>,
     arank: Vec<u32>,
     parent: Vec<u32>,
@@ -401,14 +406,15 @@ impl Workspace {
         self.load(graph)?;
         let mut diagram = Diagram { nodes: graph.nodes, edges: graph.edges(), ..Default::default() };
         self.reduce_h0(&mut diagram, options);
+        self.lay_out(graph.nodes)?;
         self.pairs_without_columns(&mut diagram, options);
         self.reduce_h1(&mut diagram, options);
         Ok(diagram)
     }
 
     /// Like [`Workspace::compute`], also returning the seconds spent in each step: load
-    /// (validate, sort, adjacency), H0, triangles and apparent pairs, H1 reduction. For
-    /// benchmarks and the design note.
+    /// (validate, sort, vertex order, adjacency), H0, triangles and apparent pairs, H1
+    /// reduction. For benchmarks and the design note.
     pub fn compute_timed(&mut self, graph: GraphRef<'_>, options: &PersistenceOptions) -> Result<(Diagram, [f64; 4])> {
         let clock = std::time::Instant::now();
         self.load(graph)?;
@@ -416,15 +422,16 @@ impl Workspace {
         let mut diagram = Diagram { nodes: graph.nodes, edges: graph.edges(), ..Default::default() };
         self.reduce_h0(&mut diagram, options);
         let t1 = clock.elapsed().as_secs_f64();
-        self.pairs_without_columns(&mut diagram, options);
+        self.lay_out(graph.nodes)?;
         let t2 = clock.elapsed().as_secs_f64();
-        self.reduce_h1(&mut diagram, options);
+        self.pairs_without_columns(&mut diagram, options);
         let t3 = clock.elapsed().as_secs_f64();
-        Ok((diagram, [t0, t1 - t0, t2 - t1, t3 - t2]))
+        self.reduce_h1(&mut diagram, options);
+        let t4 = clock.elapsed().as_secs_f64();
+        Ok((diagram, [t0 + (t2 - t1), t1 - t0, t3 - t2, t4 - t3]))
     }
 
-    /// Validates the graph, sorts the edges into ranks, orders the vertices for locality
-    /// and builds the adjacency rows.
+    /// Validates the graph and sorts the edges into ranks (ends and weights in rank order).
     fn load(&mut self, g: GraphRef<'_>) -> Result<()> {
         let m = g.w.len();
         if g.i.len() != m || g.j.len() != m {
@@ -478,20 +485,25 @@ impl Workspace {
             self.ends.push([a.min(b), a.max(b)]);
             self.wr.push(g.w[k] + 0.0);
         }
-        let n = g.nodes;
+        Ok(())
+    }
+
+    /// Orders the vertices for locality (after H0, whose forest the order follows) and
+    /// builds the adjacency rows.
+    fn lay_out(&mut self, n: usize) -> Result<()> {
         let relabel = n >= self.tuning.relabel_min_nodes;
         if relabel {
-            self.breadth_first_order(n);
+            self.forest_order(n);
         } else {
             self.identity_order(n);
         }
-        if let Err(e) = self.build_rows(n, relabel) {
+        if let Err(e) = self.build_rows(n) {
             if !relabel {
                 return Err(e);
             }
             // Report the same duplicate as a scan in input order would.
             self.identity_order(n);
-            self.build_rows(n, false)?;
+            self.build_rows(n)?;
             unreachable!("a duplicate edge is found in any vertex order");
         }
         Ok(())
@@ -507,36 +519,38 @@ impl Workspace {
         self.lends.extend_from_slice(&self.ends);
     }
 
-    /// Local labels in breadth-first order (each component from its smallest id), so that
-    /// neighbours get nearby labels and the adjacency rows merged together lie close in
-    /// memory. Only the memory layout depends on it: every pairing is made on edge ranks,
-    /// and bars name input ids.
-    fn breadth_first_order(&mut self, n: usize) {
-        // The rows by input id, in rank order, with each arc's rank: `build_rows` copies
-        // them in breadth-first order.
-        scatter_arcs(&self.ends, n, &mut self.start, &mut self.fill, &mut self.packed_in);
+    /// Local labels in depth-first preorder of the maximum spanning forest (each tree from
+    /// its smallest id), so that consecutive labels are joined by a forest edge and the
+    /// adjacency rows merged together lie close in memory. Only the memory layout depends
+    /// on it: every pairing is made on edge ranks, and bars name input ids.
+    fn forest_order(&mut self, n: usize) {
+        // The forest's arcs by input id (`reduce_h0` has marked its edges).
+        self.tree.clear();
+        self.tree.extend(self.ends.iter().zip(&self.forest).filter(|&(_, &f)| f).map(|(&e, _)| e));
+        scatter_arcs(&self.tree, n, &mut self.start, &mut self.fill, &mut self.tree_arcs);
         self.label.clear();
         self.label.resize(n, NONE);
         self.vertex.clear();
-        let mut head = 0;
+        let mut stack = std::mem::take(&mut self.stack);
         for s in 0..n {
             if self.label[s] != NONE {
                 continue;
             }
-            self.label[s] = self.vertex.len() as u32;
-            self.vertex.push(s as u32);
-            while head < self.vertex.len() {
-                let v = self.vertex[head] as usize;
-                head += 1;
-                for a in self.start[v] as usize..self.start[v + 1] as usize {
-                    let x = (self.packed_in[a] >> 32) as usize;
-                    if self.label[x] == NONE {
-                        self.label[x] = self.vertex.len() as u32;
-                        self.vertex.push(x as u32);
+            stack.push(s as u32);
+            // In a forest every vertex but a root is pushed once, by its parent.
+            while let Some(v) = stack.pop() {
+                let v = v as usize;
+                self.label[v] = self.vertex.len() as u32;
+                self.vertex.push(v as u32);
+                for &p in &self.tree_arcs[self.start[v] as usize..self.start[v + 1] as usize] {
+                    let x = (p >> 32) as u32;
+                    if self.label[x as usize] == NONE {
+                        stack.push(x);
                     }
                 }
             }
         }
+        self.stack = stack;
         self.lends.clear();
         let label = &self.label;
         self.lends.extend(self.ends.iter().map(|&[a, b]| [label[a as usize], label[b as usize]]));
@@ -544,30 +558,10 @@ impl Workspace {
 
     /// Adjacency rows in local labels, sorted by neighbour (ties, which are duplicates, by
     /// rank). Duplicates show up as equal neighbours in a row.
-    fn build_rows(&mut self, n: usize, relabelled: bool) -> Result<()> {
+    fn build_rows(&mut self, n: usize) -> Result<()> {
         let m = self.lends.len();
         let arcs = 2 * m;
-        if relabelled {
-            // The rows of `breadth_first_order` (by input id, in rank order) copied in
-            // label order, targets relabelled: one sequential copy per row instead of a
-            // scatter of single arcs.
-            self.packed.clear();
-            self.packed.resize(arcs, 0);
-            self.fill.clear();
-            let mut at = 0;
-            for l in 0..n {
-                let v = self.vertex[l] as usize;
-                self.fill.push(at as u32);
-                for &p in &self.packed_in[self.start[v] as usize..self.start[v + 1] as usize] {
-                    self.packed[at] = (self.label[(p >> 32) as usize] as u64) << 32 | (p as u32 as u64);
-                    at += 1;
-                }
-            }
-            self.fill.push(at as u32);
-            std::mem::swap(&mut self.start, &mut self.fill);
-        } else {
-            scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
-        }
+        scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
         self.nbr.resize(arcs, 0);
         self.arank.resize(arcs, 0);
@@ -634,7 +628,8 @@ impl Workspace {
         Ok(())
     }
 
-    /// Kruskal on the edges in rank order; marks the forest edges (cleared columns).
+    /// Kruskal on the edges in rank order, on input ids (before the vertex order, which
+    /// follows the forest); marks the forest edges (cleared columns).
     fn reduce_h0(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let n = d.nodes;
         self.parent.clear();
@@ -642,14 +637,14 @@ impl Workspace {
         self.forest.clear();
         self.forest.resize(self.ends.len(), false);
         for r in 0..self.ends.len() {
-            let [a, b] = self.lends[r];
+            let [a, b] = self.ends[r];
             let (ra, rb) = (find(&mut self.parent, a), find(&mut self.parent, b));
             if ra == rb {
                 continue;
             }
             // The root is the component's oldest vertex (smallest input id); the younger
             // dies.
-            let (old, young) = if self.vertex[ra as usize] < self.vertex[rb as usize] { (ra, rb) } else { (rb, ra) };
+            let (old, young) = if ra < rb { (ra, rb) } else { (rb, ra) };
             self.parent[young as usize] = old;
             self.forest[r] = true;
             d.stats.forest_edges += 1;
@@ -661,7 +656,7 @@ impl Workspace {
                     birth: 1.0,
                     death: w,
                     essential: false,
-                    creator: Simplex::Vertex(self.vertex[young as usize]),
+                    creator: Simplex::Vertex(young),
                     destroyer: Some(Simplex::Edge(e)),
                     birth_edge: None,
                     death_edge: Some(e),
@@ -669,8 +664,7 @@ impl Workspace {
             }
         }
         for v in 0..n as u32 {
-            let l = self.label[v as usize];
-            if self.parent[l as usize] == l {
+            if self.parent[v as usize] == v {
                 d.stats.components += 1;
                 d.bars.push(Bar {
                     dim: 0,
