@@ -149,7 +149,7 @@
 //! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
 //! again); it was run twice in a row, and the table gives both runs (run 1 / run 2). Box:
 //! 2-core AMD EPYC (Zen 3) VM, shared and noisy, and on-CPU time here advances in 4 ms
-//! steps, hence round medians such as 12.000. In the minutes of these runs a loop of 30
+//! steps, hence round medians such as 12.000. Between this session's table runs a loop of 30
 //! calls at N = 1,000 smooth took 5.5–5.8 ms a call on the wall clock (and as much CPU
 //! time), with single calls as fast as 3.6 ms: the wall-clock minima of
 //! `persistence_phases` quoted below are such fast calls, and the slow periods come and
@@ -157,14 +157,16 @@
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.40 / 0.41 | 5.4 / 5.1 | 7.2 / 6.2 | **13.5× / 12.6×** | 0.77 / 0.77 | 15.5 / 14.2 | 9.5 / 8.5 | **12.4× / 11.1×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 5.5 / 5.9 | 30.4 / 26.7 | 62 / 63 | 5.5× / 4.6× | 12.0 / 12.0 | 182 / 181 | 104 / 114 | 8.7× / 9.5× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 154 / 128 | 695 / 732 | 3,015 / 3,200 | 4.5× / 5.7× | 556 / 478 | 2,369 / 2,686 | 3,330 / 3,711 | 4.3× / 5.6× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 708 / 630 | 3,994 / 3,854 | 17,487 / 16,944 | 5.6× / 6.1× | 2,484 / 2,472 | 12,640 / 13,187 | 21,260 / 19,417 | 5.1× / 5.3× |
+//! | 120 | 1,617 | 8,221 | 0.40 / 0.38 | 5.8 / 5.1 | 9.3 / 9.2 | **14.5× / 13.6×** | 0.74 / 0.81 | 15.2 / 15.1 | 9.9 / 7.0 | **13.5×** / 8.7× (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 4.9 / 5.6 | 26.7 / 31.9 | 96 / 92 | 5.5× / 5.7× | 9.2 / 12.0 | 176 / 167 | 113 / 82 | **12.3×** / 6.9× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 126 / 134 | 837 / 727 | 3,910 / 3,176 | 6.6× / 5.4× | 424 / 502 | 2,541 / 2,958 | 4,025 / 4,434 | 6.0× / 5.9× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 758 / 812 | 4,493 / 5,403 | 20,866 / 22,006 | 5.9× / 6.7× | 2,400 / 3,143 | 14,785 / 16,059 | 21,227 / 28,262 | 6.2× / 5.1× |
 //!
-//! **The 10× target is met only at N = 120** (both kinds in both runs; the study's size,
-//! 0.4–0.8 ms per diagram in these runs, 0.23–0.47 ms as the fastest calls); elsewhere
-//! 4.3–9.5× over the fastest reference. Every diagram matched: GUDHI's exactly (largest difference 0 in every
+//! **The 10× target is met at N = 120 smooth** (both runs) and in one run each at N = 120
+//! and N = 1,000 uniform (8.7× and 6.9× in the other, where GUDHI took 7.0 ms against 9.9
+//! and 82 against 113); the study's size takes 0.4–0.8 ms per diagram in these runs,
+//! 0.23–0.47 ms as the fastest calls. Elsewhere 5.1–6.7× over the fastest reference.
+//! Every diagram matched: GUDHI's exactly (largest difference 0 in every
 //! dimension, essential and finite bars apart), giotto-ph's within its float32 rounding
 //! (at most 3.0e-8), and `--example persistence_phases` (a hash of every bar's creator,
 //! destroyer, values and edges, with and without the zero-length bars) gave the same
