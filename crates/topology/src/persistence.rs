@@ -537,7 +537,8 @@ impl Workspace {
                 continue;
             }
             stack.push(s as u32);
-            // In a forest every vertex but a root is pushed once, by its parent.
+            // In a forest every vertex is pushed once (a root here, any other by its
+            // parent), so none is labelled twice.
             while let Some(v) = stack.pop() {
                 let v = v as usize;
                 self.label[v] = self.vertex.len() as u32;
