@@ -38,10 +38,11 @@
 //!   their nodes in random spatial order). H0 runs first, on input ids, and its forest
 //!   gives the order at the cost of a scatter of its n − 1 edges; the breadth-first order
 //!   of the whole graph used before needed a scatter of every arc in input ids and a copy
-//!   of the rows in label order (load at N = 100,000 smooth 222 → 178 ms, uniform 232 →
-//!   175 to 259 → 193; N = 20,000 smooth 29.9 → 24.7, uniform 30.3 → 26.7 and 30.3 → 24.7;
-//!   minima, both orders alternated in one process; the passes and the reduction moved
-//!   by −8 % to +8 % between runs, uniform weights taking the worse end). Pairings depend
+//!   of the rows in label order (load at N = 100,000 smooth 224 → 175 and 222 → 178 ms,
+//!   uniform 249 → 193 and 222 → 175, with a third, noisier run 232 → 259 whose passes
+//!   went 206 → 245 as well; N = 20,000 smooth 29.9 → 24.7, uniform 30.3 → 26.7 and 30.3
+//!   → 24.7; minima, both orders alternated in one process; the passes and the reduction
+//!   moved by −8 % to +8 % between runs, uniform weights taking the worse end). Pairings depend
 //!   only on edge ranks, and every bar names input ids, so the diagram is unchanged (a
 //!   unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
@@ -217,7 +218,10 @@
 //! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
 //! 308 ms, N = 100,000 alike); carrying each edge's ends through the radix passes as an
 //! 8-byte payload, so that only the weight is gathered into rank order (load at N =
-//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7). From earlier sessions: a heap switch at
+//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
+//! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
+//! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
+//! 1.21). From earlier sessions: a heap switch at
 //! 1,024 keys; heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
 //! pass; merges only, no heap (all slower or no gain). Next steps, not done: a
