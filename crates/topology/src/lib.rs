@@ -42,7 +42,8 @@
 //!   uniform 249 → 193 and 222 → 175, with a third, noisier run 232 → 259 whose passes
 //!   went 206 → 245 as well; N = 20,000 smooth 29.9 → 24.7, uniform 30.3 → 26.7 and 30.3
 //!   → 24.7; minima, both orders alternated in one process; the passes and the reduction
-//!   moved by −8 % to +8 % between runs, uniform weights taking the worse end). Pairings depend
+//!   moved by −8 % to +9 % between the other runs, uniform weights taking the worse end).
+//!   Pairings depend
 //!   only on edge ranks, and every bar names input ids, so the diagram is unchanged (a
 //!   unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
@@ -151,8 +152,8 @@
 //! again); it was run twice in a row, and the table gives both runs (run 1 / run 2). Box:
 //! 2-core AMD EPYC (Zen 3) VM, shared and noisy, and on-CPU time here advances in 4 ms
 //! steps, hence round medians such as 12.000. Between this session's table runs a loop of 30
-//! calls at N = 1,000 smooth took 5.5–5.8 ms a call on the wall clock (and as much CPU
-//! time), with single calls as fast as 3.6 ms: the wall-clock minima of
+//! calls at N = 1,000 smooth took 5.1–6.2 ms a call on the wall clock (ten blocks; as
+//! much CPU time), with single calls as fast as 3.6 ms: the wall-clock minima of
 //! `persistence_phases` quoted below are such fast calls, and the slow periods come and
 //! go over minutes (whether they slow the references alike cannot be told).
 //!
@@ -183,7 +184,8 @@
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
 //! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; the previous stop's build, in a fast
-//! period: this stop's two changes are the few per cent above): N = 120 smooth load 0.052 ms, H0 0.006, the
+//! period; this stop's changes are timed above, the forest order taking 12–23 % off the
+//! load at N ≥ 20,000): N = 120 smooth load 0.052 ms, H0 0.006, the
 //! rank-order pass 0.140, the reduction 0.034 (uniform: pass 0.180, reduction 0.251);
 //! N = 1,000 smooth load 0.50, pass 2.32, reduction 0.29 (uniform: 2.92 and 3.51); N =
 //! 20,000 smooth load 25.6, triangle pass 31.0, reduction 42.4 (uniform reduction 293);
