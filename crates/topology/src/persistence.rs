@@ -918,7 +918,7 @@ impl Workspace {
                 }
                 triangles += low.len() as u64;
                 if !low.is_empty() {
-                    low.sort_unstable();
+                    sort_distinct(&mut low, |k| k);
                     slots[h].apparent = (low[0] >> 32) as u32;
                 }
                 // The apices before the current one, in filtration order.
@@ -1074,7 +1074,7 @@ impl Workspace {
                 work.extend_from_slice(&self.cob[s..e]);
             } else {
                 self.cofacets(r, &mut work);
-                work.sort_unstable();
+                sort_distinct(&mut work, |k| k);
             }
             let mut additions = 0u64;
             let pivot = loop {
@@ -1163,7 +1163,7 @@ impl Workspace {
                 if c.len == 0 {
                     scratch.clear();
                     self.cofacets(hi, scratch);
-                    scratch.sort_unstable();
+                    sort_distinct(scratch, |k| k);
                     let from = self.cache.len();
                     if from + scratch.len() > u32::MAX as usize {
                         // Beyond what a slot can address: not cached.
@@ -1374,6 +1374,26 @@ fn max_mid(a: u32, b: u32, c: u32) -> (u32, u32) {
     (hi, mid)
 }
 
+/// Sorts items whose keys are distinct. Up to 32 of them (a coboundary of the benchmark
+/// graphs has 16 keys on average, an edge of the bit-row graphs 5 lower triangles) each
+/// is written at its rank, the count of keys below its own: no comparison decides a
+/// jump, where an insertion sort mispredicts about once an item.
+fn sort_distinct<T: Copy, K: Ord + Copy>(v: &mut [T], key: impl Fn(T) -> K) {
+    const MAX: usize = 32;
+    if v.len() > MAX {
+        v.sort_unstable_by_key(|&t| key(t));
+        return;
+    }
+    let Some(&first) = v.first() else { return };
+    let mut out = [first; MAX];
+    for &t in v.iter() {
+        let k = key(t);
+        let rank = v.iter().map(|&u| (key(u) < k) as usize).sum::<usize>();
+        out[rank % MAX] = t;
+    }
+    v.copy_from_slice(&out[..v.len()]);
+}
+
 /// Triangle key: latest edge rank in the high half, second-latest in the low half.
 #[inline]
 fn key(hi: u32, mid: u32) -> u64 {
@@ -1568,6 +1588,32 @@ mod tests {
     fn max_mid_of_every_order() {
         for (a, b, c) in [(1, 2, 3), (1, 3, 2), (2, 1, 3), (2, 3, 1), (3, 1, 2), (3, 2, 1)] {
             assert_eq!(max_mid(a, b, c), (3, 2));
+        }
+    }
+
+    #[test]
+    fn sort_distinct_orders_every_length_on_both_sides_of_the_rank_sort() {
+        let mut rng = crate::generate::SplitMix64::new(11);
+        for len in 0..=70 {
+            // Keys close together (at most one gap) and far apart.
+            for bound in [len as u64 + 1, 1 << 40] {
+                let mut keys: Vec<u64> = Vec::new();
+                while keys.len() < len {
+                    let k = rng.below(bound);
+                    if !keys.contains(&k) {
+                        keys.push(k);
+                    }
+                }
+                let mut expected = keys.clone();
+                expected.sort_unstable();
+                sort_distinct(&mut keys, |k| k);
+                assert_eq!(keys, expected, "{len} keys below {bound}");
+                // Items carried along with their key.
+                let mut items: Vec<(u64, usize)> = expected.iter().rev().map(|&k| (k, k as usize % 7)).collect();
+                sort_distinct(&mut items, |t| t.0);
+                assert!(items.iter().map(|t| t.0).eq(expected.iter().copied()));
+                assert!(items.iter().all(|t| t.1 == t.0 as usize % 7));
+            }
         }
     }
 
