@@ -92,9 +92,13 @@
 //!   which would otherwise wait for the one before; reduction at N = 120 uniform 0.244 →
 //!   0.229 ms, N = 1,000 uniform 3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of
 //!   runs alternated in one process);
-//!   past 256 keys (the essential and long-lived classes) the column moves to a radix heap
-//!   (the keys pushed never fall below the last pivot, so a monotone queue suffices and
-//!   cancellation is the parity of its lowest bucket). In graphs above 1,024 nodes the
+//!   past 4,096 keys (the essential and longest-lived classes) the column moves to a
+//!   radix heap (the keys pushed never fall below the last pivot, so a monotone queue
+//!   suffices and cancellation is the parity of its lowest bucket). With galloping merges
+//!   that switch point beats 256, the one before, wherever columns grow long (reduction
+//!   at N = 1,000 uniform 3.42 → 2.47 ms, N = 20,000 uniform 298 → 238, N = 100,000
+//!   uniform 1,750 → 1,379, smooth 238 → 226; the builds alternated, more numbers in the
+//!   constant's docs). In graphs above 1,024 nodes the
 //!   coboundary of an apparent edge is enumerated from the adjacency rows (a branch-free
 //!   merge: a key is written at every step and kept where the rows meet) the first time it
 //!   is added and then cached, sorted (at N = 100,000 with uniform weights 685,000
@@ -234,8 +238,17 @@
 //! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
 //! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
 //! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). From earlier sessions: a heap switch at
-//! 1,024 keys; heap-finished columns stored unsorted; prefetching the next columns' rows;
+//! 1.21). In this stop, with the 256-key heap switch: a mark array in the coboundary
+//! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
+//! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
+//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms); a one-ended merge below 64 keys (N = 120
+//! uniform reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64
+//! keys (uniform 0.271 → 0.277); the bit-row pass on slices instead of vectors (totals
+//! 0.511 → 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's
+//! occupied buckets instead of a scan for the first one (N = 20,000 uniform reduction
+//! 283–301 → 296–328 ms in five alternations of two variants). From earlier sessions: a
+//! heap switch at 1,024 keys (slower then; with this stop's merges 1,024 and 4,096 both
+//! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
 //! pass; merges only, no heap (all slower or no gain). Next steps, not done: a
 //! positive-triangle test, or a pass in rank order, cheap enough for large graphs (the

@@ -56,7 +56,7 @@
 //!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
 //!    Otherwise the working column is a sorted vector of triangle keys, and an addition is
 //!    one merge that drops the keys present twice (galloping through the longer column
-//!    when one is at least 8 times the other); a working column longer than 256 keys
+//!    when one is at least 8 times the other); a working column longer than 4,096 keys
 //!    is finished with a radix heap instead (an addition then costs the added column's
 //!    length, not the working column's). In graphs without written-out coboundaries an
 //!    apparent edge's coboundary is enumerated from the adjacency rows (a branch-free
@@ -74,10 +74,16 @@ use crate::error::{Error, Result};
 const NONE: u32 = u32::MAX;
 
 /// A working column longer than this is finished with a radix heap rather than by merges
-/// (a merge costs the working column's length, a heap addition about the added column's;
-/// the switch point was set by timing the benchmark graphs: 64 and 256 were alike, and
-/// both well ahead of merges only).
-const HEAP_SWITCH_LEN: usize = 256;
+/// (a merge costs the working column's length, a heap addition about the added column's,
+/// but pushes every key and sorts what is left at the end). Set by timing the benchmark
+/// graphs, the builds alternated (phase minima of the reduction): with galloping merges
+/// 4,096 beats 256, the switch before, wherever columns grow long (N = 120 uniform 0.257
+/// -> 0.227 and 0.247 -> 0.243 ms, N = 1,000 uniform 3.42 -> 2.47 and 3.32 -> 2.49, N =
+/// 20,000 uniform 298 -> 238 and 322 -> 247, N = 100,000 uniform 1,750 -> 1,379 and
+/// 1,683 -> 1,310, smooth 238 -> 226 and 221 -> 207) and is alike elsewhere (N = 120
+/// smooth 0.038 -> 0.036 and 0.036 -> 0.038); at N = 20,000 uniform 2,048 (252, 271 ms),
+/// 16,384 (250, 279) and merges only (251, 261) were slower than 4,096.
+const HEAP_SWITCH_LEN: usize = 4096;
 
 /// A merge of a column at least this many times longer than the other finds the short
 /// one's keys by galloping and copies the long one's runs between them.

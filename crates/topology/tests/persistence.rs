@@ -53,7 +53,7 @@ fn matches_plain_reduction_with_ties() {
 
 #[test]
 fn matches_plain_reduction_on_geometric_graphs() {
-    // Larger, denser cases where the heap reduction and emergent pairs both occur.
+    // Larger, denser cases where column reductions and emergent pairs both occur.
     for (seed, kind) in [(3, WeightKind::Uniform), (4, WeightKind::Smooth), (5, WeightKind::Uniform)] {
         let g = random_geometric_graph(40, 10.0, kind, seed);
         let d = fast(g.nodes, &g.i, &g.j, &g.w, &KEEP);
@@ -61,7 +61,7 @@ fn matches_plain_reduction_on_geometric_graphs() {
         assert!(d.stats.apparent_pairs > 0 && d.stats.emergent_pairs + d.stats.reduced_columns > 0, "{:?}", d.stats);
     }
     let g = random_geometric_graph(40, 10.0, WeightKind::Uniform, 3);
-    assert!(fast(g.nodes, &g.i, &g.j, &g.w, &DROP).stats.reduced_columns > 0, "heap path exercised");
+    assert!(fast(g.nodes, &g.i, &g.j, &g.w, &DROP).stats.reduced_columns > 0, "columns reduced");
 }
 
 #[test]
