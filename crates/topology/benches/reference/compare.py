@@ -1,12 +1,14 @@
-"""Compare topology's diagrams with GUDHI (exact, double) and giotto-ph (float32) on a
-graph written by `cargo run --release -p topology --example export`, and time both on one
-thread (CPU seconds).
+"""Compare topology's diagrams with GUDHI (exact, double), giotto-ph and ripser.py (both
+float32) on a graph written by `cargo run --release -p topology --example export`, and time
+each on one thread (CPU seconds, median of K calls on the same graph, as a training loop
+would call it; each tool's fastest documented input path: a scipy sparse matrix for
+giotto-ph and ripser.py, `SimplexTree.insert_batch` for GUDHI).
 
 Superlevel filtration in p = w  <->  sublevel filtration in d = 1 - w: vertices at d = 0,
 edge at 1 - w, triangles at their largest d. A bar (b, d) of topology is (1 - b, 1 - d)
 there, essential bars have death inf.
 
-usage: python compare.py DIR [--no-gudhi] [--repeat K]
+usage: python compare.py DIR [--no-gudhi] [--no-gph] [--no-ripser] [--repeat K]
 """
 import json
 import sys
@@ -73,49 +75,74 @@ def same_sorted(a, b, tol):
     return worst <= tol, f"max |diff| {worst:.3g}"
 
 
-def run_gph(n, i, j, w, repeat):
+def sparse_distances(n, i, j, w):
+    """The graph as a sparse distance matrix d = 1 - w, vertices born at 0 (its diagonal)."""
     from scipy.sparse import coo_matrix
-    from gph import ripser_parallel
 
-    dist = 1.0 - w
     rows = np.concatenate([i, np.arange(n)])
     cols = np.concatenate([j, np.arange(n)])
-    vals = np.concatenate([dist, np.zeros(n)])
-    mat = coo_matrix((vals, (rows, cols)), shape=(n, n))
-    best = np.inf
+    vals = np.concatenate([1.0 - w, np.zeros(n)])
+    return coo_matrix((vals, (rows, cols)), shape=(n, n))
+
+
+def timed(call, repeat):
+    """The last result of `repeat` calls and the median CPU seconds of one call."""
+    times = []
     for _ in range(repeat):
         t = time.process_time()
-        res = ripser_parallel(mat, metric="precomputed", maxdim=1, n_threads=1, collapse_edges=False)
-        best = min(best, time.process_time() - t)
-    return [clean(res["dgms"][k], 1e-6) for k in (0, 1)], best
+        res = call()
+        times.append(time.process_time() - t)
+    return res, float(np.median(times))
 
 
-def run_gudhi(n, i, j, w):
+def run_gph(n, i, j, w, repeat):
+    from gph import ripser_parallel
+
+    mat = sparse_distances(n, i, j, w)
+    res, secs = timed(
+        lambda: ripser_parallel(mat, metric="precomputed", maxdim=1, n_threads=1, collapse_edges=False), repeat
+    )
+    return [clean(res["dgms"][k], 1e-6) for k in (0, 1)], secs
+
+
+def run_ripser(n, i, j, w, repeat):
+    from ripser import ripser
+
+    mat = sparse_distances(n, i, j, w)
+    res, secs = timed(lambda: ripser(mat, maxdim=1, distance_matrix=True), repeat)
+    return [clean(res["dgms"][k], 1e-6) for k in (0, 1)], secs
+
+
+def run_gudhi(n, i, j, w, repeat):
     import gudhi
 
-    t = time.process_time()
-    st = gudhi.SimplexTree()
-    for v in range(n):
-        st.insert([v], filtration=0.0)
-    for a, b, x in zip(i, j, w):
-        st.insert([int(a), int(b)], filtration=1.0 - x)
-    st.expansion(2)
-    st.compute_persistence(homology_coeff_field=2, persistence_dim_max=False)
-    dg = [clean(st.persistence_intervals_in_dimension(k), 1e-12) for k in (0, 1)]
-    return dg, time.process_time() - t
+    def call():
+        st = gudhi.SimplexTree()
+        st.insert_batch(np.arange(n).reshape(1, n), np.zeros(n))
+        st.insert_batch(np.vstack([i, j]), 1.0 - w)
+        st.expansion(2)
+        st.compute_persistence(homology_coeff_field=2, persistence_dim_max=False)
+        return [st.persistence_intervals_in_dimension(k) for k in (0, 1)]
+
+    res, secs = timed(call, repeat)
+    return [clean(res[k], 1e-12) for k in (0, 1)], secs
 
 
 def main():
     dirname = sys.argv[1]
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
     n, i, j, w, d = load(dirname)
-    out = {"n": n, "edges": len(w)}
-    dg, secs = run_gph(n, i, j, w, repeat) if "--no-gph" not in sys.argv else (None, None)
-    if dg is not None:
+    out = {"n": n, "edges": len(w), "repeat": repeat}
+    if "--no-gph" not in sys.argv:
+        dg, secs = run_gph(n, i, j, w, repeat)
         out["giotto_ph_seconds"] = secs
         out["giotto_ph_same"] = [same_marginals(ours(d, k, 1e-6), dg[k], 2e-7) for k in (0, 1)]
+    if "--no-ripser" not in sys.argv:
+        dg, secs = run_ripser(n, i, j, w, repeat)
+        out["ripser_seconds"] = secs
+        out["ripser_same"] = [same_marginals(ours(d, k, 1e-6), dg[k], 2e-7) for k in (0, 1)]
     if "--no-gudhi" not in sys.argv:
-        dg, secs = run_gudhi(n, i, j, w)
+        dg, secs = run_gudhi(n, i, j, w, repeat)
         out["gudhi_seconds"] = secs
         out["gudhi_same"] = [same(ours(d, k, 1e-12), dg[k], 1e-12) for k in (0, 1)]
     print(json.dumps(out))
