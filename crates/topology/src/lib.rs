@@ -157,56 +157,60 @@
 //! at density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
 //! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
 //! --example persistence_cputime` (release profile, opt-level 3; on-CPU time of the
-//! thread, median of blocks; the table gives the median over the runs). giotto-ph 0.2.4
-//! (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and GUDHI 3.13 (simplex tree
-//! built from Python, `expansion(2)`, `compute_persistence`): `benches/reference/compare.py
-//! DIR --repeat 1` on the graph written by `--example export -- N KIND 7 DIR`
-//! (`time.process_time()`), median of 3 runs (1 at N = 100,000). One script,
-//! `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours and the
-//! references alternately (ours, giotto-ph + GUDHI on each kind, three times, then ours
-//! again); it was run twice in a row, and the table gives both runs (run 1 / run 2). Box:
-//! 2-core AMD EPYC (Zen 3) VM, shared and noisy, and on-CPU time here advances in 4 ms
-//! steps, hence round medians such as 12.000. Between this session's table runs a loop of 30
-//! calls at N = 1,000 smooth took 5.1–6.2 ms a call on the wall clock (ten blocks; as
-//! much CPU time), with single calls as fast as 3.6 ms: the wall-clock minima of
-//! `persistence_phases` quoted below are such fast calls, and the slow periods come and
-//! go over minutes (whether they slow the references alike cannot be told).
+//! thread over blocks of repeated calls on a warm workspace, median of the blocks; on-CPU
+//! time here advances in 4 ms steps, hence round medians such as 78.000). The references,
+//! each through its fastest documented input path and timed on repeated calls as well:
+//! giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and
+//! ripser.py 0.6.15 (`ripser`, `distance_matrix=True`), both given a scipy sparse matrix
+//! of d = 1 − w, and GUDHI 3.13 (a simplex tree filled by `insert_batch`, then
+//! `expansion(2)` and `compute_persistence`); `benches/reference/compare.py DIR --repeat
+//! K` on the graph written by `--example export -- N KIND 7 DIR`, `time.process_time()`
+//! around each call, the median of K calls (K = 15 at N = 120, 5 at N = 1,000, 1 above;
+//! `pip install gudhi giotto-ph ripser`, with numpy 2.4.6 and scipy 1.17.1 here). One
+//! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
+//! and the references alternately (ours, then the three references on each kind, three
+//! times, once at N = 100,000, then ours again); the table gives the medians over the
+//! runs, for two runs of the script in a row (run 1 / run 2). Box: 2-core AMD EPYC (Zen 3)
+//! VM, shared and noisy: between the two runs ours at N = 1,000 smooth went from 3.2 to
+//! 3.7 ms and giotto-ph from 20.2 to 24.3 (whether a slow period slows ours and the
+//! references alike cannot be told).
 //!
-//! | N | edges | triangles | smooth: ours | giotto-ph | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | GUDHI | ratio to the fastest |
-//! |---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.40 / 0.38 | 5.8 / 5.1 | 9.3 / 9.2 | **14.5× / 13.6×** | 0.74 / 0.81 | 15.2 / 15.1 | 9.9 / 7.0 | **13.5×** / 8.7× (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 4.9 / 5.6 | 26.7 / 31.9 | 96 / 92 | 5.5× / 5.7× | 9.2 / 12.0 | 176 / 167 | 113 / 82 | **12.3×** / 6.9× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 126 / 134 | 837 / 727 | 3,910 / 3,176 | 6.6× / 5.4× | 424 / 502 | 2,541 / 2,958 | 4,025 / 4,434 | 6.0× / 5.9× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 758 / 812 | 4,493 / 5,403 | 20,866 / 22,006 | 5.9× / 6.7× | 2,400 / 3,143 | 14,785 / 16,059 | 21,227 / 28,262 | 6.2× / 5.1× |
+//! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
+//! |---|---|---|---|---|---|---|---|---|---|---|---|---|
+//! | 120 | 1,617 | 8,221 | 0.24 / 0.26 | 3.6 / 3.2 | 4.5 / 4.5 | 4.0 / 4.0 | **14.7× / 12.1×** | 0.47 / 0.49 | 10.0 / 10.0 | 14.0 / 14.1 | 4.6 / 4.6 | 9.9× / 9.4× (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 3.2 / 3.7 | 20.2 / 24.3 | 33.4 / 35.3 | 39.7 / 48.1 | 6.3× / 6.6× | 6.3 / 7.3 | 126 / 144 | 198 / 218 | 51.0 / 57.4 | 8.1× / 7.8× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 78 / 88 | 467 / 541 | 745 / 864 | 2,018 / 2,638 | 6.0× / 6.1× | 276 / 312 | 1,884 / 2,343 | 2,782 / 3,157 | 2,615 / 2,998 | 6.8× / 7.5× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 520 / 582 | 3,150 / 4,039 | 4,931 / 5,877 | 15,233 / 16,628 | 6.1× / 6.9× | 1,718 / 1,865 | 11,417 / 13,010 | 17,243 / 18,012 | 16,593 / 18,166 | 6.6× / 7.0× |
 //!
-//! **The 10× target is met at N = 120 smooth** (both runs) and in one run each at N = 120
-//! and N = 1,000 uniform (8.7× and 6.9× in the other, where GUDHI took 7.0 ms against 9.9
-//! and 82 against 113); the study's size takes 0.4–0.8 ms per diagram in these runs,
-//! 0.23–0.47 ms as the fastest calls. Elsewhere 5.1–6.7× over the fastest reference.
-//! Every diagram matched: GUDHI's exactly (largest difference 0 in every
-//! dimension, essential and finite bars apart), giotto-ph's within its float32 rounding
-//! (at most 3.0e-8), and `--example persistence_phases` (a hash of every bar's creator,
-//! destroyer, values and edges, with and without the zero-length bars) gave the same
-//! hashes for N = 120, 1,000 and 20,000, both kinds, after every change (and the unit
-//! test that forces each path checks every tuning against the others).
+//! **The 10× target is met at N = 120 smooth** (both runs); N = 120 uniform reaches 9.9×
+//! and 9.4× of GUDHI, and the other sizes 6.0–8.1×. The study's size takes 0.24–0.49 ms
+//! per diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
+//! dimension, essential and finite bars apart), giotto-ph's and ripser.py's within their
+//! float32 rounding (at most 3.0e-8), and `--example persistence_phases` (a hash of
+//! every bar's creator, destroyer, values and edges, with and without the zero-length
+//! bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after
+//! every change (and the unit test that forces each path checks every tuning against the
+//! others).
 //!
-//! In the previous stop, against the build before the written-out coboundaries, the
-//! rank-pass unrolling, the sort without a row sort and the branch-free row merge
-//! (`persistence_cputime` of both
-//! builds alternated three times, medians): N = 120 smooth 0.438 → 0.234 ms, uniform
-//! 0.799 → 0.473; N = 1,000 smooth 5.00 → 3.43, uniform 11.0 → 7.3; N = 20,000 smooth
-//! 112 → 108, uniform 392 → 376; N = 100,000 smooth 655 → 644, uniform 2,240 → 2,160.
+//! Until the previous stop the references were timed on one call each run (a first call)
+//! and GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes
+//! its fastest documented path on repeated calls, as ours does and as a training loop
+//! would call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms
+//! with the loop against 4.7 with `insert_batch`, at N = 1,000 uniform 76 against 58
+//! (medians of 7 calls each); giotto-ph at N = 120 smooth 3.2–3.6 ms against 5.1–5.8 for
+//! the first calls of the previous table. The ratios at N ≤ 1,000 are therefore lower
+//! than that table's (it gave N = 120 uniform 13.5× / 8.7× and N = 1,000 uniform 12.3× /
+//! 6.9×, both of GUDHI). ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; the previous stop's build, in a fast
-//! period; this stop's changes are timed above, the forest order taking 12–23 % off the
-//! load at N ≥ 20,000): N = 120 smooth load 0.052 ms, H0 0.006, the
-//! rank-order pass 0.140, the reduction 0.034 (uniform: pass 0.180, reduction 0.251);
-//! N = 1,000 smooth load 0.50, pass 2.32, reduction 0.29 (uniform: 2.92 and 3.51); N =
-//! 20,000 smooth load 25.6, triangle pass 31.0, reduction 42.4 (uniform reduction 293);
-//! N = 100,000 smooth load 213, pass 159, reduction 244 (uniform reduction 1,673). The
-//! rank-order pass is now the largest step for graphs it handles; above 1,024 nodes the
-//! reduction is, for both kinds.
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; this stop's build, in a fast period): N =
+//! 120 smooth load 0.053 ms, H0 0.008, the rank-order pass 0.139, the reduction 0.036
+//! (uniform: pass 0.162, reduction 0.225); N = 1,000 smooth load 0.45, pass 2.40,
+//! reduction 0.24 (uniform: 2.95 and 2.50); N = 20,000 smooth load 13.6, triangle pass
+//! 26.4, reduction 33.9 (uniform reduction 211); N = 100,000 smooth load 156, pass 142,
+//! reduction 186 (uniform reduction 1,220). The rank-order pass is the largest step at N
+//! = 1,000 (both kinds) and N = 120 smooth, the reduction at N = 120 uniform and above
+//! 1,024 nodes.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each
@@ -254,7 +258,8 @@
 //! positive-triangle test, or a pass in rank order, cheap enough for large graphs (the
 //! uniform case would gain most there), Ripser's representation of the heap-finished
 //! columns (the added columns instead of the reduced one), and a cheaper rank-order pass
-//! for the mid-sized graphs (at N = 1,000 it is 73 % of the time).
+//! for the mid-sized graphs (at N = 1,000 it is 76 % of the time with smooth weights, 49
+//! % with uniform).
 //!
 //! # Crates
 //!
