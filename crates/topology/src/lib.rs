@@ -250,7 +250,9 @@
 //! keys (uniform 0.271 → 0.277); the bit-row pass on slices instead of vectors (totals
 //! 0.511 → 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's
 //! occupied buckets instead of a scan for the first one (N = 20,000 uniform reduction
-//! 283–301 → 296–328 ms in five alternations of two variants). From earlier sessions: a
+//! 283–301 → 296–328 ms in five alternations of two variants); with the 4,096-key switch,
+//! galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 →
+//! 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). From earlier sessions: a
 //! heap switch at 1,024 keys (slower then; with this stop's merges 1,024 and 4,096 both
 //! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
