@@ -253,7 +253,7 @@
 //! 283–301 → 296–328 ms in five alternations of two variants); with the 4,096-key switch,
 //! galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 →
 //! 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). From earlier sessions: a
-//! heap switch at 1,024 keys (slower then; with this stop's merges 1,024 and 4,096 both
+//! heap switch at 1,024 keys (slower then; with the current merges 1,024 and 4,096 both
 //! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
 //! pass; merges only, no heap (all slower or no gain). Next steps, not done: a
