@@ -98,7 +98,8 @@
 //!   that switch point beats 256, the one before, wherever columns grow long (reduction
 //!   at N = 1,000 uniform 3.42 → 2.47 ms, N = 20,000 uniform 298 → 238, N = 100,000
 //!   uniform 1,750 → 1,379, smooth 238 → 226; the builds alternated, more numbers in the
-//!   constant's docs). In graphs above 1,024 nodes the
+//!   constant's docs). On the benchmark graphs the heap now takes 11 columns at N =
+//!   20,000 uniform and 57 at N = 100,000 uniform, none elsewhere. In graphs above 1,024 nodes the
 //!   coboundary of an apparent edge is enumerated from the adjacency rows (a branch-free
 //!   merge: a key is written at every step and kept where the rows meet) the first time it
 //!   is added and then cached, sorted (at N = 100,000 with uniform weights 685,000
