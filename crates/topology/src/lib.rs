@@ -43,16 +43,16 @@
 //!   went 206 → 245 as well; N = 20,000 smooth 29.9 → 24.7, uniform 30.3 → 26.7 and 30.3
 //!   → 24.7; minima, both orders alternated in one process; the passes and the reduction
 //!   moved by −8 % to +9 % between the other runs, uniform weights taking the worse end).
-//!   Pairings depend
-//!   only on edge ranks, and every bar names input ids, so the diagram is unchanged (a
-//!   unit test runs both orders).
+//!   Pairings depend only on edge ranks, and every bar names input ids, so the diagram is
+//!   unchanged (a unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
 //!   adjacency also as bit rows (at most four words each, which the rank-order pass below
 //!   takes as fixed-size arrays) and an n × n table of each arc's rank and row position,
 //!   so common neighbours come from a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
-//! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
+//! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each
+//!   triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
 //!   their arc, and each marked upper neighbour of an upper neighbour v closes a triangle
 //!   (one row read per arc instead of a merge of two).
 //! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest
@@ -92,24 +92,25 @@
 //!   which would otherwise wait for the one before; reduction at N = 120 uniform 0.244 →
 //!   0.229 ms, N = 1,000 uniform 3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of
 //!   runs alternated in one process);
-//!   past 4,096 keys (the essential and longest-lived classes) the column moves to a
-//!   radix heap (the keys pushed never fall below the last pivot, so a monotone queue
-//!   suffices and cancellation is the parity of its lowest bucket). With galloping merges
-//!   that switch point beats 256, the one before, wherever columns grow long (reduction
-//!   at N = 1,000 uniform 3.42 → 2.47 ms, N = 20,000 uniform 298 → 238, N = 100,000
-//!   uniform 1,750 → 1,379, smooth 238 → 226; the builds alternated, more numbers in the
-//!   constant's docs). On the benchmark graphs the heap now takes 11 columns at N =
-//!   20,000 uniform and 57 at N = 100,000 uniform, none elsewhere. In graphs above 1,024 nodes the
-//!   coboundary of an apparent edge is enumerated from the adjacency rows (a branch-free
-//!   merge: a key is written at every step and kept where the rows meet) the first time it
-//!   is added and then cached, sorted (at N = 100,000 with uniform weights 685,000
-//!   apparent additions touch 421,000 edges). The reduced columns of the other pivots (1.5 to 10 % of the edges on the
-//!   benchmark graphs) are stored sorted, instead of Ripser's reduction-matrix columns, so
-//!   adding one is a copy. A pivot lookup reads one 32-byte slot per latest edge (its
-//!   apparent partner, its first stored pivot, the edge's ends and its cached coboundary,
-//!   so enumerating that coboundary costs no further miss), a hash map only for further
-//!   pivots with the same latest edge; during each merge the slot of the likely next
-//!   pivot (the smaller of the two second keys) is prefetched.
+//!   past 4,096 keys (the essential and longest-lived classes) the column moves to a radix
+//!   heap (the keys pushed never fall below the last pivot, so a monotone queue suffices
+//!   and cancellation is the parity of its lowest bucket). With galloping merges that
+//!   switch point beats 256, the one before, wherever columns grow long (reduction at N =
+//!   1,000 uniform 3.42 → 2.47 ms, N = 20,000 uniform 298 → 238, N = 100,000 uniform 1,750
+//!   → 1,379, smooth 238 → 226; the builds alternated, more numbers in the constant's
+//!   docs). On the benchmark graphs the heap now takes 11 columns at N = 20,000 uniform and
+//!   57 at N = 100,000 uniform, none elsewhere. In graphs above 1,024 nodes the coboundary
+//!   of an apparent edge is enumerated from the adjacency rows (a branch-free merge: a key
+//!   is written at every step and kept where the rows meet) the first time it is added and
+//!   then cached, sorted (at N = 100,000 with uniform weights 685,000 apparent additions
+//!   touch 421,000 edges). The reduced columns of the other pivots (1.4 to 9.7 % of the
+//!   edges of the benchmark graphs above 1,024 nodes: 3,918 of 279,899 at N = 20,000
+//!   smooth, 27,129 uniform) are stored sorted, instead of Ripser's reduction-matrix
+//!   columns, so adding one is a copy. A pivot lookup reads one 32-byte slot per latest
+//!   edge (its apparent partner, its first stored pivot, the edge's ends and its cached
+//!   coboundary, so enumerating that coboundary costs no further miss), a hash map only for
+//!   further pivots with the same latest edge; during each merge the slot of the likely
+//!   next pivot (the smaller of the two second keys) is prefetched.
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120) and each coboundary enumerated from the rows (16 keys on
 //!   average) hold distinct keys; up to 32 of them, each is written at its rank, the

@@ -17,8 +17,9 @@
 //!
 //! # The route (steps named as in Ripser, Bauer 2021)
 //!
-//! 1. Sort the edges (step 2 above; a stable radix sort on the weight's bits, so ties keep
-//!    id order).
+//! 1. Sort the edges (step 2 above; a stable radix sort on the weight in 32-bit fixed
+//!    point, then each run of equal fixed-point keys by the whole weight, so ties keep id
+//!    order).
 //! 2. H0 by Kruskal: a union-find over the edges in rank order (on input ids); an edge
 //!    joining two components kills the younger one (the component whose oldest vertex has
 //!    the larger id: the elder rule, exactly what the standard reduction pairs). These
