@@ -73,7 +73,18 @@
 //!   apparent partner, and a later one is positive when its apex is joined, by an edge
 //!   before h, to the apex of an earlier one (a bit row per node holds the edges before
 //!   h). On the benchmark graphs this removes 69–80 % of the keys merged (N = 1,000
-//!   uniform: 545,361 → 155,003, with the same 13,068 additions).
+//!   uniform: 545,361 → 155,003, with the same 13,068 additions). Bit-row graphs use a
+//!   stronger form of the test: joined apices make two lower triangles' boundaries differ
+//!   by earlier ones, and so does any path of earlier edges between apices, so only the
+//!   earliest lower triangle of each connected component of the apices (flooded by
+//!   OR-ing bit rows) is kept. That also saves the sort of all lower triangles: only the
+//!   kept ones, one per component, are sorted. N = 120 uniform merges 10,674 keys
+//!   instead of 14,365 (smooth 1,765 instead of 1,794; the same additions), and the two
+//!   builds alternated three times (minima of 300 runs each) gave totals smooth 0.268,
+//!   0.271, 0.278 → 0.234, 0.246, 0.241 ms, uniform 0.501, 0.503, 0.511 → 0.417, 0.425,
+//!   0.427 (the pass 0.158–0.165 → 0.128–0.137 smooth, 0.184–0.188 → 0.147–0.150
+//!   uniform; the reduction 0.249–0.255 → 0.204–0.210 uniform). The rank-order pass of
+//!   larger graphs keeps the one-tetrahedron test (below, under tried and left out).
 //! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
 //!   not positive is appended, at its latest edge's step, to the lists of its three
 //!   edges outside the forest (the only columns a reduction builds or adds). The steps
@@ -244,7 +255,7 @@
 //! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
 //! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
 //! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). In this stop, with the 256-key heap switch: a mark array in the coboundary
+//! 1.21). In the stop before this one, with the 256-key heap switch: a mark array in the coboundary
 //! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
 //! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
 //! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms); a one-ended merge below 64 keys (N = 120
@@ -254,7 +265,15 @@
 //! occupied buckets instead of a scan for the first one (N = 20,000 uniform reduction
 //! 283–301 → 296–328 ms in five alternations of two variants); with the 4,096-key switch,
 //! galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 →
-//! 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). From earlier sessions: a
+//! 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). In this stop, the component test of the
+//! bit-row pass in the rank-order pass of larger graphs, on the sorted lower triangles
+//! (apices joined when the bit row of the edges before h says so): at N = 1,000 it
+//! merges fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636), but with every
+//! pair of apices tested the pass cost more than the reduction saved (totals, both
+//! variants alternated in one process: smooth 3.56 → 4.51 and 3.52 → 4.23 ms, uniform
+//! 6.77 → 6.59 and 6.67 → 6.55), and with the one-tetrahedron test first and the pairs
+//! tested only where it keeps two or more triangles, no gain either (smooth 4.44 → 4.43
+//! and 3.75 → 3.75 ms, uniform 7.56 → 7.93 and 7.08 → 7.19). From earlier sessions: a
 //! heap switch at 1,024 keys (slower then; with the current merges 1,024 and 4,096 both
 //! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns' rows;
 //! draining the heap by repeated pops; a branch-free latest-edge select in the triangle

@@ -44,8 +44,9 @@
 //!    whose latest edge it is, the first of them h's apparent partner) are the common
 //!    neighbours of its ends in the graph of the earlier edges, and the j-th of them is
 //!    the latest facet of a tetrahedron whose other facets are all earlier whenever its
-//!    apex is joined by an earlier edge to an earlier one's. Such a triangle's boundary
-//!    already bounds, so it kills no H1 class and is never a pivot: its row is left out of
+//!    apex is joined by an earlier edge to an earlier one's (in graphs of at most 256
+//!    nodes, more generally, whenever a path of earlier edges through the apices leads
+//!    from its apex to an earlier one's). Such a triangle's boundary already bounds, so it kills no H1 class and is never a pivot: its row is left out of
 //!    every column (a reduction only looks at a column's smallest key, which a triangle
 //!    that never becomes a pivot never is), which changes no pairing and makes the columns
 //!    three to five times shorter on the benchmark graphs. The same pass writes out the
@@ -890,16 +891,27 @@ impl Workspace {
 
     /// The rank-order pass of bit-row graphs that also writes every coboundary the
     /// reduction can need (those of the edges outside the forest), sorted and without the
-    /// positive triangles, so that the reduction enumerates and sorts none. The lower
-    /// triangles of h are found in filtration order, h first, and a triangle is appended
-    /// to the lists of its three edges at its latest edge's step; the steps come in rank
-    /// order and each adds at most one key to an earlier edge's list (the apex fixes the
-    /// triangle), so every list comes out sorted. A list's length is the number of common
-    /// neighbours of the edge's ends, one AND and popcount of their bit rows.
+    /// positive triangles it finds, so that the reduction enumerates and sorts none.
+    ///
+    /// The apices of the lower triangles of h = {p, q} are one AND of the bit rows of the
+    /// edges before h; call G_h the graph of those edges on these apices. If apices x and
+    /// y are joined in G_h, the tetrahedron {p, q, x, y} has three facets before h, so
+    /// ∂{p,q,x} and ∂{p,q,y} differ by the boundary of earlier triangles; along a path of
+    /// G_h these differences add up, so only the earliest lower triangle of each component
+    /// of G_h can kill an H1 class and every other one is positive (a stronger test than
+    /// one tetrahedron with an earlier apex, which the rank-order pass of larger graphs
+    /// uses). Each component is flooded from its first apex in label order, a word-wise OR
+    /// of the members' bit rows per step, and keeps its member of smallest key; only
+    /// these few kept keys are sorted, the earliest being h's apparent partner. A kept
+    /// triangle is appended to the lists of its three edges at its latest edge's step;
+    /// the steps come in rank order and each adds at most one key to an earlier edge's
+    /// list (the apex fixes the triangle), so every list comes out sorted. A list's
+    /// length is the number of common neighbours of the edge's ends, one AND and
+    /// popcount of their bit rows.
     fn rank_pass_bits<const W: usize>(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
         debug_assert_eq!(self.words, W);
-        let mut low = std::mem::take(&mut self.low_keys);
+        let mut kept = std::mem::take(&mut self.low_keys);
         let Self { row_bits, bits, slots, lends, forest, rank_at, cob, cob_start, cob_fill, .. } = self;
         let common = |p: u32, q: u32| {
             let (rp, rq) = (words_at::<W>(bits, p as usize), words_at::<W>(bits, q as usize));
@@ -911,45 +923,82 @@ impl Workspace {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
             if !forest[h] {
-                low.clear();
+                kept.clear();
                 let (rp, rq) = (words_at::<W>(row_bits, p), words_at::<W>(row_bits, q));
+                // The apices not yet in a flooded component.
+                let mut rest = [0u64; W];
                 for w in 0..W {
-                    let mut c = rp[w] & rq[w];
-                    while c != 0 {
-                        let x = w * 64 + c.trailing_zeros() as usize;
-                        c &= c - 1;
-                        let (a, b) = (rank_at[p * n + x] >> 8, rank_at[q * n + x] >> 8);
-                        // Middle rank, the other edge's rank and the apex, in one key.
-                        low.push((a.max(b) as u64) << 32 | (a.min(b) as u64) << 8 | x as u64);
+                    rest[w] = rp[w] & rq[w];
+                    triangles += rest[w].count_ones() as u64;
+                }
+                let mut w0 = 0;
+                loop {
+                    while w0 < W && rest[w0] == 0 {
+                        w0 += 1;
                     }
-                }
-                triangles += low.len() as u64;
-                if !low.is_empty() {
-                    sort_distinct(&mut low, |k| k);
-                    slots[h].apparent = (low[0] >> 32) as u32;
-                }
-                // The apices before the current one, in filtration order.
-                let mut earlier = [0u64; W];
-                for &t in low.iter() {
-                    let xj = (t & 255) as usize;
-                    let rj = words_at::<W>(row_bits, xj);
-                    if !(0..W).any(|w| rj[w] & earlier[w] != 0) {
-                        let (mid, other) = ((t >> 32) as usize, (t as u32 >> 8) as usize);
-                        let k = key(h as u32, mid as u32);
-                        for e in [h, mid, other] {
-                            if !forest[e] {
-                                cob[cob_fill[e] as usize] = k;
-                                cob_fill[e] += 1;
+                    if w0 == W {
+                        break;
+                    }
+                    let mut frontier = [0u64; W];
+                    frontier[w0] = rest[w0] & rest[w0].wrapping_neg();
+                    let mut component = frontier;
+                    loop {
+                        let mut grown = [0u64; W];
+                        for w in 0..W {
+                            let mut f = frontier[w];
+                            while f != 0 {
+                                let ry = words_at::<W>(row_bits, w * 64 + f.trailing_zeros() as usize);
+                                f &= f - 1;
+                                for v in 0..W {
+                                    grown[v] |= ry[v];
+                                }
                             }
                         }
+                        let mut any = 0;
+                        for w in 0..W {
+                            grown[w] &= rest[w] & !component[w];
+                            component[w] |= grown[w];
+                            any |= grown[w];
+                        }
+                        if any == 0 {
+                            break;
+                        }
+                        frontier = grown;
                     }
-                    earlier[xj / 64] |= 1 << (xj % 64);
+                    // The component's earliest triangle: middle rank, the other edge's
+                    // rank and the apex, in one key.
+                    let mut first = u64::MAX;
+                    for w in 0..W {
+                        rest[w] &= !component[w];
+                        let mut c = component[w];
+                        while c != 0 {
+                            let x = w * 64 + c.trailing_zeros() as usize;
+                            c &= c - 1;
+                            let (a, b) = (rank_at[p * n + x] >> 8, rank_at[q * n + x] >> 8);
+                            first = first.min((a.max(b) as u64) << 32 | (a.min(b) as u64) << 8 | x as u64);
+                        }
+                    }
+                    kept.push(first);
+                }
+                if !kept.is_empty() {
+                    sort_distinct(&mut kept, |k| k);
+                    slots[h].apparent = (kept[0] >> 32) as u32;
+                }
+                for &t in kept.iter() {
+                    let (mid, other) = ((t >> 32) as usize, (t as u32 >> 8) as usize);
+                    let k = key(h as u32, mid as u32);
+                    for e in [h, mid, other] {
+                        if !forest[e] {
+                            cob[cob_fill[e] as usize] = k;
+                            cob_fill[e] += 1;
+                        }
+                    }
                 }
             }
             row_bits[p * W + q / 64] |= 1 << (q % 64);
             row_bits[q * W + p / 64] |= 1 << (p % 64);
         }
-        self.low_keys = low;
+        self.low_keys = kept;
         d.stats.triangles = triangles;
         self.record_apparent(d, opt);
     }
