@@ -1431,16 +1431,18 @@ fn max_mid(a: u32, b: u32, c: u32) -> (u32, u32) {
 }
 
 /// Sorts items whose keys are distinct. Up to 32 of them (a coboundary of the benchmark
-/// graphs has 16 keys on average, an edge of the bit-row graphs 5 lower triangles) each
-/// is written at its rank, the count of keys below its own: no comparison decides a
-/// jump, where an insertion sort mispredicts about once an item.
+/// graphs has 16 keys on average) each is written at its rank, the count of keys below
+/// its own: no comparison decides a jump, where an insertion sort mispredicts about once
+/// an item. Fewer than two return at once (the bit-row pass sorts one kept triangle per
+/// component of an edge's apices, most often just one; returning before the 32-item
+/// buffer is filled made that pass 2-10 % faster at N = 120).
 fn sort_distinct<T: Copy, K: Ord + Copy>(v: &mut [T], key: impl Fn(T) -> K) {
     const MAX: usize = 32;
     if v.len() > MAX {
         v.sort_unstable_by_key(|&t| key(t));
         return;
     }
-    let Some(&first) = v.first() else { return };
+    let &[first, _, ..] = &*v else { return };
     let mut out = [first; MAX];
     for &t in v.iter() {
         let k = key(t);
