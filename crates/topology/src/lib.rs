@@ -97,12 +97,18 @@
 //!   (uniform, 0.413 → 0.244), at N = 1,000 uniform 6.5 → 3.5 ms.
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
-//!   is reduced. The working column is a sorted vector and an addition one merge mod 2
-//!   (galloping through the longer column when it is at least 8 times the other, else
+//!   is reduced. An addition is one merge mod 2 of sorted vectors (galloping through the longer column when it is at least 8 times the other, else
 //!   branch-free from both ends at once: two independent chains of compares, each of
 //!   which would otherwise wait for the one before; reduction at N = 120 uniform 0.244 →
 //!   0.229 ms, N = 1,000 uniform 3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of
-//!   runs alternated in one process);
+//!   runs alternated in one process). The working column is two sorted lists whose sum
+//!   mod 2 it is: an added column is merged into the short list of recent additions only,
+//!   and that list into the bulk once it is more than a quarter of it, so most additions
+//!   no longer pass over the whole column (reduction, with and without, alternated in one
+//!   process: N = 20,000 uniform 255 → 225 ms, smooth 39.2 → 37.9; N = 100,000 uniform
+//!   1,577 → 1,416, smooth 220 → 207; N = 1,000 uniform 2.72 → 2.56; N = 120 alike; the
+//!   two builds alternated three times, minima: N = 1,000 uniform 2.70–2.85 → 2.44–2.48,
+//!   N = 120 uniform 0.200–0.212 → 0.192–0.196);
 //!   past 4,096 keys (the essential and longest-lived classes) the column moves to a radix
 //!   heap (the keys pushed never fall below the last pivot, so a monotone queue suffices
 //!   and cancellation is the parity of its lowest bucket). With galloping merges that

@@ -56,9 +56,11 @@
 //! 4. The other edges' coboundary columns are reduced in cohomology (Ripser's
 //!    anti-transposed reduction), from the latest edge to the earliest. A column whose
 //!    first cofacet is nobody's pivot is an *emergent pair* and needs no addition.
-//!    Otherwise the working column is a sorted vector of triangle keys, and an addition is
-//!    one merge that drops the keys present twice (galloping through the longer column
-//!    when one is at least 8 times the other); a working column longer than 4,096 keys
+//!    Otherwise the working column is two sorted vectors of triangle keys, the bulk and
+//!    the sum of the recent additions, and an addition is one merge into the recent ones
+//!    that drops the keys present twice (galloping through the longer column when one is
+//!    at least 8 times the other), the recent ones merged into the bulk once they are a
+//!    quarter of its length; a working column longer than 4,096 keys
 //!    is finished with a radix heap instead (an addition then costs the added column's
 //!    length, not the working column's). In graphs without written-out coboundaries an
 //!    apparent edge's coboundary is enumerated from the adjacency rows (a branch-free
@@ -86,6 +88,12 @@ const NONE: u32 = u32::MAX;
 /// smooth 0.038 -> 0.036 and 0.036 -> 0.038); at N = 20,000 uniform 2,048 (252, 271 ms),
 /// 16,384 (250, 279) and merges only (251, 261) were slower than 4,096.
 const HEAP_SWITCH_LEN: usize = 4096;
+
+/// The recent additions of a working column are merged into its bulk once they are more
+/// than this fraction of it (see [`WorkColumn`]). Chosen by timing the reduction with the
+/// list and without, in one process: 2 and 4 did best (N = 20,000 uniform 250 -> 225 and
+/// 255 -> 225 ms), 8 and 16 less well (255 -> 235, 255 -> 247).
+const RECENT_RATIO: usize = 4;
 
 /// A merge of a column at least this many times longer than the other finds the short
 /// one's keys by galloping and copies the long one's runs between them.
@@ -348,8 +356,7 @@ pub struct Workspace {
     best: Vec<u32>,
     slots: Vec<PivotSlot>,
     cof: Vec<u64>,
-    work: Vec<u64>,
-    next: Vec<u64>,
+    work: WorkColumn,
     heap: RadixHeap,
     pivots: PivotMap,
     cols: Vec<Column>,
@@ -1106,7 +1113,7 @@ impl Workspace {
     }
 
     /// The cohomology reduction of the columns left after clearing and apparent pairs,
-    /// latest edge first. The working column is a sorted vector of triangle keys; adding a
+    /// latest edge first. The working column is a [`WorkColumn`] of triangle keys; adding a
     /// column is one merge that drops the keys present in both (mod 2). The coboundary of
     /// an apparent edge is enumerated from the adjacency rows (and sorted) the first time it
     /// is added, then cached; the reduced columns of the few other pivots are kept, sorted.
@@ -1117,40 +1124,39 @@ impl Workspace {
         self.cache.clear();
         let first_h1 = d.bars.len();
         let mut work = std::mem::take(&mut self.work);
-        let mut next = std::mem::take(&mut self.next);
         let mut scratch = std::mem::take(&mut self.cof);
         let mut heap = std::mem::take(&mut self.heap);
         for r in (0..self.ends.len() as u32).rev() {
             if self.forest[r as usize] || self.slots[r as usize].apparent != NONE {
                 continue;
             }
-            work.clear();
+            let bulk = work.start();
             if self.cob_on {
                 let (s, e) = (self.cob_start[r as usize] as usize, self.cob_fill[r as usize] as usize);
-                work.extend_from_slice(&self.cob[s..e]);
+                bulk.extend_from_slice(&self.cob[s..e]);
             } else {
-                self.cofacets(r, &mut work);
-                sort_distinct(&mut work, |k| k);
+                self.cofacets(r, bulk);
+                sort_distinct(bulk, |k| k);
             }
             let mut additions = 0u64;
             let pivot = loop {
-                let Some(&t) = work.first() else { break None };
+                let Some(t) = work.first() else { break None };
                 let Some(owner) = self.owner(t) else { break Some(t) };
                 if work.len() > self.tuning.heap_switch_len {
-                    break self.reduce_with_heap(&mut work, &mut heap, &mut scratch, &mut additions, &mut d.stats);
+                    let bulk = work.finish();
+                    break self.reduce_with_heap(bulk, &mut heap, &mut scratch, &mut additions, &mut d.stats);
                 }
                 additions += 1;
                 let slots = self.slots.as_ptr();
                 let added = self.added_column(owner, &mut scratch, &mut d.stats);
-                // The next pivot is almost always the smaller of the two second keys: start
+                // The next pivot is almost always the smallest of the second keys: start
                 // fetching its slot while the merge runs.
-                if let (Some(&x), Some(&y)) = (work.get(1), added.get(1)) {
-                    prefetch(slots.wrapping_add((x.min(y) >> 32) as usize));
+                if let Some(&x) = added.get(1) {
+                    prefetch(slots.wrapping_add((x.min(work.second(t)) >> 32) as usize));
                 }
-                // Both start with t, which cancels.
-                merge_mod2(&work[1..], &added[1..], &mut next);
-                std::mem::swap(&mut work, &mut next);
+                work.add(added);
             };
+            let work_keys = work.finish();
             d.stats.column_additions += additions;
             if additions > 0 {
                 d.stats.reduced_columns += 1;
@@ -1159,9 +1165,9 @@ impl Workspace {
             }
             if let Some(t) = pivot {
                 let start = self.r_data.len() as u32;
-                self.r_data.extend_from_slice(&work);
+                self.r_data.extend_from_slice(work_keys);
                 self.set_pivot(t, self.cols.len() as u32);
-                self.cols.push(Column { start, len: work.len() as u32 });
+                self.cols.push(Column { start, len: work_keys.len() as u32 });
             }
             let e = self.rank_edge[r as usize];
             let birth = self.wr[r as usize];
@@ -1199,7 +1205,6 @@ impl Workspace {
         }
         d.bars[first_h1..].reverse();
         self.work = work;
-        self.next = next;
         self.cof = scratch;
         self.heap = heap;
     }
@@ -1458,6 +1463,96 @@ fn key(hi: u32, mid: u32) -> u64 {
     ((hi as u64) << 32) | mid as u64
 }
 
+/// The working column of a reduction as two sorted lists whose sum mod 2 is the column:
+/// the bulk, and the sum of the columns added since the bulk was last rebuilt. An added
+/// column (a few to a few dozen keys) is merged into the short list only, and that list
+/// into the bulk once it holds more than 1/[`RECENT_RATIO`] of the bulk's length, so an
+/// addition no longer costs a pass over the whole working column. Both lists are read
+/// from a moving head: the column's first key is the smaller head, equal heads cancelling.
+#[derive(Debug, Default)]
+struct WorkColumn {
+    bulk: Vec<u64>,
+    head: usize,
+    recent: Vec<u64>,
+    recent_head: usize,
+    spare: Vec<u64>,
+}
+
+impl WorkColumn {
+    /// Empties the column and returns the bulk, to be filled with a sorted column.
+    fn start(&mut self) -> &mut Vec<u64> {
+        self.head = 0;
+        self.recent.clear();
+        self.recent_head = 0;
+        self.bulk.clear();
+        &mut self.bulk
+    }
+
+    /// Number of keys held (pairs not yet cancelled counted twice).
+    fn len(&self) -> usize {
+        self.bulk.len() - self.head + self.recent.len() - self.recent_head
+    }
+
+    /// The column's first key, cancelling equal heads.
+    fn first(&mut self) -> Option<u64> {
+        loop {
+            match (self.bulk.get(self.head), self.recent.get(self.recent_head)) {
+                (Some(&x), Some(&y)) if x == y => {
+                    self.head += 1;
+                    self.recent_head += 1;
+                }
+                (Some(&x), Some(&y)) => return Some(x.min(y)),
+                (Some(&x), None) => return Some(x),
+                (None, Some(&y)) => return Some(y),
+                (None, None) => return None,
+            }
+        }
+    }
+
+    /// The key after the first one `t` in whichever list holds it, or the other list's
+    /// head if smaller (the likely next pivot, for a prefetch; cancellations ignored).
+    fn second(&self, t: u64) -> u64 {
+        let at = |v: &[u64], i: usize| v.get(i).copied().unwrap_or(u64::MAX);
+        if at(&self.bulk, self.head) == t {
+            at(&self.bulk, self.head + 1).min(at(&self.recent, self.recent_head))
+        } else {
+            at(&self.bulk, self.head).min(at(&self.recent, self.recent_head + 1))
+        }
+    }
+
+    /// Adds (mod 2) a sorted column that starts with this column's first key, which
+    /// cancels.
+    fn add(&mut self, added: &[u64]) {
+        let t = added[0];
+        if self.bulk.get(self.head) == Some(&t) {
+            self.head += 1;
+        } else {
+            self.recent_head += 1;
+        }
+        merge_mod2(&self.recent[self.recent_head..], &added[1..], &mut self.spare);
+        std::mem::swap(&mut self.recent, &mut self.spare);
+        self.recent_head = 0;
+        if self.recent.len() * RECENT_RATIO > self.bulk.len() - self.head {
+            merge_mod2(&self.bulk[self.head..], &self.recent, &mut self.spare);
+            std::mem::swap(&mut self.bulk, &mut self.spare);
+            self.head = 0;
+            self.recent.clear();
+        }
+    }
+
+    /// The column as one sorted list, pairs cancelled.
+    fn finish(&mut self) -> &mut Vec<u64> {
+        if self.head > 0 || self.recent_head < self.recent.len() {
+            merge_mod2(&self.bulk[self.head..], &self.recent[self.recent_head..], &mut self.spare);
+            std::mem::swap(&mut self.bulk, &mut self.spare);
+            self.head = 0;
+            self.recent.clear();
+            self.recent_head = 0;
+        }
+        &mut self.bulk
+    }
+}
+
 /// A radix heap of triangle keys (Ahuja, Mehlhorn, Orlin & Tarjan 1990). It relies on the
 /// keys being monotone, which the reduction guarantees: every key pushed is at least the
 /// last pivot popped (an added column starts at that pivot). Bucket b holds the keys whose
@@ -1707,6 +1802,40 @@ mod tests {
                 merge_mod2(&a, &b, &mut out);
                 assert_eq!(out, expected, "lengths {la}, {lb}, keys below {range}");
             }
+        }
+    }
+
+    #[test]
+    fn work_column_adds_mod_2_like_a_set() {
+        // Columns of many lengths, each reduced by additions that start at its first key
+        // (as in a reduction), the two lists checked against a set after every step: short
+        // additions stay in the recent list, long ones make it flush into the bulk, and
+        // keys common to both lists cancel at the heads and in the final merge.
+        let mut rng = crate::generate::SplitMix64::new(11);
+        let mut w = WorkColumn::default();
+        for (len, range) in [(0, 10), (1, 10), (5, 40), (60, 200), (300, 400), (2000, 100_000)] {
+            let mut v: Vec<u64> = (0..len).map(|_| rng.below(range)).collect();
+            v.sort_unstable();
+            v.dedup();
+            let mut set: std::collections::BTreeSet<u64> = v.iter().copied().collect();
+            w.start().extend_from_slice(&v);
+            for step in 0..200 {
+                assert_eq!(w.first(), set.first().copied(), "length {len}, step {step}");
+                let Some(t) = w.first() else { break };
+                let extra = [0, 1, 3, 12, 80][step % 5];
+                let mut added: Vec<u64> = (0..extra).map(|_| t + 1 + rng.below(range)).collect();
+                added.push(t);
+                added.sort_unstable();
+                added.dedup();
+                w.add(&added);
+                for x in added {
+                    if !set.remove(&x) {
+                        set.insert(x);
+                    }
+                }
+            }
+            let expected: Vec<u64> = set.into_iter().collect();
+            assert_eq!(*w.finish(), expected, "length {len}");
         }
     }
 
