@@ -96,38 +96,39 @@
 //!   them: at N = 120 its time fell to a third (smooth, 0.108 → 0.036 ms) and to 59 %
 //!   (uniform, 0.413 → 0.244), at N = 1,000 uniform 6.5 → 3.5 ms.
 //! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
-//!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise it
-//!   is reduced. An addition is one merge mod 2 of sorted vectors (galloping through the longer column when it is at least 8 times the other, else
-//!   branch-free from both ends at once: two independent chains of compares, each of
-//!   which would otherwise wait for the one before; reduction at N = 120 uniform 0.244 →
-//!   0.229 ms, N = 1,000 uniform 3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of
-//!   runs alternated in one process). The working column is two sorted lists whose sum
-//!   mod 2 it is: an added column is merged into the short list of recent additions only,
-//!   and that list into the bulk once it is more than a quarter of it, so most additions
-//!   no longer pass over the whole column (reduction, with and without, alternated in one
-//!   process: N = 20,000 uniform 255 → 225 ms, smooth 39.2 → 37.9; N = 100,000 uniform
-//!   1,577 → 1,416, smooth 220 → 207; N = 1,000 uniform 2.72 → 2.56; N = 120 alike; the
-//!   two builds alternated three times, minima: N = 1,000 uniform 2.70–2.85 → 2.44–2.48,
-//!   N = 120 uniform 0.200–0.212 → 0.192–0.196);
-//!   past 4,096 keys (the essential and longest-lived classes) the column moves to a radix
-//!   heap (the keys pushed never fall below the last pivot, so a monotone queue suffices
-//!   and cancellation is the parity of its lowest bucket). With galloping merges that
-//!   switch point beats 256, the one before, wherever columns grow long (reduction at N =
-//!   1,000 uniform 3.42 → 2.47 ms, N = 20,000 uniform 298 → 238, N = 100,000 uniform 1,750
-//!   → 1,379, smooth 238 → 226; the builds alternated, more numbers in the constant's
-//!   docs). On the benchmark graphs the heap now takes 11 columns at N = 20,000 uniform and
-//!   57 at N = 100,000 uniform, none elsewhere. In graphs above 1,024 nodes the coboundary
-//!   of an apparent edge is enumerated from the adjacency rows (a branch-free merge: a key
-//!   is written at every step and kept where the rows meet) the first time it is added and
-//!   then cached, sorted (at N = 100,000 with uniform weights 685,000 apparent additions
-//!   touch 421,000 edges). The reduced columns of the other pivots (1.4 to 9.7 % of the
-//!   edges of the benchmark graphs above 1,024 nodes: 3,918 of 279,899 at N = 20,000
-//!   smooth, 27,129 uniform) are stored sorted, instead of Ripser's reduction-matrix
-//!   columns, so adding one is a copy. A pivot lookup reads one 32-byte slot per latest
-//!   edge (its apparent partner, its first stored pivot, the edge's ends and its cached
-//!   coboundary, so enumerating that coboundary costs no further miss), a hash map only for
-//!   further pivots with the same latest edge; during each merge the slot of the likely
-//!   next pivot (the smaller of the two second keys) is prefetched.
+//!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise
+//!   it is reduced. An addition is one merge mod 2 of sorted vectors (galloping through
+//!   the longer column when it is at least 8 times the other, else branch-free from both
+//!   ends at once: two independent chains of compares, each of which would otherwise wait
+//!   for the one before; reduction at N = 120 uniform 0.244 → 0.229 ms, N = 1,000 uniform
+//!   3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of runs alternated in one
+//!   process). The working column is two sorted lists whose sum mod 2 it is: an added
+//!   column is merged into the short list of recent additions only, and that list into
+//!   the bulk once it is more than a quarter of it, so most additions no longer pass over
+//!   the whole column (reduction, with and without, alternated in one process: N = 20,000
+//!   uniform 255 → 217 and 255 → 225 ms, smooth 39.2 → 37.9; N = 100,000 uniform 1,577 →
+//!   1,416, smooth 220 → 207; N = 1,000 uniform 2.72 → 2.56; N = 120 alike; the two
+//!   builds alternated three times, minima: N = 1,000 uniform 2.70–2.85 → 2.44–2.48, N =
+//!   120 uniform 0.200–0.212 → 0.192–0.196); past 4,096 keys (the essential and
+//!   longest-lived classes) the column moves to a radix heap (the keys pushed never fall
+//!   below the last pivot, so a monotone queue suffices and cancellation is the parity of
+//!   its lowest bucket). With galloping merges that switch point beats 256, the one
+//!   before, wherever columns grow long (reduction at N = 1,000 uniform 3.42 → 2.47 ms, N
+//!   = 20,000 uniform 298 → 238, N = 100,000 uniform 1,750 → 1,379, smooth 238 → 226; the
+//!   builds alternated, more numbers in the constant's docs). On the benchmark graphs the
+//!   heap now takes 11 columns at N = 20,000 uniform and 57 at N = 100,000 uniform, none
+//!   elsewhere. In graphs above 1,024 nodes the coboundary of an apparent edge is
+//!   enumerated from the adjacency rows (a branch-free merge: a key is written at every
+//!   step and kept where the rows meet) the first time it is added and then cached,
+//!   sorted (at N = 100,000 with uniform weights 685,000 apparent additions touch 421,000
+//!   edges). The reduced columns of the other pivots (1.4 to 9.7 % of the edges of the
+//!   benchmark graphs above 1,024 nodes: 3,918 of 279,899 at N = 20,000 smooth, 27,129
+//!   uniform) are stored sorted, instead of Ripser's reduction-matrix columns, so adding
+//!   one is a copy. A pivot lookup reads one 32-byte slot per latest edge (its apparent
+//!   partner, its first stored pivot, the edge's ends and its cached coboundary, so
+//!   enumerating that coboundary costs no further miss), a hash map only for further
+//!   pivots with the same latest edge; during each merge the slot of the likely next
+//!   pivot (the smaller of the two second keys) is prefetched.
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120) and each coboundary enumerated from the rows (16 keys on
 //!   average) hold distinct keys; up to 32 of them, each is written at its rank, the
@@ -190,20 +191,21 @@
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
 //! runs, for two runs of the script in a row (run 1 / run 2). Box: 2-core AMD EPYC (Zen 3)
-//! VM, shared and noisy: between the two runs ours at N = 1,000 smooth went from 3.2 to
-//! 3.7 ms and giotto-ph from 20.2 to 24.3 (whether a slow period slows ours and the
+//! VM, shared and noisy: between the two runs GUDHI at N = 1,000 uniform went from 76.7
+//! to 60.2 ms and ours from 6.8 to 8.7 (whether a slow period slows ours and the
 //! references alike cannot be told).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.24 / 0.26 | 3.6 / 3.2 | 4.5 / 4.5 | 4.0 / 4.0 | **14.7× / 12.1×** | 0.47 / 0.49 | 10.0 / 10.0 | 14.0 / 14.1 | 4.6 / 4.6 | 9.9× / 9.4× (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 3.2 / 3.7 | 20.2 / 24.3 | 33.4 / 35.3 | 39.7 / 48.1 | 6.3× / 6.6× | 6.3 / 7.3 | 126 / 144 | 198 / 218 | 51.0 / 57.4 | 8.1× / 7.8× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 78 / 88 | 467 / 541 | 745 / 864 | 2,018 / 2,638 | 6.0× / 6.1× | 276 / 312 | 1,884 / 2,343 | 2,782 / 3,157 | 2,615 / 2,998 | 6.8× / 7.5× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 520 / 582 | 3,150 / 4,039 | 4,931 / 5,877 | 15,233 / 16,628 | 6.1× / 6.9× | 1,718 / 1,865 | 11,417 / 13,010 | 17,243 / 18,012 | 16,593 / 18,166 | 6.6× / 7.0× |
+//! | 120 | 1,617 | 8,221 | 0.23 / 0.23 | 3.9 / 3.8 | 4.6 / 4.7 | 4.1 / 4.3 | **17.2× / 16.8×** | 0.42 / 0.41 | 10.9 / 11.2 | 15.0 / 15.5 | 4.8 / 4.9 | **11.5× / 12.2×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 4.4 / 4.7 | 26.2 / 26.1 | 36.4 / 36.8 | 48.1 / 50.3 | 5.9× / 5.6× | 6.8 / 8.7 | 149 / 150 | 215 / 225 | 76.7 / 60.2 | 11.2× / 6.9× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 88 / 100 | 578 / 645 | 882 / 972 | 2,374 / 2,802 | 6.6× / 6.5× | 294 / 304 | 2,199 / 2,691 | 3,413 / 4,301 | 3,039 / 3,595 | 7.5× / 8.9× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 642 / 560 | 3,808 / 4,553 | 5,970 / 5,731 | 17,769 / 15,182 | 5.9× / 8.1× | 1,790 / 1,718 | 13,810 / 12,747 | 19,904 / 18,031 | 20,928 / 17,558 | 7.7× / 7.4× |
 //!
-//! **The 10× target is met at N = 120 smooth** (both runs); N = 120 uniform reaches 9.9×
-//! and 9.4× of GUDHI, and the other sizes 6.0–8.1×. The study's size takes 0.24–0.49 ms
-//! per diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
+//! **The 10× target is met at N = 120** in both runs, smooth (17.2×, 16.8× of giotto-ph)
+//! and uniform (11.5×, 12.2× of GUDHI), and at N = 1,000 uniform in run 1 (11.2×, 6.9× in
+//! run 2); the other sizes reach 5.6–8.9×. The study's size takes 0.23–0.42 ms per
+//! diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
 //! dimension, essential and finite bars apart), giotto-ph's and ripser.py's within their
 //! float32 rounding (at most 3.0e-8), and `--example persistence_phases` (a hash of
 //! every bar's creator, destroyer, values and edges, with and without the zero-length
@@ -211,84 +213,108 @@
 //! every change (and the unit test that forces each path checks every tuning against the
 //! others).
 //!
-//! Until the previous stop the references were timed on one call each run (a first call)
-//! and GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes
-//! its fastest documented path on repeated calls, as ours does and as a training loop
-//! would call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms
-//! with the loop against 4.7 with `insert_batch`, at N = 1,000 uniform 76 against 58
-//! (medians of 7 calls each); giotto-ph at N = 120 smooth 3.2–3.6 ms against 5.1–5.8 for
-//! the first calls of the previous table. The ratios at N ≤ 1,000 are therefore lower
-//! than that table's (it gave N = 120 uniform 13.5× / 8.7× and N = 1,000 uniform 12.3× /
-//! 6.9×, both of GUDHI). ripser.py, which the issue names, is never the fastest here.
+//! Against the previous stop's table (the same script): N = 120 went from 14.7× / 12.1×
+//! (smooth) and 9.9× / 9.4× (uniform) to the ratios above, with the component test of the
+//! bit-row pass and the list of recent additions (their own timings, each alternated with
+//! the build before, are in the design note). At N = 1,000 smooth the ratio fell (6.3× /
+//! 6.6× then) with code that is no slower there: ours came out at 4.4 and 4.7 ms against
+//! 3.2 and 3.7, its blocks falling on 3.4–4.0 or 5.3 ms (the 4 ms steps), while
+//! `persistence_phases` gives a minimum of 3.44 ms (3.16 at the previous build, in its
+//! fast period); the box was slower this session (the load at N = 100,000, unchanged
+//! code, 175 ms at least against 156).
+//!
+//! Two stops ago the references were timed on one call each run (a first call) and
+//! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
+//! fastest documented path on repeated calls, as ours does and as a training loop would
+//! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
+//! the loop against 4.7 with `insert_batch`, at N = 1,000 uniform 76 against 58 (medians
+//! of 7 calls each); giotto-ph at N = 120 smooth 3.2–3.6 ms against 5.1–5.8 for the first
+//! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; this stop's build, in a fast period): N =
-//! 120 smooth load 0.053 ms, H0 0.008, the rank-order pass 0.139, the reduction 0.036
-//! (uniform: pass 0.162, reduction 0.225); N = 1,000 smooth load 0.45, pass 2.40,
-//! reduction 0.24 (uniform: 2.95 and 2.50); N = 20,000 smooth load 13.6, triangle pass
-//! 26.4, reduction 33.9 (uniform reduction 211); N = 100,000 smooth load 156, pass 142,
-//! reduction 186 (uniform reduction 1,220). The rank-order pass is the largest step at N
-//! = 1,000 (both kinds) and N = 120 smooth, the reduction at N = 120 uniform and above
-//! 1,024 nodes.
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; this stop's build): N = 120 smooth load
+//! 0.059 ms, H0 0.007, the rank-order pass 0.117, the reduction 0.032 (uniform: pass
+//! 0.137, reduction 0.191); N = 1,000 smooth load 0.49, pass 2.64, reduction 0.24
+//! (uniform: 3.22 and 2.46); N = 20,000 smooth load 14.1, triangle pass 27.1, reduction
+//! 32.8 (uniform reduction 207); N = 100,000 smooth load 175, pass 151, reduction 198
+//! (uniform reduction 1,289). The rank-order pass is the largest step at N = 1,000 (both
+//! kinds) and N = 120 smooth, the reduction at N = 120 uniform and above 1,024 nodes.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
-//! by switching code paths within one process): finding each
-//! edge's apparent partner by walking the rank-ordered rows of its ends until their first
-//! common neighbour, instead of the triangle pass (11–16 steps per edge, no fewer than the
-//! pass; N = 20,000 smooth 99 → 105–118 ms); computing the positive triangles of an edge
-//! lazily when a coboundary first meets it (N = 20,000 smooth 111 → 198 ms); a mark array
-//! instead of the row merge in the coboundary enumeration (N = 20,000 reduction 46–48 →
-//! 53–54 ms); a heap switch at 32, 64 or 128 keys now that the columns are shorter (all
-//! slower than 256 at N = 120, none faster at N = 1,000); galloping from a ratio of 4, 16
-//! or 32 instead of 8 (alike). Also tried: the bit-row pass without its sort (each pair
-//! of joined apices marks the later one, or each apex stops at the first earlier one; no
-//! gain at N = 120 in three variants); bit rows up to 1,024 nodes with row
-//! positions from popcounts instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a
-//! branch-free triangle pass with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one
-//! that reads the other arc's rank from the mark (−2 %); merges into uncleared spare
-//! capacity (alike); prefetching the weights gathered into rank order (−5 % of the load
-//! at N = 100,000 only); 8-bit digits for the large edge sort (no faster); in the rank-order
-//! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
-//! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
-//! row prefixes against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank
-//! so that the lower triangles come out in filtration order with no sort (N = 1,000 pass
-//! 2.90 → 3.33 ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one
-//! before); in the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key
-//! against 12–15 for the comparison sort, at 256 to over 4,096 keys) and sorting each
-//! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
-//! 308 ms, N = 100,000 alike); carrying each edge's ends through the radix passes as an
-//! 8-byte payload, so that only the weight is gathered into rank order (load at N =
-//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
-//! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
-//! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). In the stop before this one, with the 256-key heap switch: a mark array in the coboundary
-//! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
-//! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
-//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms); a one-ended merge below 64 keys (N = 120
-//! uniform reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64
-//! keys (uniform 0.271 → 0.277); the bit-row pass on slices instead of vectors (totals
-//! 0.511 → 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's
-//! occupied buckets instead of a scan for the first one (N = 20,000 uniform reduction
-//! 283–301 → 296–328 ms in five alternations of two variants); with the 4,096-key switch,
-//! galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 →
-//! 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). In this stop, the component test of the
-//! bit-row pass in the rank-order pass of larger graphs, on the sorted lower triangles
-//! (apices joined when the bit row of the edges before h says so): at N = 1,000 it
-//! merges fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636), but with every
-//! pair of apices tested the pass cost more than the reduction saved (totals, both
-//! variants alternated in one process: smooth 3.56 → 4.51 and 3.52 → 4.23 ms, uniform
-//! 6.77 → 6.59 and 6.67 → 6.55), and with the one-tetrahedron test first and the pairs
-//! tested only where it keeps two or more triangles, no gain either (smooth 4.44 → 4.43
-//! and 3.75 → 3.75 ms, uniform 7.56 → 7.93 and 7.08 → 7.19). From earlier sessions: a
-//! heap switch at 1,024 keys (slower then; with the current merges 1,024 and 4,096 both
-//! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns' rows;
-//! draining the heap by repeated pops; a branch-free latest-edge select in the triangle
-//! pass; merges only, no heap (all slower or no gain). Next steps, not done: a
-//! positive-triangle test, or a pass in rank order, cheap enough for large graphs (the
-//! uniform case would gain most there), Ripser's representation of the heap-finished
-//! columns (the added columns instead of the reduced one), and a cheaper rank-order pass
-//! for the mid-sized graphs (at N = 1,000 it is 76 % of the time with smooth weights, 49
-//! % with uniform).
+//! by switching code paths within one process): finding each edge's apparent partner by
+//! walking the rank-ordered rows of its ends until their first common neighbour, instead
+//! of the triangle pass (11–16 steps per edge, no fewer than the pass; N = 20,000 smooth
+//! 99 → 105–118 ms); computing the positive triangles of an edge lazily when a coboundary
+//! first meets it (N = 20,000 smooth 111 → 198 ms); a mark array instead of the row merge
+//! in the coboundary enumeration (N = 20,000 reduction 46–48 → 53–54 ms); a heap switch
+//! at 32, 64 or 128 keys now that the columns are shorter (all slower than 256 at N =
+//! 120, none faster at N = 1,000); galloping from a ratio of 4, 16 or 32 instead of 8
+//! (alike). Also tried: the bit-row pass without its sort (each pair of joined apices
+//! marks the later one, or each apex stops at the first earlier one; no gain at N = 120
+//! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
+//! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
+//! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
+//! rank from the mark (−2 %); merges into uncleared spare capacity (alike); prefetching
+//! the weights gathered into rank order (−5 % of the load at N = 100,000 only); 8-bit
+//! digits for the large edge sort (no faster); in the rank-order pass, leaving the lower
+//! triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed 8-byte
+//! keys instead (alike) and scanning only the shorter of the two row prefixes against a
+//! bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so that the lower
+//! triangles come out in filtration order with no sort (N = 1,000 pass 2.90 → 3.33 ms
+//! smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one before); in the
+//! heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key against 12–15 for
+//! the comparison sort, at 256 to over 4,096 keys) and sorting each radix-heap bucket
+//! alone (the buckets are ordered; N = 20,000 uniform reduction 313 → 308 ms, N = 100,000
+//! alike); carrying each edge's ends through the radix passes as an 8-byte payload, so
+//! that only the weight is gathered into rank order (load at N = 100,000 smooth 306 → 323
+//! ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table up to 1,024 nodes (4 MiB
+//! at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90 → 6.60 ms smooth, 3.15 →
+//! 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). In the stop before
+//! this one, with the 256-key heap switch: a mark array in the coboundary enumeration
+//! again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free
+//! triangle pass with a sentinel arc again, its arrays as slices (N = 20,000 smooth pass
+//! 30.0 → 31.6 and 29.6 → 29.3 ms); a one-ended merge below 64 keys (N = 120 uniform
+//! reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys
+//! (uniform 0.271 → 0.277); the bit-row pass on slices instead of vectors (totals 0.511 →
+//! 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied
+//! buckets instead of a scan for the first one (N = 20,000 uniform reduction 283–301 →
+//! 296–328 ms in five alternations of two variants); with the 4,096-key switch, galloping
+//! from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and
+//! 2.53, 2.57 → 2.72 and 2.63 ms). In this stop, the component test of the bit-row pass
+//! in the rank-order pass of larger graphs, on the sorted lower triangles (apices joined
+//! when the bit row of the edges before h says so): at N = 1,000 it merges fewer keys
+//! (uniform 155,003 → 112,365, smooth 8,815 → 8,636), but with every pair of apices
+//! tested the pass cost more than the reduction saved (totals, both variants alternated
+//! in one process: smooth 3.56 → 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59 and 6.67 →
+//! 6.55), and with the one-tetrahedron test first and the pairs tested only where it
+//! keeps two or more triangles, no gain either (smooth 4.44 → 4.43 and 3.75 → 3.75 ms,
+//! uniform 7.56 → 7.93 and 7.08 → 7.19). Also this stop, for graphs above 1,024 nodes:
+//! dropping positive triangles while a coboundary is enumerated from the rows (a triangle
+//! other than its latest edge's apparent partner is dropped when its apex is joined, by
+//! an edge before that latest edge, to the partner's apex; the test depends only on the
+//! triangle, so every column drops the same rows). The same hashes, the same additions
+//! and far fewer keys merged (N = 20,000 smooth 769,794 → 200,333, uniform 8,626,279 →
+//! 4,606,987), yet a slower reduction in three variants, alternated in one process: with
+//! the partner's apex per rank and a binary search in a row per key (smooth 36.2 → 38.9
+//! ms, uniform 224 → 241), with stamped marks of the three rows concerned (38.8 → 43.7,
+//! 240 → 253), and with the apex carried per arc through the row merge and tested against
+//! the common neighbours that merge finds (36.6 → 43.2, 231 → 255): in the profile the
+//! enumeration grew from 14 % to 30 % of the time at N = 20,000 uniform while the merges
+//! fell only from 24 % to 11 %. And reducing up to 8 columns at once, each addition's
+//! slot and column prefetched while the others step, the columns finishing in processing
+//! order so that the pairs are the sequential ones (the same hashes): N = 20,000 uniform
+//! reduction 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of 128: 235.2 →
+//! 237.1), and slower where columns are short (N = 1,000 uniform 2.60 → 3.73, N = 120
+//! uniform 0.200 → 0.305). From earlier sessions: a heap switch at 1,024 keys (slower
+//! then; with the current merges 1,024 and 4,096 both beat 256, above); heap-finished
+//! columns stored unsorted; prefetching the next columns' rows; draining the heap by
+//! repeated pops; a branch-free latest-edge select in the triangle pass; merges only, no
+//! heap (all slower or no gain). Next steps, not done: above 1,024 nodes the number of
+//! keys merged no longer limits the reduction (halving it, above, gained nothing), so a
+//! positive-triangle test would have to come almost free with the triangle pass; Ripser's
+//! representation of the heap-finished columns (the added columns instead of the reduced
+//! one); and a cheaper rank-order pass for the mid-sized graphs (at N = 1,000 it is 77 %
+//! of the time with smooth weights, 52 % with uniform).
 //!
 //! # Crates
 //!

@@ -46,10 +46,11 @@
 //!    the latest facet of a tetrahedron whose other facets are all earlier whenever its
 //!    apex is joined by an earlier edge to an earlier one's (in graphs of at most 256
 //!    nodes, more generally, whenever a path of earlier edges through the apices leads
-//!    from its apex to an earlier one's). Such a triangle's boundary already bounds, so it kills no H1 class and is never a pivot: its row is left out of
-//!    every column (a reduction only looks at a column's smallest key, which a triangle
-//!    that never becomes a pivot never is), which changes no pairing and makes the columns
-//!    three to five times shorter on the benchmark graphs. The same pass writes out the
+//!    from its apex to an earlier one's). Such a triangle's boundary already bounds, so
+//!    it kills no H1 class and is never a pivot: its row is left out of every column (a
+//!    reduction only looks at a column's smallest key, which a triangle that never
+//!    becomes a pivot never is), which changes no pairing and makes the columns three to
+//!    five times shorter on the benchmark graphs. The same pass writes out the
 //!    coboundary of every edge outside the forest, already sorted (each kept triangle is
 //!    appended to its three edges' lists at its latest edge's step), so the reduction of
 //!    these graphs enumerates and sorts no column.
@@ -60,14 +61,13 @@
 //!    the sum of the recent additions, and an addition is one merge into the recent ones
 //!    that drops the keys present twice (galloping through the longer column when one is
 //!    at least 8 times the other), the recent ones merged into the bulk once they are a
-//!    quarter of its length; a working column longer than 4,096 keys
-//!    is finished with a radix heap instead (an addition then costs the added column's
-//!    length, not the working column's). In graphs without written-out coboundaries an
-//!    apparent edge's coboundary is enumerated from the adjacency rows (a branch-free
-//!    merge of its ends' rows) the first time it is added, then cached, sorted; the
-//!    reduced columns of the other pivots (a few per cent of the edges) are kept, sorted,
-//!    so adding one is a copy rather than a re-enumeration of a whole reduction-matrix
-//!    column.
+//!    quarter of its length; a working column longer than 4,096 keys is finished with a
+//!    radix heap instead (an addition then costs the added column's length, not the
+//!    working column's). In graphs without written-out coboundaries an apparent edge's
+//!    coboundary is enumerated from the adjacency rows (a branch-free merge of its ends'
+//!    rows) the first time it is added, then cached, sorted; the reduced columns of the
+//!    other pivots (a few per cent of the edges) are kept, sorted, so adding one is a
+//!    copy rather than a re-enumeration of a whole reduction-matrix column.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -1113,10 +1113,11 @@ impl Workspace {
     }
 
     /// The cohomology reduction of the columns left after clearing and apparent pairs,
-    /// latest edge first. The working column is a [`WorkColumn`] of triangle keys; adding a
-    /// column is one merge that drops the keys present in both (mod 2). The coboundary of
-    /// an apparent edge is enumerated from the adjacency rows (and sorted) the first time it
-    /// is added, then cached; the reduced columns of the few other pivots are kept, sorted.
+    /// latest edge first. The working column is a [`WorkColumn`] of triangle keys; adding
+    /// a column is one merge that drops the keys present in both (mod 2). The coboundary
+    /// of an apparent edge is enumerated from the adjacency rows (and sorted) the first
+    /// time it is added, then cached; the reduced columns of the few other pivots are
+    /// kept, sorted.
     fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.pivots.clear();
         self.cols.clear();
