@@ -128,18 +128,20 @@
 //!   partner, its first stored pivot, the edge's ends and its cached coboundary, so
 //!   enumerating that coboundary costs no further miss), a hash map only for further
 //!   pivots with the same latest edge; during each merge the slot of the likely next
-//!   pivot (the smaller of the two second keys) is prefetched.
+//!   pivot (the smallest of the working column's and the added column's second keys) is
+//!   prefetched.
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
-//!   average at N = 120) and each coboundary enumerated from the rows (16 keys on
-//!   average) hold distinct keys; up to 32 of them, each is written at its rank, the
-//!   count of keys below it, instead of an insertion sort that mispredicts about once a
-//!   key (longer lists take the standard sort). Minima of the two sorts alternated in
-//!   one process: the bit-row pass at N = 120 0.178 → 0.160 ms smooth, 0.196 → 0.179
-//!   uniform (4,000 runs each); the reduction at N = 20,000 smooth 47.6 → 45.4 and 46.1
-//!   → 43.4 ms, uniform 328.8 → 323.6 and 345.5 → 338.9; N = 100,000 smooth 243 → 233,
-//!   uniform 1,741 → 1,710. The rank-order pass of mid-sized graphs keeps the standard
-//!   sort for its 12-byte lower triangles: ranked, they sorted no faster (N = 1,000 pass
-//!   2.93 → 2.96 ms, and 2.75 → 2.86 with the keys copied out first).
+//!   average at N = 120; since the component test only the kept ones, most often one) and
+//!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up
+//!   to 32 of them, each is written at its rank, the count of keys below it, instead of
+//!   an insertion sort that mispredicts about once a key (longer lists take the standard
+//!   sort). Minima of the two sorts alternated in one process: the bit-row pass at N =
+//!   120 0.178 → 0.160 ms smooth, 0.196 → 0.179 uniform (4,000 runs each); the reduction
+//!   at N = 20,000 smooth 47.6 → 45.4 and 46.1 → 43.4 ms, uniform 328.8 → 323.6 and 345.5
+//!   → 338.9; N = 100,000 smooth 243 → 233, uniform 1,741 → 1,710. The rank-order pass of
+//!   mid-sized graphs keeps the standard sort for its 12-byte lower triangles: ranked,
+//!   they sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86 with the keys
+//!   copied out first).
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!
