@@ -1809,9 +1809,10 @@ mod tests {
     #[test]
     fn work_column_adds_mod_2_like_a_set() {
         // Columns of many lengths, each reduced by additions that start at its first key
-        // (as in a reduction), the two lists checked against a set after every step: short
-        // additions stay in the recent list, long ones make it flush into the bulk, and
-        // keys common to both lists cancel at the heads and in the final merge.
+        // (as in a reduction); the first key is checked against a set after every step and
+        // the whole column at the end: short additions stay in the recent list, long ones
+        // make it flush into the bulk, and keys common to both lists cancel at the heads
+        // and in the final merge.
         let mut rng = crate::generate::SplitMix64::new(11);
         let mut w = WorkColumn::default();
         for (len, range) in [(0, 10), (1, 10), (5, 40), (60, 200), (300, 400), (2000, 100_000)] {
