@@ -84,7 +84,11 @@
 //!   0.271, 0.278 → 0.234, 0.246, 0.241 ms, uniform 0.501, 0.503, 0.511 → 0.417, 0.425,
 //!   0.427 (the pass 0.158–0.165 → 0.128–0.137 smooth, 0.184–0.188 → 0.147–0.150
 //!   uniform; the reduction 0.249–0.255 → 0.204–0.210 uniform). The rank-order pass of
-//!   larger graphs keeps the one-tetrahedron test (below, under tried and left out).
+//!   larger graphs keeps the one-tetrahedron test (below, under tried and left out), but
+//!   sorts only the triangles it keeps: an apex joined to the partner's (the earliest) is
+//!   dropped on one bit of that apex's row, and only the others are tested against every
+//!   earlier apex (N = 1,000 smooth pass 2.58–2.77 → 1.99–2.01 ms, uniform 3.21–3.63 →
+//!   2.94–3.52, the builds alternated three times, minima of 200 runs; the same keys).
 //! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
 //!   not positive is appended, at its latest edge's step, to the lists of its three
 //!   edges outside the forest (the only columns a reduction builds or adds). The steps
@@ -139,8 +143,8 @@
 //!   120 0.178 → 0.160 ms smooth, 0.196 → 0.179 uniform (4,000 runs each); the reduction
 //!   at N = 20,000 smooth 47.6 → 45.4 and 46.1 → 43.4 ms, uniform 328.8 → 323.6 and 345.5
 //!   → 338.9; N = 100,000 smooth 243 → 233, uniform 1,741 → 1,710. The rank-order pass of
-//!   mid-sized graphs keeps the standard sort for its 12-byte lower triangles: ranked,
-//!   they sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86 with the keys
+//!   mid-sized graphs sorts its kept 12-byte lower triangles with the standard sort:
+//!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86 with the keys
 //!   copied out first).
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).

@@ -796,13 +796,17 @@ impl Workspace {
     ///
     /// The *lower triangles* of edge h = {p, q} are those whose latest edge it is: the
     /// common neighbours x of p and q in the graph of the edges before h, found by marking
-    /// the prefix of p's row in rank order and scanning the prefix of q's. Sorted by their
-    /// middle rank, the first is h's apparent partner. The j-th, {p, q, x_j}, is the
-    /// latest facet of the tetrahedron {p, q, x_i, x_j} whose three other facets come
-    /// before it whenever an earlier apex x_i is joined to x_j by an edge before h (a bit
-    /// row per node holds the edges before h); its boundary then bounds already, so it is
-    /// positive (it creates a 2-cycle and kills no H1 class) and is never a pivot. Every
-    /// other lower triangle is appended to the coboundary lists of its three edges (those
+    /// the prefix of p's row in rank order and scanning the prefix of q's. The one of
+    /// smallest middle rank is h's apparent partner. Another, {p, q, x_j}, is the latest
+    /// facet of the tetrahedron {p, q, x_i, x_j} whose three other facets come before it
+    /// whenever an earlier apex x_i is joined to x_j by an edge before h (a bit row per
+    /// node holds the edges before h); its boundary then bounds already, so it is positive
+    /// (it creates a 2-cycle and kills no H1 class) and is never a pivot. Most apices are
+    /// joined to the partner's, the earliest, which its bit row tells at once; only the
+    /// others are tested against every earlier apex, and only the triangles kept are
+    /// sorted (N = 1,000 smooth: pass 2.58–2.77 → 1.99–2.01 ms against sorting all of
+    /// them first, the builds alternated three times; uniform 3.21–3.63 → 2.94–3.52).
+    /// Every other lower triangle is appended to the coboundary lists of its three edges (those
     /// outside the forest, the only columns the reduction can build or add): the steps
     /// come in rank order, h's own triangles in filtration order, and an earlier edge gets
     /// at most one key per step (the apex is fixed by the edge and h), so every list comes
@@ -870,19 +874,41 @@ impl Workspace {
                 triangles += len as u64;
                 if len > 0 {
                     let low = &mut low[..len];
-                    low.sort_unstable_by_key(|t| t.0);
+                    // The earliest lower triangle, h's apparent partner, to the front.
+                    let mut first = 0;
+                    for j in 1..len {
+                        first = if low[j].0 < low[first].0 { j } else { first };
+                    }
+                    low.swap(0, first);
                     slots[h].apparent = low[0].0;
-                    for j in 0..len {
-                        let (mid, other, xj) = low[j];
+                    // Kept: the partner and the triangles whose apex is joined to no
+                    // earlier apex. Most apices are joined to the partner's (the earliest
+                    // of all), which one bit row tells; only the others are tested against
+                    // every apex before them. No sort but of the kept ones.
+                    let x0 = low[0].2 as usize;
+                    let row0 = &row_bits[x0 * words..(x0 + 1) * words];
+                    let mut kept = 1;
+                    for j in 1..len {
+                        let (mid, _, xj) = low[j];
+                        if row0[xj as usize / 64] >> (xj % 64) & 1 == 1 {
+                            continue;
+                        }
                         let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
-                        let positive = low[..j].iter().any(|&(_, _, xi)| row[xi as usize / 64] >> (xi % 64) & 1 == 1);
+                        let positive =
+                            low[1..].iter().any(|&(m, _, xi)| m < mid && row[xi as usize / 64] >> (xi % 64) & 1 == 1);
                         if !positive {
-                            let t = key(h32, mid);
-                            for e in [h, mid as usize, other as usize] {
-                                if !forest[e] {
-                                    cob[cob_fill[e] as usize] = t;
-                                    cob_fill[e] += 1;
-                                }
+                            low.swap(kept, j);
+                            kept += 1;
+                        }
+                    }
+                    let kept = &mut low[..kept];
+                    kept[1..].sort_unstable_by_key(|t| t.0);
+                    for &(mid, other, _) in kept.iter() {
+                        let t = key(h32, mid);
+                        for e in [h, mid as usize, other as usize] {
+                            if !forest[e] {
+                                cob[cob_fill[e] as usize] = t;
+                                cob_fill[e] += 1;
                             }
                         }
                     }
