@@ -144,8 +144,8 @@
 //!   at N = 20,000 smooth 47.6 → 45.4 and 46.1 → 43.4 ms, uniform 328.8 → 323.6 and 345.5
 //!   → 338.9; N = 100,000 smooth 243 → 233, uniform 1,741 → 1,710. The rank-order pass of
 //!   mid-sized graphs sorts its kept 12-byte lower triangles with the standard sort:
-//!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86 with the keys
-//!   copied out first).
+//!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86
+//!   with the keys copied out first).
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!
@@ -179,8 +179,8 @@
 //!
 //! # Performance
 //!
-//! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box
-//! at density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
+//! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box at
+//! density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
 //! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
 //! --example persistence_cputime` (release profile, opt-level 3; on-CPU time of the
 //! thread over blocks of repeated calls on a warm workspace, median of the blocks; on-CPU
@@ -196,38 +196,45 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (run 1 / run 2). Box: 2-core AMD EPYC (Zen 3)
-//! VM, shared and noisy: between the two runs GUDHI at N = 1,000 uniform went from 76.7
-//! to 60.2 ms and ours from 6.8 to 8.7 (whether a slow period slows ours and the
-//! references alike cannot be told).
+//! runs, for two runs of the script in a row (run 3 / run 4 of this stop). Box: 2-core
+//! AMD EPYC (Zen 3) VM, shared and noisy, and slowest in the hour of these runs:
+//! `persistence_phases` gave a minimum of 0.516 ms at N = 120 uniform right after them,
+//! against 0.395 an hour before, with the same code; whether a slow period slows ours and
+//! the references alike cannot be told.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.23 / 0.23 | 3.9 / 3.8 | 4.6 / 4.7 | 4.1 / 4.3 | **17.2× / 16.8×** | 0.42 / 0.41 | 10.9 / 11.2 | 15.0 / 15.5 | 4.8 / 4.9 | **11.5× / 12.2×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 4.4 / 4.7 | 26.2 / 26.1 | 36.4 / 36.8 | 48.1 / 50.3 | 5.9× / 5.6× | 6.8 / 8.7 | 149 / 150 | 215 / 225 | 76.7 / 60.2 | 11.2× / 6.9× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 88 / 100 | 578 / 645 | 882 / 972 | 2,374 / 2,802 | 6.6× / 6.5× | 294 / 304 | 2,199 / 2,691 | 3,413 / 4,301 | 3,039 / 3,595 | 7.5× / 8.9× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 642 / 560 | 3,808 / 4,553 | 5,970 / 5,731 | 17,769 / 15,182 | 5.9× / 8.1× | 1,790 / 1,718 | 13,810 / 12,747 | 19,904 / 18,031 | 20,928 / 17,558 | 7.7× / 7.4× |
+//! | 120 | 1,617 | 8,221 | 0.24 / 0.32 | 4.0 / 4.4 | 5.1 / 5.4 | 4.5 / 5.0 | **16.7× / 14.0×** | 0.43 / 0.57 | 11.6 / 11.7 | 15.9 / 15.8 | 5.0 / 5.1 | **11.7×** / 8.9× (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 4.0 / 5.4 | 28.3 / 24.1 | 52.6 / 38.6 | 79.5 / 57.4 | 7.1× / 4.5× | 8.3 / 11.8 | 152 / 154 | 243 / 227 | 67.6 / 59.1 | 8.1× / 5.0× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 98 / 106 | 673 / 688 | 1,232 / 1,078 | 3,454 / 3,576 | 6.9× / 6.5× | 352 / 376 | 2,681 / 2,613 | 4,011 / 3,555 | 4,035 / 4,252 | 7.6× / 7.0× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 694 / 690 | 4,697 / 4,646 | 7,028 / 6,401 | 23,090 / 22,382 | 6.8× / 6.7× | 2,152 / 2,266 | 16,548 / 15,882 | 21,858 / 21,722 | 28,063 / 26,690 | 7.7× / 7.0× |
 //!
-//! **The 10× target is met at N = 120** in both runs, smooth (17.2×, 16.8× of giotto-ph)
-//! and uniform (11.5×, 12.2× of GUDHI), and at N = 1,000 uniform in run 1 (11.2×, 6.9× in
-//! run 2); the other sizes reach 5.6–8.9×. The study's size takes 0.23–0.42 ms per
-//! diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
-//! dimension, essential and finite bars apart), giotto-ph's and ripser.py's within their
-//! float32 rounding (at most 3.0e-8), and `--example persistence_phases` (a hash of
-//! every bar's creator, destroyer, values and edges, with and without the zero-length
-//! bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after
-//! every change (and the unit test that forces each path checks every tuning against the
-//! others).
+//! Two runs of the same script half an hour before, with the build before the last change
+//! (730affa, whose code differs only in the rank-order pass of 257–1,024-node graphs),
+//! gave at N = 120 smooth 17.2× and 16.8× of giotto-ph (ours 0.23 ms both times) and at N =
+//! 120 uniform 11.5× and 12.2× of GUDHI (ours 0.42 and 0.41 ms); at N = 1,000 smooth 5.9×
+//! and 5.6× (its pass then 30–38 % slower), uniform 11.2× and 6.9×; N = 20,000 6.6× / 6.5×
+//! smooth, 7.5× / 8.9× uniform; N = 100,000 5.9× / 8.1×, 7.7× / 7.4×.
+//!
+//! **The 10× target is met at N = 120 smooth** in all four runs of its code (17.2×, 16.8×,
+//! 16.7×, 14.0×) **and at N = 120 uniform in three of the four** (11.5×, 12.2×, 11.7×; 8.9×
+//! in the slowest run, ours 0.57 ms against 0.41–0.43 in the others), and at N = 1,000
+//! uniform in one run of four (11.2×); the other sizes reach 4.5–8.9×. The study's size
+//! takes 0.23–0.57 ms per diagram. Every diagram matched: GUDHI's exactly (largest
+//! difference 0 in every dimension, essential and finite bars apart), giotto-ph's and
+//! ripser.py's within their float32 rounding (at most 3.0e-8), and `--example
+//! persistence_phases` (a hash of every bar's creator, destroyer, values and edges, with
+//! and without the zero-length bars) gave the same hashes for N = 120, 1,000, 20,000 and
+//! 100,000, both kinds, after every change (and the unit test that forces each path
+//! checks every tuning against the others).
 //!
 //! Against the previous stop's table (the same script): N = 120 went from 14.7× / 12.1×
-//! (smooth) and 9.9× / 9.4× (uniform) to the ratios above, with the component test of the
-//! bit-row pass and the list of recent additions (their own timings, each alternated with
-//! the build before, are in the design note). At N = 1,000 smooth the ratio fell (6.3× /
-//! 6.6× then) with code that is no slower there: ours came out at 4.4 and 4.7 ms against
-//! 3.2 and 3.7, its blocks falling on 3.4–4.0 or 5.3 ms (the 4 ms steps), while
-//! `persistence_phases` gives a minimum of 3.44 ms (3.16 at the previous build, in its
-//! fast period); the box was slower this session (the load at N = 100,000, unchanged
-//! code, 175 ms at least against 156).
+//! (smooth) and 9.9× / 9.4× (uniform), with the component test of the bit-row pass and
+//! the list of recent additions (their own timings, each alternated with the build
+//! before, are in the design note). N = 1,000 smooth, 6.3× / 6.6× then, swings with the
+//! box: ours took 3.6–7.3 ms (the median of each of the runs of `persistence_cputime`
+//! within runs 3 and 4, its clock moving in 4 ms steps) against a phase minimum of 2.74
+//! ms.
 //!
 //! Two stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
@@ -238,13 +245,15 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; this stop's build): N = 120 smooth load
-//! 0.059 ms, H0 0.007, the rank-order pass 0.117, the reduction 0.032 (uniform: pass
-//! 0.137, reduction 0.191); N = 1,000 smooth load 0.49, pass 2.64, reduction 0.24
-//! (uniform: 3.22 and 2.46); N = 20,000 smooth load 14.1, triangle pass 27.1, reduction
-//! 32.8 (uniform reduction 207); N = 100,000 smooth load 175, pass 151, reduction 198
-//! (uniform reduction 1,289). The rank-order pass is the largest step at N = 1,000 (both
-//! kinds) and N = 120 smooth, the reduction at N = 120 uniform and above 1,024 nodes.
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; at 730affa, an hour before the table and in
+//! a faster period, and at N = 1,000 the alternated builds of the last change): N = 120
+//! smooth load 0.059 ms, H0 0.007, the rank-order pass 0.117, the reduction 0.032
+//! (uniform: pass 0.137, reduction 0.191); N = 1,000 smooth load 0.46, pass 1.99–2.01,
+//! reduction 0.22–0.23 (uniform: 2.94–3.52 and 2.38–2.70); N = 20,000 smooth load 14.1,
+//! triangle pass 27.1, reduction 32.8 (uniform reduction 207); N = 100,000 smooth load
+//! 175, pass 151, reduction 198 (uniform reduction 1,289). The rank-order pass is the
+//! largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N = 120
+//! uniform and above 1,024 nodes.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -319,8 +328,8 @@
 //! keys merged no longer limits the reduction (halving it, above, gained nothing), so a
 //! positive-triangle test would have to come almost free with the triangle pass; Ripser's
 //! representation of the heap-finished columns (the added columns instead of the reduced
-//! one); and a cheaper rank-order pass for the mid-sized graphs (at N = 1,000 it is 77 %
-//! of the time with smooth weights, 52 % with uniform).
+//! one); and a cheaper rank-order pass for the mid-sized graphs (at N = 1,000 it is 73 %
+//! of the time with smooth weights, 50 % with uniform).
 //!
 //! # Crates
 //!
