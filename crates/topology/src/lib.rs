@@ -229,12 +229,12 @@
 //! checks every tuning against the others).
 //!
 //! Against the previous stop's table (the same script): N = 120 went from 14.7× / 12.1×
-//! (smooth) and 9.9× / 9.4× (uniform), with the component test of the bit-row pass and
-//! the list of recent additions (their own timings, each alternated with the build
-//! before, are in the design note). N = 1,000 smooth, 6.3× / 6.6× then, swings with the
-//! box: ours took 3.6–7.3 ms (the median of each of the runs of `persistence_cputime`
-//! within runs 3 and 4, its clock moving in 4 ms steps) against a phase minimum of 2.74
-//! ms.
+//! (smooth) and 9.9× / 9.4× (uniform) to the ratios above, with the component test of the
+//! bit-row pass and the list of recent additions (their own timings, each alternated with
+//! the build before, are in the design note). N = 1,000 smooth, 6.3× / 6.6× then, swings
+//! with the box: ours took 3.6–7.3 ms (the median of each of the runs of
+//! `persistence_cputime` within runs 3 and 4, its clock moving in 4 ms steps) against a
+//! phase minimum of 2.74 ms.
 //!
 //! Two stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
