@@ -121,20 +121,20 @@
 //!   = 20,000 uniform 298 → 238, N = 100,000 uniform 1,750 → 1,379, smooth 238 → 226; the
 //!   builds alternated, more numbers in the constant's docs). On the benchmark graphs the
 //!   heap now takes 15 columns at N = 20,000 uniform and 81 at N = 100,000 uniform, none
-//!   elsewhere (a temporary counter; the switch counts the keys of both lists, a pair not
-//!   yet cancelled twice, and with one sorted vector it was 11 and 57). In graphs above
-//!   1,024 nodes the coboundary of an apparent edge is enumerated from the adjacency rows
-//!   (a branch-free merge: a key is written at every step and kept where the rows meet)
-//!   the first time it is added and then cached, sorted (at N = 100,000 with uniform
-//!   weights 685,000 apparent additions touch 421,000 edges). The reduced columns of the
-//!   other pivots (1.4 to 9.7 % of the edges of the benchmark graphs above 1,024 nodes:
-//!   3,918 of 279,899 at N = 20,000 smooth, 27,129 uniform) are stored sorted, instead of
-//!   Ripser's reduction-matrix columns, so adding one is a copy. A pivot lookup reads one
-//!   32-byte slot per latest edge (its apparent partner, its first stored pivot, the
-//!   edge's ends and its cached coboundary, so enumerating that coboundary costs no
-//!   further miss), a hash map only for further pivots with the same latest edge; during
-//!   each merge the slot of the likely next pivot (the smallest of the working column's
-//!   and the added column's second keys) is prefetched.
+//!   elsewhere (a temporary counter; the switch counts the keys of both lists, twice a
+//!   pair not yet cancelled, and with one sorted vector it was 11 and 57). In graphs
+//!   above 1,024 nodes the coboundary of an apparent edge is enumerated from the
+//!   adjacency rows (a branch-free merge: a key is written at every step and kept where
+//!   the rows meet) the first time it is added and then cached, sorted (at N = 100,000
+//!   with uniform weights 685,000 apparent additions touch 421,000 edges). The reduced
+//!   columns of the other pivots (1.4 to 9.7 % of the edges of the benchmark graphs above
+//!   1,024 nodes: 3,918 of 279,899 at N = 20,000 smooth, 27,129 uniform) are stored
+//!   sorted, instead of Ripser's reduction-matrix columns, so adding one is a copy. A
+//!   pivot lookup reads one 32-byte slot per latest edge (its apparent partner, its first
+//!   stored pivot, the edge's ends and its cached coboundary, so enumerating that
+//!   coboundary costs no further miss), a hash map only for further pivots with the same
+//!   latest edge; during each merge the slot of the likely next pivot (the smallest of
+//!   the working column's and the added column's second keys) is prefetched.
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120; since the component test only the kept ones, most often one) and
 //!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up
