@@ -580,7 +580,10 @@ impl Workspace {
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
         self.nbr.resize(arcs, 0);
-        self.arank.resize(arcs, 0);
+        // One more arc rank than there are arcs: a sentinel, later than every edge, that
+        // lets the triangle pass of `apparent_pairs` run without a branch.
+        self.arank.resize(arcs + 1, 0);
+        self.arank[arcs] = NONE;
         // The rows sorted by neighbour, by a second scatter: walking the rows in order of
         // their source v and writing each arc v -> x reversed into row x, every row
         // receives its neighbours in increasing order (and a duplicate's arcs in rank
@@ -705,7 +708,7 @@ impl Workspace {
         let m = self.ends.len();
         let n = d.nodes;
         self.best.clear();
-        self.best.resize(2 * m, NONE);
+        self.best.resize(2 * m + 1, NONE);
         let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
         let best = &mut self.best[..];
         let mut triangles = 0u64;
@@ -745,10 +748,16 @@ impl Workspace {
             }
         } else {
             // The upper neighbours x of u are marked with their arc; a triangle u < v < x
-            // is an upper neighbour x of v that is marked.
+            // is an upper neighbour x of v that is marked. Unmarked nodes hold the
+            // sentinel arc 2m, whose rank (`NONE`) is later than any edge's, so that a
+            // non-triangle names the sentinel as its latest arc and writes only the
+            // sentinel's entry of `best`: no branch to mispredict (against a branch on the
+            // mark, in one process: N = 20,000 pass 29.3 -> 27.3 ms smooth, 39.3 -> 33.6
+            // uniform; N = 100,000 174 -> 161 and 217 -> 180).
+            let sentinel = 2 * m as u32;
             let mark = &mut self.mark;
             mark.clear();
-            mark.resize(n, NONE);
+            mark.resize(n, sentinel);
             for u in 0..n {
                 let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
                 for c in fu..eu {
@@ -758,15 +767,13 @@ impl Workspace {
                     let v = nbr[a] as usize;
                     for b in fwd[v] as usize..start[v + 1] as usize {
                         let c = mark[nbr[b] as usize];
-                        if c != NONE {
-                            triangles += 1;
-                            let (arc, mid) = latest(a, c as usize, b);
-                            best[arc] = best[arc].min(mid);
-                        }
+                        triangles += (c != sentinel) as u64;
+                        let (arc, mid) = latest(a, c as usize, b);
+                        best[arc] = best[arc].min(mid);
                     }
                 }
                 for c in fu..eu {
-                    mark[nbr[c] as usize] = NONE;
+                    mark[nbr[c] as usize] = sentinel;
                 }
             }
         }
