@@ -493,7 +493,17 @@ impl Workspace {
         self.rank_edge.clear();
         self.ends.clear();
         self.wr.clear();
-        for &x in &self.sort {
+        // A gather in random order: each edge's three fields are fetched 16 edges ahead
+        // (N = 100,000, the load step with the vertex order and the rows, minima in one
+        // process: 211-248 -> 149-195 ms, distances 8, 16 and 32 alike).
+        const AHEAD: usize = 16;
+        for (s, &x) in self.sort.iter().enumerate() {
+            if let Some(&y) = self.sort.get(s + AHEAD) {
+                let k = y as u32 as usize;
+                prefetch(&g.i[k]);
+                prefetch(&g.j[k]);
+                prefetch(&g.w[k]);
+            }
             let k = x as u32 as usize;
             let (a, b) = (g.i[k], g.j[k]);
             self.rank_edge.push(k as u32);
