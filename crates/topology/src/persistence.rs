@@ -367,6 +367,7 @@ pub struct Workspace {
     by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
     seen: Vec<[u32; 2]>,
+    prefix_len: Vec<u32>,
     low_keys: Vec<u64>,
     cob: Vec<u64>,
     cob_start: Vec<u32>,
@@ -852,41 +853,42 @@ impl Workspace {
         let mut low = std::mem::take(&mut self.low);
         low.clear();
         low.resize(self.max_degree, (0, 0, 0));
+        let mut prefix_len = std::mem::take(&mut self.prefix_len);
+        prefix_len.clear();
+        prefix_len.resize(n, 0);
         let Self { by_rank, seen, row_bits, slots, lends, forest, start, cob, cob_start, cob_fill, .. } = self;
         // Room for each list: an edge has fewer common neighbours than either end has
         // neighbours.
         let degree = |v: u32| start[v as usize + 1] - start[v as usize];
         lay_out_lists(lends, forest, |p, q| degree(p).min(degree(q)) - 1, cob, cob_start, cob_fill);
+        // Slices, not the vectors: writes through a `&mut Vec` made every access reload
+        // the buffer's address (N = 1,000 pass, builds alternated three times: smooth
+        // 1.68-1.73 -> 1.56-1.63 ms, uniform 2.56-2.80 -> 2.40-2.50).
+        let (seen, row_bits, slots, cob, cob_fill) =
+            (&mut seen[..], &mut row_bits[..], &mut slots[..], &mut cob[..], &mut cob_fill[..]);
         let mut triangles = 0u64;
         for h in 0..m {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
             let h32 = h as u32;
             if !forest[h] {
-                // The prefix of p's row before h, marked with the rank of each arc; it
-                // ends at the arc p → q.
-                let mut k = start[p] as usize;
-                loop {
-                    let [rank, x] = by_rank[k];
-                    if rank == h32 {
-                        break;
-                    }
+                // The prefix of p's row before h (its first `prefix_len[p]` arcs in rank
+                // order), marked with the rank of each arc; then the prefix of q's row:
+                // the neighbours marked are the lower apices (written every step, kept
+                // when marked: no branch to mispredict). Counted loops over slices, with
+                // no search for the arc p → q (N = 1,000 pass, in one process: smooth
+                // 2.19 -> 1.81 and 2.12 -> 1.73 ms, uniform 3.01 -> 2.64 and 3.56 -> 3.10).
+                let (sp, sq) = (start[p] as usize, start[q] as usize);
+                for &[rank, x] in &by_rank[sp..sp + prefix_len[p] as usize] {
                     seen[x as usize] = [h32, rank];
-                    k += 1;
                 }
-                // The prefix of q's row: the neighbours marked are the lower apices
-                // (written every step, kept when marked: no branch to mispredict).
+                let prefix_q = &by_rank[sq..sq + prefix_len[q] as usize];
+                let low = &mut low[..prefix_q.len()];
                 let mut len = 0;
-                let mut k = start[q] as usize;
-                loop {
-                    let [rank, x] = by_rank[k];
-                    if rank == h32 {
-                        break;
-                    }
+                for &[rank, x] in prefix_q {
                     let [stamp, rank_p] = seen[x as usize];
                     low[len] = (rank.max(rank_p), rank.min(rank_p), x);
                     len += (stamp == h32) as usize;
-                    k += 1;
                 }
                 triangles += len as u64;
                 if len > 0 {
@@ -933,8 +935,11 @@ impl Workspace {
             }
             row_bits[p * words + q / 64] |= 1 << (q % 64);
             row_bits[q * words + p / 64] |= 1 << (p % 64);
+            prefix_len[p] += 1;
+            prefix_len[q] += 1;
         }
         self.low = low;
+        self.prefix_len = prefix_len;
         d.stats.triangles = triangles;
         self.record_apparent(d, opt);
     }
