@@ -362,7 +362,7 @@ pub struct Workspace {
     cols: Vec<Column>,
     r_data: Vec<u64>,
     cache: Vec<u64>,
-    mark: Vec<u32>,
+    mark: Vec<u64>,
     low: Vec<(u32, u32, u32)>,
     by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
@@ -591,10 +591,7 @@ impl Workspace {
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
         self.nbr.resize(arcs, 0);
-        // One more arc rank than there are arcs: a sentinel, later than every edge, that
-        // lets the triangle pass of `apparent_pairs` run without a branch.
-        self.arank.resize(arcs + 1, 0);
-        self.arank[arcs] = NONE;
+        self.arank.resize(arcs, 0);
         // The rows sorted by neighbour, by a second scatter: walking the rows in order of
         // their source v and writing each arc v -> x reversed into row x, every row
         // receives its neighbours in increasing order (and a duplicate's arcs in rank
@@ -723,9 +720,9 @@ impl Workspace {
         let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
         let best = &mut self.best[..];
         let mut triangles = 0u64;
-        // The latest edge's arc and the middle rank of triangle (arcs a, c, b).
-        let latest = |a: usize, c: usize, b: usize| {
-            let (r_uv, rc, rb) = (ar[a], ar[c], ar[b]);
+        // The latest edge's arc and the middle rank of triangle (arcs a, c, b of ranks
+        // r_uv, rc, rb).
+        let latest = |a: usize, r_uv: u32, c: usize, rc: u32, b: usize, rb: u32| {
             if r_uv > rc {
                 if r_uv > rb { (a, rc.max(rb)) } else { (b, r_uv) }
             } else if rc > rb {
@@ -751,40 +748,46 @@ impl Workspace {
                             triangles += 1;
                             let (c, b) = (rank_at[u * n + x] & 255, rank_at[v * n + x] & 255);
                             let (c, b) = (start[u] as usize + c as usize, start[v] as usize + b as usize);
-                            let (arc, mid) = latest(a, c, b);
+                            let (arc, mid) = latest(a, ar[a], c, ar[c], b, ar[b]);
                             best[arc] = best[arc].min(mid);
                         }
                     }
                 }
             }
         } else {
-            // The upper neighbours x of u are marked with their arc; a triangle u < v < x
-            // is an upper neighbour x of v that is marked. Unmarked nodes hold the
-            // sentinel arc 2m, whose rank (`NONE`) is later than any edge's, so that a
-            // non-triangle names the sentinel as its latest arc and writes only the
-            // sentinel's entry of `best`: no branch to mispredict (against a branch on the
-            // mark, in one process: N = 20,000 pass 29.3 -> 27.3 ms smooth, 39.3 -> 33.6
-            // uniform; N = 100,000 174 -> 161 and 217 -> 180).
+            // The upper neighbours x of u are marked with their arc and its rank; a
+            // triangle u < v < x is an upper neighbour x of v that is marked. Unmarked
+            // nodes hold the sentinel arc 2m, whose rank (`NONE`) is later than any
+            // edge's, so that a non-triangle names the sentinel as its latest arc and
+            // writes only the sentinel's entry of `best`: no branch to mispredict (against
+            // a branch on the mark, in one process: N = 20,000 pass 29.3 -> 27.3 ms
+            // smooth, 39.3 -> 33.6 uniform; N = 100,000 174 -> 161 and 217 -> 180). The
+            // rank in the mark saves a dependent load per candidate (builds alternated:
+            // N = 100,000 pass 151-154 -> 137-140 ms smooth, 162-168 -> 157-158 uniform).
             let sentinel = 2 * m as u32;
             let mark = &mut self.mark;
             mark.clear();
-            mark.resize(n, sentinel);
+            let none = (NONE as u64) << 32 | sentinel as u64;
+            mark.resize(n, none);
+            let mark = &mut mark[..];
             for u in 0..n {
                 let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
                 for c in fu..eu {
-                    mark[nbr[c] as usize] = c as u32;
+                    mark[nbr[c] as usize] = (ar[c] as u64) << 32 | c as u64;
                 }
                 for a in fu..eu {
                     let v = nbr[a] as usize;
+                    let r_uv = ar[a];
                     for b in fwd[v] as usize..start[v + 1] as usize {
-                        let c = mark[nbr[b] as usize];
-                        triangles += (c != sentinel) as u64;
-                        let (arc, mid) = latest(a, c as usize, b);
+                        let cm = mark[nbr[b] as usize];
+                        let (c, rc, rb) = (cm as u32 as usize, (cm >> 32) as u32, ar[b]);
+                        triangles += (c != sentinel as usize) as u64;
+                        let (arc, mid) = latest(a, r_uv, c, rc, b, rb);
                         best[arc] = best[arc].min(mid);
                     }
                 }
                 for c in fu..eu {
-                    mark[nbr[c] as usize] = sentinel;
+                    mark[nbr[c] as usize] = none;
                 }
             }
         }
