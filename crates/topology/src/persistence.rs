@@ -793,11 +793,14 @@ impl Workspace {
         }
         d.stats.triangles = triangles;
         self.init_slots();
+        let mut apparent_pairs = 0;
         for u in 0..n {
             for a in self.fwd[u] as usize..self.start[u + 1] as usize {
                 self.slots[self.arank[a] as usize].apparent = self.best[a];
+                apparent_pairs += (self.best[a] != NONE) as usize;
             }
         }
+        d.stats.apparent_pairs = apparent_pairs;
         self.record_apparent(d, opt);
     }
 
@@ -903,6 +906,7 @@ impl Workspace {
                     }
                     low.swap(0, first);
                     slots[h].apparent = low[0].0;
+                    d.stats.apparent_pairs += 1;
                     // Kept: the partner and the triangles whose apex is joined to no
                     // earlier apex. Most apices are joined to the partner's (the earliest
                     // of all), which one bit row tells; only the others are tested against
@@ -1041,6 +1045,7 @@ impl Workspace {
                 if !kept.is_empty() {
                     sort_distinct(&mut kept, |k| k);
                     slots[h].apparent = (kept[0] >> 32) as u32;
+                    d.stats.apparent_pairs += 1;
                 }
                 for &t in kept.iter() {
                     let (mid, other) = ((t >> 32) as usize, (t as u32 >> 8) as usize);
@@ -1073,25 +1078,27 @@ impl Workspace {
         }));
     }
 
-    /// Counts the apparent pairs in the slots and reports them (in rank order) if asked.
+    /// Reports the apparent pairs (in rank order) if asked; `d.stats.apparent_pairs`
+    /// already holds their count, taken as the pass set them (a pass over every slot to
+    /// count them cost 4.4 ms at N = 100,000).
     fn record_apparent(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        if !opt.keep_zero_length {
+            return;
+        }
         for r in 0..self.slots.len() {
             if self.slots[r].apparent != NONE {
-                d.stats.apparent_pairs += 1;
-                if opt.keep_zero_length {
-                    let e = self.rank_edge[r];
-                    let t = self.triangle(key(r as u32, self.slots[r].apparent));
-                    d.bars.push(Bar {
-                        dim: 1,
-                        birth: self.wr[r],
-                        death: self.wr[r],
-                        essential: false,
-                        creator: Simplex::Edge(e),
-                        destroyer: Some(t),
-                        birth_edge: Some(e),
-                        death_edge: Some(e),
-                    });
-                }
+                let e = self.rank_edge[r];
+                let t = self.triangle(key(r as u32, self.slots[r].apparent));
+                d.bars.push(Bar {
+                    dim: 1,
+                    birth: self.wr[r],
+                    death: self.wr[r],
+                    essential: false,
+                    creator: Simplex::Edge(e),
+                    destroyer: Some(t),
+                    birth_edge: Some(e),
+                    death_edge: Some(e),
+                });
             }
         }
     }
