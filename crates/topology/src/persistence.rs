@@ -295,6 +295,13 @@ struct PivotSlot {
     cached: Column,
 }
 
+impl PivotSlot {
+    /// The slot of the edge with these ends, nothing claimed yet.
+    fn empty(ends: [u32; 2]) -> Self {
+        Self { ends, apparent: NONE, stored_mid: NONE, stored_col: NONE, cached: Column { start: 0, len: 0 } }
+    }
+}
+
 /// Who owns a pivot: an apparent pair's edge (coboundary computed on its first addition,
 /// then cached) or a stored column.
 #[derive(Debug, Clone, Copy)]
@@ -354,6 +361,7 @@ pub struct Workspace {
     parent: Vec<u32>,
     forest: Vec<bool>,
     best: Vec<u32>,
+    by_rank_best: Vec<u32>,
     slots: Vec<PivotSlot>,
     cof: Vec<u64>,
     work: WorkColumn,
@@ -792,15 +800,28 @@ impl Workspace {
             }
         }
         d.stats.triangles = triangles;
-        self.init_slots();
+        // Each edge's proposal moved from its upper arc to its rank (4 bytes written at
+        // random, rather than into the 32-byte slots), then the slots built in rank order
+        // (in one process: pass 141.8 -> 123.4 ms at N = 100,000 smooth, 160.4 -> 142.9
+        // uniform, 25.2 -> 23.6 at N = 20,000 smooth).
+        self.by_rank_best.clear();
+        self.by_rank_best.resize(m, NONE);
+        let by_rank_best = &mut self.by_rank_best[..];
         let mut apparent_pairs = 0;
         for u in 0..n {
             for a in self.fwd[u] as usize..self.start[u + 1] as usize {
-                self.slots[self.arank[a] as usize].apparent = self.best[a];
+                by_rank_best[self.arank[a] as usize] = self.best[a];
                 apparent_pairs += (self.best[a] != NONE) as usize;
             }
         }
         d.stats.apparent_pairs = apparent_pairs;
+        self.slots.clear();
+        self.slots.extend(
+            self.lends
+                .iter()
+                .zip(&self.by_rank_best)
+                .map(|(&ends, &apparent)| PivotSlot { apparent, ..PivotSlot::empty(ends) }),
+        );
         self.record_apparent(d, opt);
     }
 
@@ -1069,13 +1090,7 @@ impl Workspace {
     /// One pivot slot per edge, nothing claimed yet.
     fn init_slots(&mut self) {
         self.slots.clear();
-        self.slots.extend(self.lends.iter().map(|&ends| PivotSlot {
-            ends,
-            apparent: NONE,
-            stored_mid: NONE,
-            stored_col: NONE,
-            cached: Column { start: 0, len: 0 },
-        }));
+        self.slots.extend(self.lends.iter().map(|&ends| PivotSlot::empty(ends)));
     }
 
     /// Reports the apparent pairs (in rank order) if asked; `d.stats.apparent_pairs`
