@@ -361,6 +361,7 @@ pub struct Workspace {
     parent: Vec<u32>,
     forest: Vec<bool>,
     best: Vec<u32>,
+    input: Vec<([u32; 2], f64)>,
     by_rank_best: Vec<u32>,
     slots: Vec<PivotSlot>,
     cof: Vec<u64>,
@@ -472,6 +473,7 @@ impl Workspace {
         if m > limit / 2 {
             return Err(Error::TooLarge { what: "edges", value: m, limit: limit / 2 });
         }
+        self.input.clear();
         for k in 0..m {
             let (a, b) = (g.i[k], g.j[k]);
             for node in [a, b] {
@@ -489,6 +491,7 @@ impl Workspace {
             if !(0.0..=1.0).contains(&w) {
                 return Err(Error::BadWeight { edge: k, value: w, limit: "is outside the filtration range [0, 1]" });
             }
+            self.input.push(([a.min(b), a.max(b)], w + 0.0));
         }
         // Largest weight first: the key is the negated bit pattern (`+ 0.0` turns −0.0
         // into +0.0, so the pattern is monotone in the value); ties in id order. The coarse
@@ -502,22 +505,20 @@ impl Workspace {
         self.rank_edge.clear();
         self.ends.clear();
         self.wr.clear();
-        // A gather in random order: each edge's three fields are fetched 16 edges ahead
-        // (N = 100,000, the load step with the vertex order and the rows, minima in one
-        // process: 211-248 -> 149-195 ms, distances 8, 16 and 32 alike).
-        const AHEAD: usize = 16;
+        // A gather in random order, from the edges packed while they were checked (one
+        // cache line per edge instead of one per column: N = 100,000 load step 161 -> 139
+        // ms, minima in one process), each fetched 16 edges ahead (211-248 -> 149-195 ms,
+        // distances 8, 16 and 32 alike).
+        let input = &self.input[..];
         for (s, &x) in self.sort.iter().enumerate() {
-            if let Some(&y) = self.sort.get(s + AHEAD) {
-                let k = y as u32 as usize;
-                prefetch(&g.i[k]);
-                prefetch(&g.j[k]);
-                prefetch(&g.w[k]);
+            if let Some(&y) = self.sort.get(s + 16) {
+                prefetch(&input[y as u32 as usize]);
             }
             let k = x as u32 as usize;
-            let (a, b) = (g.i[k], g.j[k]);
+            let (ends, w) = input[k];
             self.rank_edge.push(k as u32);
-            self.ends.push([a.min(b), a.max(b)]);
-            self.wr.push(g.w[k] + 0.0);
+            self.ends.push(ends);
+            self.wr.push(w);
         }
         Ok(())
     }
