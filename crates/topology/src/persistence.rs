@@ -361,6 +361,7 @@ pub struct Workspace {
     parent: Vec<u32>,
     forest: Vec<bool>,
     best: Vec<u32>,
+    finished: Vec<(u32, u64)>,
     input: Vec<([u32; 2], f64)>,
     by_rank_best: Vec<u32>,
     slots: Vec<PivotSlot>,
@@ -1198,6 +1199,7 @@ impl Workspace {
         self.r_data.clear();
         self.cache.clear();
         let first_h1 = d.bars.len();
+        self.finished.clear();
         let mut work = std::mem::take(&mut self.work);
         let mut scratch = std::mem::take(&mut self.cof);
         let mut heap = std::mem::take(&mut self.heap);
@@ -1244,9 +1246,24 @@ impl Workspace {
                 self.set_pivot(t, self.cols.len() as u32);
                 self.cols.push(Column { start, len: work_keys.len() as u32 });
             }
+            self.finished.push((r, pivot.unwrap_or(u64::MAX)));
+        }
+        // The bars, once the reduction is done: each reads the weights, ids and ends of
+        // its pivot's edges, at random, so these are fetched a few columns ahead.
+        let finished = std::mem::take(&mut self.finished);
+        for (k, &(r, t)) in finished.iter().enumerate() {
+            if let Some(&(_, t)) = finished.get(k + 8) {
+                if t != u64::MAX {
+                    let (hi, mid) = ((t >> 32) as usize, t as u32 as usize);
+                    prefetch(self.wr.as_ptr().wrapping_add(hi));
+                    prefetch(self.rank_edge.as_ptr().wrapping_add(hi));
+                    prefetch(self.ends.as_ptr().wrapping_add(hi));
+                    prefetch(self.ends.as_ptr().wrapping_add(mid));
+                }
+            }
             let e = self.rank_edge[r as usize];
             let birth = self.wr[r as usize];
-            match pivot {
+            match (t != u64::MAX).then_some(t) {
                 None => {
                     d.stats.essential_h1 += 1;
                     d.bars.push(Bar {
@@ -1279,6 +1296,7 @@ impl Workspace {
             }
         }
         d.bars[first_h1..].reverse();
+        self.finished = finished;
         self.work = work;
         self.cof = scratch;
         self.heap = heap;
