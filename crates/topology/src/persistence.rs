@@ -1203,6 +1203,7 @@ impl Workspace {
         let mut work = std::mem::take(&mut self.work);
         let mut scratch = std::mem::take(&mut self.cof);
         let mut heap = std::mem::take(&mut self.heap);
+        let walk = !self.cob_on;
         for r in (0..self.ends.len() as u32).rev() {
             if self.forest[r as usize] || self.slots[r as usize].apparent != NONE {
                 continue;
@@ -1226,9 +1227,18 @@ impl Workspace {
                 additions += 1;
                 let slots = self.slots.as_ptr();
                 let added = self.added_column(owner, &mut scratch, &mut d.stats);
-                // The next pivot is almost always the smallest of the second keys: start
-                // fetching its slot while the merge runs.
-                if let Some(&x) = added.get(1) {
+                // Start fetching the next pivot's slot while the merge runs. In large graphs
+                // (slots far out of cache) it is found by a short walk over the heads of
+                // the column and the added one; the smaller of the second keys, the guess
+                // otherwise, is right in only a quarter of the additions with smooth
+                // weights at N = 20,000 and 100,000 (in two thirds with uniform). Small
+                // graphs keep the guess, the walk costing more than it saves there (in one
+                // process: N = 100,000 smooth reduction 212.8 -> 199.5 and 201.2 -> 187.7
+                // ms, uniform 1,336 -> 1,283; N = 20,000 smooth 27.0 -> 27.6 and 32.2 ->
+                // 30.7, uniform 234 -> 229 and 196 -> 191; N = 1,000 uniform 2.09 -> 2.27).
+                if walk {
+                    prefetch(slots.wrapping_add((work.next_pivot(added) >> 32) as usize));
+                } else if let Some(&x) = added.get(1) {
                     prefetch(slots.wrapping_add((x.min(work.second(t)) >> 32) as usize));
                 }
                 work.add(added);
@@ -1252,14 +1262,14 @@ impl Workspace {
         // its pivot's edges, at random, so these are fetched a few columns ahead.
         let finished = std::mem::take(&mut self.finished);
         for (k, &(r, t)) in finished.iter().enumerate() {
-            if let Some(&(_, t)) = finished.get(k + 8) {
-                if t != u64::MAX {
-                    let (hi, mid) = ((t >> 32) as usize, t as u32 as usize);
-                    prefetch(self.wr.as_ptr().wrapping_add(hi));
-                    prefetch(self.rank_edge.as_ptr().wrapping_add(hi));
-                    prefetch(self.ends.as_ptr().wrapping_add(hi));
-                    prefetch(self.ends.as_ptr().wrapping_add(mid));
-                }
+            if let Some(&(_, t)) = finished.get(k + 8)
+                && t != u64::MAX
+            {
+                let (hi, mid) = ((t >> 32) as usize, t as u32 as usize);
+                prefetch(self.wr.as_ptr().wrapping_add(hi));
+                prefetch(self.rank_edge.as_ptr().wrapping_add(hi));
+                prefetch(self.ends.as_ptr().wrapping_add(hi));
+                prefetch(self.ends.as_ptr().wrapping_add(mid));
             }
             let e = self.rank_edge[r as usize];
             let birth = self.wr[r as usize];
@@ -1613,6 +1623,26 @@ impl WorkColumn {
         }
     }
 
+    /// The first key of this column plus `added` (which starts with this column's first
+    /// key), looking at most 8 keys deep: the next pivot, for a prefetch.
+    fn next_pivot(&self, added: &[u64]) -> u64 {
+        let (b, r) = (&self.bulk[self.head..], &self.recent[self.recent_head..]);
+        let at = |v: &[u64], i: usize| v.get(i).copied().unwrap_or(u64::MAX);
+        let (mut i, mut j, mut k) = (0, 0, 0);
+        for _ in 0..8 {
+            let (x, y, z) = (at(b, i), at(r, j), at(added, k));
+            let m = x.min(y).min(z);
+            let (ex, ey, ez) = (x == m, y == m, z == m);
+            i += ex as usize;
+            j += ey as usize;
+            k += ez as usize;
+            if (ex as usize + ey as usize + ez as usize) & 1 == 1 || m == u64::MAX {
+                return m;
+            }
+        }
+        at(b, i).min(at(r, j)).min(at(added, k))
+    }
+
     /// Adds (mod 2) a sorted column that starts with this column's first key, which
     /// cancels.
     fn add(&mut self, added: &[u64]) {
@@ -1904,9 +1934,10 @@ mod tests {
         // (as in a reduction); the first key is checked against a set after every step and
         // the whole column at the end: short additions stay in the recent list, long ones
         // make it flush into the bulk, and keys common to both lists cancel at the heads
-        // and in the final merge.
+        // and in the final merge. The next-pivot hint is checked against the set too.
         let mut rng = crate::generate::SplitMix64::new(11);
         let mut w = WorkColumn::default();
+        let mut hints = [0usize; 2];
         for (len, range) in [(0, 10), (1, 10), (5, 40), (60, 200), (300, 400), (2000, 100_000)] {
             let mut v: Vec<u64> = (0..len).map(|_| rng.below(range)).collect();
             v.sort_unstable();
@@ -1921,16 +1952,24 @@ mod tests {
                 added.push(t);
                 added.sort_unstable();
                 added.dedup();
+                // The prefetch hint: never past the true next pivot, and that pivot
+                // unless more than 7 pairs cancel before it.
+                let hint = w.next_pivot(&added);
                 w.add(&added);
-                for x in added {
+                for &x in &added {
                     if !set.remove(&x) {
                         set.insert(x);
                     }
                 }
+                let next = set.first().copied().unwrap_or(u64::MAX);
+                assert!(hint <= next, "length {len}, step {step}");
+                hints[(hint == next) as usize] += 1;
             }
             let expected: Vec<u64> = set.into_iter().collect();
             assert_eq!(*w.finish(), expected, "length {len}");
         }
+        // (Here 800 of 801 hints are exact.)
+        assert!(hints[0] * 100 <= hints[0] + hints[1], "exact hints {} of {}", hints[1], hints[0] + hints[1]);
     }
 
     #[test]
