@@ -29,9 +29,13 @@
 //!   that leaves 324 runs (648 edges) with smooth weights and 215 with uniform; the
 //!   float's high 32 bits, the coarse key before, hold only 20 bits of mantissa and left
 //!   some 200,000 runs of 430,000 edges (load 241 → 228 ms, smooth, minima of six runs
-//!   of each alternated in one process). The adjacency rows come out sorted by neighbour from
-//!   two scatters, no sort: the arcs by source, then each row's arcs reversed into their
-//!   targets' rows in order of source.
+//!   of each alternated in one process). The edges are then gathered into rank order from
+//!   16-byte records (ends and weight) packed while the input is checked, one cache line
+//!   per edge instead of one per input column, each fetched 16 edges ahead (load step at
+//!   N = 100,000 smooth 161 → 139 ms, minima in one process; the prefetch alone, from the
+//!   three columns, 211–248 → 149–195 before). The adjacency rows come out sorted by
+//!   neighbour from two scatters, no sort: the arcs by source, then each row's arcs
+//!   reversed into their targets' rows in order of source.
 //! * **Vertex labels in depth-first order of the maximum spanning forest** for graphs of
 //!   at least 4,096 nodes: consecutive labels are joined by a forest edge, so the
 //!   adjacency rows merged together lie close in memory (the benchmark graphs number
@@ -53,13 +57,25 @@
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
 //! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each
 //!   triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
-//!   their arc, and each marked upper neighbour of an upper neighbour v closes a triangle
-//!   (one row read per arc instead of a merge of two).
+//!   their arc and its rank, and each marked upper neighbour of an upper neighbour v
+//!   closes a triangle (one row read per arc instead of a merge of two). The scan has no
+//!   branch: an unmarked node holds a sentinel arc whose rank is later than any edge's,
+//!   so a candidate that closes no triangle names the sentinel as its latest edge and
+//!   writes only the sentinel's proposal. Against a branch on the mark, in one process:
+//!   N = 20,000 pass 23.5 → 20.7 ms smooth, 33.0 → 26.6 uniform; N = 100,000 138 → 126
+//!   and 172 → 143 (earlier stops timed this at N = 20,000 smooth only, without the rank
+//!   in the mark, and found no gain; see tried and left out). The rank in the mark saves
+//!   a dependent load per candidate (builds alternated: N = 100,000 pass 151–154 →
+//!   137–140 ms smooth, 162–168 → 157–158 uniform).
 //! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest
 //!   edge; an edge keeps the earliest proposer, which is then both its first cofacet and a
 //!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
 //!   all H1 pairs and need no column at all. The proposals are kept per arc of the two
-//!   rows being read (in cache) and moved to the edges once at the end.
+//!   rows being read (in cache) and moved to the edges once at the end, through a 4-byte
+//!   array by rank from which the 32-byte pivot slots are then built in order (written
+//!   straight into the slots, the proposals were a random write into 45 MB at N =
+//!   100,000; pass, in one process, 141.8 → 123.4 ms smooth, 160.4 → 142.9 uniform, N =
+//!   20,000 smooth 25.2 → 23.6).
 //! * **Positive triangles left out of the columns** (graphs of at most 1,024 nodes,
 //!   where the bit rows below fit in cache). A triangle that is the latest facet of a
 //!   tetrahedron whose other three facets came earlier has a boundary that already
@@ -89,6 +105,12 @@
 //!   dropped on one bit of that apex's row, and only the others are tested against every
 //!   earlier apex (N = 1,000 smooth pass 2.58–2.77 → 1.99–2.01 ms, uniform 3.21–3.63 →
 //!   2.94–3.52, the builds alternated three times, minima of 200 runs; the same keys).
+//!   The prefixes of the two rows before h have their lengths kept per vertex, so both
+//!   loops run over slices instead of searching for the arc of h (pass, in one process,
+//!   smooth 2.19 → 1.81 and 2.12 → 1.73 ms, uniform 3.01 → 2.64 and 3.56 → 3.10), and
+//!   the pass indexes slices rather than the vectors, whose buffer address every write
+//!   made it reload (builds alternated three times: smooth 1.68–1.73 → 1.56–1.63 ms,
+//!   uniform 2.56–2.80 → 2.40–2.50).
 //! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
 //!   not positive is appended, at its latest edge's step, to the lists of its three
 //!   edges outside the forest (the only columns a reduction builds or adds). The steps
@@ -133,8 +155,17 @@
 //!   pivot lookup reads one 32-byte slot per latest edge (its apparent partner, its first
 //!   stored pivot, the edge's ends and its cached coboundary, so enumerating that
 //!   coboundary costs no further miss), a hash map only for further pivots with the same
-//!   latest edge; during each merge the slot of the likely next pivot (the smallest of
-//!   the working column's and the added column's second keys) is prefetched.
+//!   latest edge. During each merge the slot of the next pivot is prefetched; in graphs
+//!   above 1,024 nodes that pivot is found by a walk of at most 8 keys over the heads of
+//!   the working and the added column, since the smaller of their second keys, the guess
+//!   that small graphs keep, is the next pivot in only 24 % of the additions with smooth
+//!   weights at N = 20,000 and 100,000 (63 % with uniform): the reduction, in one
+//!   process, N = 100,000 smooth 212.8 → 199.5 and 201.2 → 187.7 ms, uniform 1,336 →
+//!   1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7, uniform 234 → 229 and 196 →
+//!   191; at N = 1,000 uniform the walk cost more (2.09 → 2.27). The bars are made once
+//!   the reduction is done, the weight, input id and ends of each pivot's edges fetched 8
+//!   columns ahead rather than read at random as each column finished (N = 100,000
+//!   smooth reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms, builds alternated).
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120; since the component test only the kept ones, most often one) and
 //!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up
@@ -197,47 +228,46 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (run 3 / run 4 of this stop). Box: 2-core
-//! AMD EPYC (Zen 3) VM, shared and noisy, and slowest in the hour of these runs:
-//! `persistence_phases` gave a minimum of 0.516 ms at N = 120 uniform right after them,
-//! against 0.395 an hour before, with the same code; whether a slow period slows ours and
-//! the references alike cannot be told.
+//! runs, for two runs of the script in a row (run 2 / run 3 of this stop). Box: 2-core
+//! AMD EPYC (Zen 3) VM, shared and noisy, and in a faster period than for the previous
+//! stop's table (giotto-ph at N = 120 smooth took 3.0–3.2 ms against 4.0–4.4 then);
+//! whether a slow period slows ours and the references alike cannot be told, so the
+//! ratios, taken within one run, are what compare across stops.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.24 / 0.32 | 4.0 / 4.4 | 5.1 / 5.4 | 4.5 / 5.0 | **16.7× / 14.0×** | 0.43 / 0.57 | 11.6 / 11.7 | 15.9 / 15.8 | 5.0 / 5.1 | **11.7×** / 8.9× (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 4.0 / 5.4 | 28.3 / 24.1 | 52.6 / 38.6 | 79.5 / 57.4 | 7.1× / 4.5× | 8.3 / 11.8 | 152 / 154 | 243 / 227 | 67.6 / 59.1 | 8.1× / 5.0× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 98 / 106 | 673 / 688 | 1,232 / 1,078 | 3,454 / 3,576 | 6.9× / 6.5× | 352 / 376 | 2,681 / 2,613 | 4,011 / 3,555 | 4,035 / 4,252 | 7.6× / 7.0× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 694 / 690 | 4,697 / 4,646 | 7,028 / 6,401 | 23,090 / 22,382 | 6.8× / 6.7× | 2,152 / 2,266 | 16,548 / 15,882 | 21,858 / 21,722 | 28,063 / 26,690 | 7.7× / 7.0× |
+//! | 120 | 1,617 | 8,221 | 0.20 / 0.22 | 3.0 / 3.2 | 4.4 / 4.5 | 3.9 / 4.0 | **14.94× / 14.58×** | 0.38 / 0.40 | 9.9 / 10.5 | 15.4 / 14.8 | 4.4 / 4.7 | **11.75× / 11.80×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 2.6 / 2.6 | 22.3 / 25.2 | 33.7 / 33.6 | 48.9 / 43.1 | 8.51× / 9.59× | 5.9 / 6.1 | 138 / 135 | 209 / 202 | 57.1 / 50.7 | 9.70× / 8.25× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 84 / 82 | 559 / 555 | 929 / 953 | 3,016 / 2,929 | 6.66× / 6.77× | 302 / 306 | 2,366 / 2,413 | 3,163 / 3,377 | 3,643 / 3,749 | 7.83× / 7.89× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 502 / 470 | 4,410 / 4,690 | 6,550 / 6,773 | 21,521 / 20,913 | 8.79× / 9.98× | 1,777 / 1,756 | 15,198 / 13,636 | 19,908 / 17,679 | 22,562 / 21,118 | 8.55× / 7.77× |
 //!
-//! Two runs of the same script half an hour before, with the build before the last change
-//! (730affa, whose code differs only in the rank-order pass of 257–1,024-node graphs),
-//! gave at N = 120 smooth 17.2× and 16.8× of giotto-ph (ours 0.23 ms both times) and at N =
-//! 120 uniform 11.5× and 12.2× of GUDHI (ours 0.42 and 0.41 ms); at N = 1,000 smooth 5.9×
-//! and 5.6× (its pass then 30–38 % slower), uniform 11.2× and 6.9×; N = 20,000 6.6× / 6.5×
-//! smooth, 7.5× / 8.9× uniform; N = 100,000 5.9× / 8.1×, 7.7× / 7.4×.
+//! A first run of the script twenty minutes before, with the build before the last two
+//! changes (7ad0524: without the exact next-pivot prefetch and the bars made after the
+//! reduction), gave 15.73× / 11.59× at N = 120 (smooth / uniform), 8.44× / 9.99× at N =
+//! 1,000, 6.86× / 7.86× at N = 20,000 and 7.28× / 6.89× at N = 100,000.
 //!
-//! **The 10× target is met at N = 120 smooth** in all four runs of its code (17.2×, 16.8×,
-//! 16.7×, 14.0×) **and at N = 120 uniform in three of the four** (11.5×, 12.2×, 11.7×; 8.9×
-//! in the slowest run, ours 0.57 ms against 0.41–0.43 in the others), and at N = 1,000
-//! uniform in one run of four (11.2×); the other sizes reach 4.5–8.9×. The study's size
-//! takes 0.23–0.57 ms per diagram. Every diagram matched: GUDHI's exactly (largest
-//! difference 0 in every dimension, essential and finite bars apart), giotto-ph's and
-//! ripser.py's within their float32 rounding (at most 3.0e-8), and `--example
-//! persistence_phases` (a hash of every bar's creator, destroyer, values and edges, with
-//! and without the zero-length bars) gave the same hashes for N = 120, 1,000, 20,000 and
-//! 100,000, both kinds, after every change (and the unit test that forces each path
-//! checks every tuning against the others).
+//! **The 10× target is met at N = 120, both kinds, in all three runs of this stop** (the
+//! first with the build before the last two changes; smooth 15.73×, 14.94×, 14.58× of
+//! giotto-ph; uniform 11.59×, 11.75×, 11.80× of GUDHI) and nowhere else: N = 1,000
+//! uniform (9.99× in one run) and N = 100,000 smooth (9.98× in one run) come closest; the
+//! other cells reach 6.66–9.70×, N = 20,000 smooth being the furthest (6.66–6.86×). The
+//! study's size takes 0.20–0.40 ms per diagram. Every diagram matched: GUDHI's exactly
+//! (largest difference 0 in every dimension, essential and finite bars apart, in all 40
+//! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
+//! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
+//! destroyer, values and edges, with and without the zero-length bars) gave the same
+//! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
+//! unit test that forces each path checks every tuning against the others).
 //!
-//! Against the previous stop's table (the same script): N = 120 went from 14.7× / 12.1×
-//! (smooth) and 9.9× / 9.4× (uniform) to the ratios above, with the component test of the
-//! bit-row pass and the list of recent additions (their own timings, each alternated with
-//! the build before, are in the design note). N = 1,000 smooth, 6.3× / 6.6× then, swings
-//! with the box: ours took 3.6–7.3 ms (the median of each of the runs of
-//! `persistence_cputime` within runs 3 and 4, its clock moving in 4 ms steps) against a
-//! phase minimum of 2.74 ms.
+//! Against the previous stop's table (the same script, runs 3 / 4 then): N = 120 16.72× /
+//! 14.04× smooth and 11.66× / 8.88× uniform, N = 1,000 7.07× / 4.47× and 8.12× / 5.00×, N
+//! = 20,000 6.87× / 6.49× and 7.62× / 6.95×, N = 100,000 6.77× / 6.73× and 7.69× / 7.01×.
+//! This stop's changes (their own timings, each against the build before, are in the
+//! design note) sped up the rank-order pass of mid-sized graphs (N = 1,000) and, above
+//! 1,024 nodes, the load, the triangle pass and the reduction; N = 20,000 smooth moved
+//! least.
 //!
-//! Two stops ago the references were timed on one call each run (a first call) and
+//! Three stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -246,15 +276,16 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000; at 730affa, an hour before the table and in
-//! a faster period, and at N = 1,000 the alternated builds of the last change): N = 120
-//! smooth load 0.059 ms, H0 0.007, the rank-order pass 0.117, the reduction 0.032
-//! (uniform: pass 0.137, reduction 0.191); N = 1,000 smooth load 0.46, pass 1.99–2.01,
-//! reduction 0.22–0.23 (uniform: 2.94–3.52 and 2.38–2.70); N = 20,000 smooth load 14.1,
-//! triangle pass 27.1, reduction 32.8 (uniform reduction 207); N = 100,000 smooth load
-//! 175, pass 151, reduction 198 (uniform reduction 1,289). The rank-order pass is the
-//! largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N = 120
-//! uniform and above 1,024 nodes.
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000, right after runs 2 and 3 of the table):
+//! N = 120 smooth load 0.055 ms, H0 0.007, the rank-order pass 0.106, the reduction
+//! 0.029, total 0.197 (uniform: pass 0.122, reduction 0.174, total 0.357); N = 1,000
+//! smooth load 0.44, pass 1.57, reduction 0.21, total 2.27 (uniform: pass 2.39,
+//! reduction 2.16, total 5.05); N = 20,000 smooth load 15.1, triangle pass 22.1,
+//! reduction 31.1, total 69.9 (uniform reduction 209, total 251); N = 100,000 smooth
+//! load 140, pass 119, reduction 196, total 465 (uniform reduction 1,315, total 1,599).
+//! The rank-order pass is the largest step at N = 1,000 (both kinds) and N = 120
+//! smooth, the reduction at N = 120 uniform and above 1,024 nodes; at N = 100,000 the
+//! load (sort, gather, vertex order and rows) is 30 % of the smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -270,67 +301,83 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %); merges into uncleared spare capacity (alike); prefetching
-//! the weights gathered into rank order (−5 % of the load at N = 100,000 only); 8-bit
-//! digits for the large edge sort (no faster); in the rank-order pass, leaving the lower
-//! triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed 8-byte
-//! keys instead (alike) and scanning only the shorter of the two row prefixes against a
-//! bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so that the lower
-//! triangles come out in filtration order with no sort (N = 1,000 pass 2.90 → 3.33 ms
-//! smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one before); in the
-//! heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key against 12–15 for
-//! the comparison sort, at 256 to over 4,096 keys) and sorting each radix-heap bucket
+//! rank from the mark (−2 %), both taken up in this stop after timing them again on both
+//! kinds and at N = 100,000 (above); merges into uncleared spare capacity (alike);
+//! prefetching the weights gathered into rank order (−5 % of the load at N = 100,000
+//! only; taken up in this stop, with all three columns and then packed records, above);
+//! 8-bit digits for the large edge sort (no faster); in the rank-order pass, leaving the
+//! lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed
+//! 8-byte keys instead (alike) and scanning only the shorter of the two row prefixes
+//! against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so that the
+//! lower triangles come out in filtration order with no sort (N = 1,000 pass 2.90 → 3.33
+//! ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one before); in
+//! the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key against 12–15
+//! for the comparison sort, at 256 to over 4,096 keys) and sorting each radix-heap bucket
 //! alone (the buckets are ordered; N = 20,000 uniform reduction 313 → 308 ms, N = 100,000
 //! alike); carrying each edge's ends through the radix passes as an 8-byte payload, so
 //! that only the weight is gathered into rank order (load at N = 100,000 smooth 306 → 323
 //! ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table up to 1,024 nodes (4 MiB
 //! at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90 → 6.60 ms smooth, 3.15 →
-//! 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). In the stop before
-//! this one, with the 256-key heap switch: a mark array in the coboundary enumeration
-//! again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free
-//! triangle pass with a sentinel arc again, its arrays as slices (N = 20,000 smooth pass
-//! 30.0 → 31.6 and 29.6 → 29.3 ms); a one-ended merge below 64 keys (N = 120 uniform
+//! 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). Two stops ago, with
+//! the 256-key heap switch: a mark array in the coboundary enumeration again (N = 20,000
+//! smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free triangle pass with a
+//! sentinel arc again, its arrays as slices (N = 20,000 smooth pass 30.0 → 31.6 and 29.6
+//! → 29.3 ms; used since this stop); a one-ended merge below 64 keys (N = 120 uniform
 //! reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys
 //! (uniform 0.271 → 0.277); the bit-row pass on slices instead of vectors (totals 0.511 →
 //! 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied
 //! buckets instead of a scan for the first one (N = 20,000 uniform reduction 283–301 →
 //! 296–328 ms in five alternations of two variants); with the 4,096-key switch, galloping
 //! from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and
-//! 2.53, 2.57 → 2.72 and 2.63 ms). In this stop, the component test of the bit-row pass
-//! in the rank-order pass of larger graphs, on the sorted lower triangles (apices joined
-//! when the bit row of the edges before h says so): at N = 1,000 it merges fewer keys
-//! (uniform 155,003 → 112,365, smooth 8,815 → 8,636), but with every pair of apices
-//! tested the pass cost more than the reduction saved (totals, both variants alternated
-//! in one process: smooth 3.56 → 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59 and 6.67 →
-//! 6.55), and with the one-tetrahedron test first and the pairs tested only where it
-//! keeps two or more triangles, no gain either (smooth 4.44 → 4.43 and 3.75 → 3.75 ms,
-//! uniform 7.56 → 7.93 and 7.08 → 7.19). Also this stop, for graphs above 1,024 nodes:
-//! dropping positive triangles while a coboundary is enumerated from the rows (a triangle
-//! other than its latest edge's apparent partner is dropped when its apex is joined, by
-//! an edge before that latest edge, to the partner's apex; the test depends only on the
-//! triangle, so every column drops the same rows). The same hashes, the same additions
-//! and far fewer keys merged (N = 20,000 smooth 769,794 → 200,333, uniform 8,626,279 →
-//! 4,606,987), yet a slower reduction in three variants, alternated in one process: with
-//! the partner's apex per rank and a binary search in a row per key (smooth 36.2 → 38.9
-//! ms, uniform 224 → 241), with stamped marks of the three rows concerned (38.8 → 43.7,
-//! 240 → 253), and with the apex carried per arc through the row merge and tested against
-//! the common neighbours that merge finds (36.6 → 43.2, 231 → 255): in the profile the
-//! enumeration grew from 14 % to 30 % of the time at N = 20,000 uniform while the merges
-//! fell only from 24 % to 11 %. And reducing up to 8 columns at once, each addition's
-//! slot and column prefetched while the others step, the columns finishing in processing
-//! order so that the pairs are the sequential ones (the same hashes): N = 20,000 uniform
-//! reduction 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of 128: 235.2 →
-//! 237.1), and slower where columns are short (N = 1,000 uniform 2.60 → 3.73, N = 120
-//! uniform 0.200 → 0.305). From earlier sessions: a heap switch at 1,024 keys (slower
-//! then; with the current merges 1,024 and 4,096 both beat 256, above); heap-finished
-//! columns stored unsorted; prefetching the next columns' rows; draining the heap by
-//! repeated pops; a branch-free latest-edge select in the triangle pass; merges only, no
-//! heap (all slower or no gain). Next steps, not done: above 1,024 nodes the number of
-//! keys merged no longer limits the reduction (halving it, above, gained nothing), so a
-//! positive-triangle test would have to come almost free with the triangle pass; Ripser's
-//! representation of the heap-finished columns (the added columns instead of the reduced
-//! one); and a cheaper rank-order pass for the mid-sized graphs (at N = 1,000 it is 73 %
-//! of the time with smooth weights, 50 % with uniform).
+//! 2.53, 2.57 → 2.72 and 2.63 ms). In the previous stop, the component test of the
+//! bit-row pass in the rank-order pass of larger graphs, on the sorted lower triangles
+//! (apices joined when the bit row of the edges before h says so): at N = 1,000 it merges
+//! fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636), but with every pair of
+//! apices tested the pass cost more than the reduction saved (totals, both variants
+//! alternated in one process: smooth 3.56 → 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59
+//! and 6.67 → 6.55), and with the one-tetrahedron test first and the pairs tested only
+//! where it keeps two or more triangles, no gain either (smooth 4.44 → 4.43 and 3.75 →
+//! 3.75 ms, uniform 7.56 → 7.93 and 7.08 → 7.19). Also that stop, for graphs above 1,024
+//! nodes: dropping positive triangles while a coboundary is enumerated from the rows (a
+//! triangle other than its latest edge's apparent partner is dropped when its apex is
+//! joined, by an edge before that latest edge, to the partner's apex; the test depends
+//! only on the triangle, so every column drops the same rows). The same hashes, the same
+//! additions and far fewer keys merged (N = 20,000 smooth 769,794 → 200,333, uniform
+//! 8,626,279 → 4,606,987), yet a slower reduction in three variants, alternated in one
+//! process: with the partner's apex per rank and a binary search in a row per key (smooth
+//! 36.2 → 38.9 ms, uniform 224 → 241), with stamped marks of the three rows concerned
+//! (38.8 → 43.7, 240 → 253), and with the apex carried per arc through the row merge and
+//! tested against the common neighbours that merge finds (36.6 → 43.2, 231 → 255): in the
+//! profile the enumeration grew from 14 % to 30 % of the time at N = 20,000 uniform while
+//! the merges fell only from 24 % to 11 %. And reducing up to 8 columns at once, each
+//! addition's slot and column prefetched while the others step, the columns finishing in
+//! processing order so that the pairs are the sequential ones (the same hashes): N =
+//! 20,000 uniform reduction 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of
+//! 128: 235.2 → 237.1), and slower where columns are short (N = 1,000 uniform 2.60 →
+//! 3.73, N = 120 uniform 0.200 → 0.305). From earlier sessions: a heap switch at 1,024
+//! keys (slower then; with the current merges 1,024 and 4,096 both beat 256, above);
+//! heap-finished columns stored unsorted; prefetching the next columns' rows; draining
+//! the heap by repeated pops; a branch-free latest-edge select in the triangle pass;
+//! merges only, no heap (all slower or no gain). This stop, for graphs above 1,024 nodes:
+//! writing each edge's upper-arc position while the rows are built, so that the slots
+//! could read the proposals in rank order (N = 100,000 pass 141.7, 131.9, 147.7 → 132.3,
+//! 131.9, 130.7 ms smooth, but the load 159, 134, 145 → 174, 178, 170: the position array
+//! is a random write of its own; the array by rank, above, needs none); the mark as a
+//! 4-byte rank and row offset instead of 8 bytes (N = 100,000 smooth pass 115.5 → 126.9
+//! ms, N = 20,000 21.5 → 24.0, in one process); the coboundary merge storing each step's
+//! two arc ranks and computing the keys of the common neighbours only afterwards (N =
+//! 20,000 smooth reduction 39.5 → 39.0 and 36.8 → 36.5 ms, uniform 247 → 253 and 251 →
+//! 254); the arcs scattered by source in two cache-friendly passes, buckets of
+//! consecutive sources first (N = 100,000 load 124 → 115 ms, but N = 20,000 14.2 → 16.1,
+//! and with 128, 512 or 2,048 buckets within the noise at N = 100,000); the mark array of
+//! the triangle pass as a slice (alike). And a measurement: the 32-byte pivot slot padded
+//! to 64 bytes made the reduction 9–13 % slower at N = 20,000 (smooth 34.0 → 37.3 and
+//! 33.1 → 37.3 ms, uniform 231 → 252 and 226 → 246, builds alternated twice), so a
+//! 16-byte slot (the ends and the first stored pivot moved out) may gain about half that.
+//! Next steps, not done: above 1,024 nodes the number of keys merged no longer limits the
+//! reduction (halving it, above, gained nothing), so a positive-triangle test would have
+//! to come almost free with the triangle pass; the smaller slot; Ripser's representation
+//! of the heap-finished columns (the added columns instead of the reduced one).
 //!
 //! # Crates
 //!
