@@ -770,8 +770,8 @@ impl Workspace {
             // nodes hold the sentinel arc 2m, whose rank (`NONE`) is later than any
             // edge's, so that a non-triangle names the sentinel as its latest arc and
             // writes only the sentinel's entry of `best`: no branch to mispredict (against
-            // a branch on the mark, in one process: N = 20,000 pass 29.3 -> 27.3 ms
-            // smooth, 39.3 -> 33.6 uniform; N = 100,000 174 -> 161 and 217 -> 180). The
+            // a branch on the mark, in one process: N = 20,000 pass 23.5 -> 20.7 ms
+            // smooth, 33.0 -> 26.6 uniform; N = 100,000 138 -> 126 and 172 -> 143). The
             // rank in the mark saves a dependent load per candidate (builds alternated:
             // N = 100,000 pass 151-154 -> 137-140 ms smooth, 162-168 -> 157-158 uniform).
             let sentinel = 2 * m as u32;
