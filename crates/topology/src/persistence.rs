@@ -361,7 +361,7 @@ pub struct Workspace {
     parent: Vec<u32>,
     forest: Vec<bool>,
     best: Vec<u32>,
-    finished: Vec<(u32, u64)>,
+    finished: Vec<(u32, Option<u64>)>,
     input: Vec<([u32; 2], f64)>,
     by_rank_best: Vec<u32>,
     slots: Vec<PivotSlot>,
@@ -1256,15 +1256,13 @@ impl Workspace {
                 self.set_pivot(t, self.cols.len() as u32);
                 self.cols.push(Column { start, len: work_keys.len() as u32 });
             }
-            self.finished.push((r, pivot.unwrap_or(u64::MAX)));
+            self.finished.push((r, pivot));
         }
         // The bars, once the reduction is done: each reads the weights, ids and ends of
         // its pivot's edges, at random, so these are fetched a few columns ahead.
         let finished = std::mem::take(&mut self.finished);
-        for (k, &(r, t)) in finished.iter().enumerate() {
-            if let Some(&(_, t)) = finished.get(k + 8)
-                && t != u64::MAX
-            {
+        for (k, &(r, pivot)) in finished.iter().enumerate() {
+            if let Some(&(_, Some(t))) = finished.get(k + 8) {
                 let (hi, mid) = ((t >> 32) as usize, t as u32 as usize);
                 prefetch(self.wr.as_ptr().wrapping_add(hi));
                 prefetch(self.rank_edge.as_ptr().wrapping_add(hi));
@@ -1273,7 +1271,7 @@ impl Workspace {
             }
             let e = self.rank_edge[r as usize];
             let birth = self.wr[r as usize];
-            match (t != u64::MAX).then_some(t) {
+            match pivot {
                 None => {
                     d.stats.essential_h1 += 1;
                     d.bars.push(Bar {
