@@ -373,6 +373,7 @@ pub struct Workspace {
     r_data: Vec<u64>,
     cache: Vec<u64>,
     mark: Vec<u64>,
+    hits: Vec<(u32, u64)>,
     low: Vec<(u32, u32, u32)>,
     by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
@@ -726,20 +727,18 @@ impl Workspace {
         let m = self.ends.len();
         let n = d.nodes;
         self.best.clear();
-        self.best.resize(2 * m + 1, NONE);
+        self.best.resize(2 * m, NONE);
         let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
         let best = &mut self.best[..];
         let mut triangles = 0u64;
         // The latest edge's arc and the middle rank of triangle (arcs a, c, b of ranks
-        // r_uv, rc, rb).
+        // r_uv, rc, rb), without a branch: the ranks' order is as good as random with
+        // uniform weights.
         let latest = |a: usize, r_uv: u32, c: usize, rc: u32, b: usize, rb: u32| {
-            if r_uv > rc {
-                if r_uv > rb { (a, rc.max(rb)) } else { (b, r_uv) }
-            } else if rc > rb {
-                (c, r_uv.max(rb))
-            } else {
-                (b, rc)
-            }
+            use std::hint::select_unpredictable as pick;
+            let (x, rx) = (pick(rc > rb, c, b), rc.max(rb));
+            let a_latest = r_uv > rx;
+            (pick(a_latest, a, x), pick(a_latest, rx, r_uv.max(rc.min(rb))))
         };
         if self.words > 0 {
             let (words, bits, rank_at) = (self.words, &self.bits[..], &self.rank_at[..]);
@@ -766,20 +765,24 @@ impl Workspace {
             }
         } else {
             // The upper neighbours x of u are marked with their arc and its rank; a
-            // triangle u < v < x is an upper neighbour x of v that is marked. Unmarked
-            // nodes hold the sentinel arc 2m, whose rank (`NONE`) is later than any
-            // edge's, so that a non-triangle names the sentinel as its latest arc and
-            // writes only the sentinel's entry of `best`: no branch to mispredict (against
-            // a branch on the mark, in one process: N = 20,000 pass 23.5 -> 20.7 ms
-            // smooth, 33.0 -> 26.6 uniform; N = 100,000 138 -> 126 and 172 -> 143). The
-            // rank in the mark saves a dependent load per candidate (builds alternated:
-            // N = 100,000 pass 151-154 -> 137-140 ms smooth, 162-168 -> 157-158 uniform).
-            let sentinel = 2 * m as u32;
+            // triangle u < v < x is an upper neighbour x of v that is marked. The
+            // candidates of each v are first compacted to the triangles, without a branch
+            // (a candidate is written every step and kept if marked), and only those
+            // propose. Against proposing from every candidate, an unmarked node standing
+            // for a sentinel arc whose rank is later than any edge's (builds alternated,
+            // with the branch-free `latest`: N = 20,000 pass 19.7 -> 18.6 and 20.6 ->
+            // 19.1 ms smooth, 22.1 -> 18.2 and 24.1 -> 17.5 uniform; N = 100,000 105 ->
+            // 101 smooth, 124 -> 104 uniform). The rank in the mark saves a dependent load
+            // per candidate (builds alternated: N = 100,000 pass 151-154 -> 137-140 ms
+            // smooth, 162-168 -> 157-158 uniform).
+            let none = u64::MAX;
             let mark = &mut self.mark;
             mark.clear();
-            let none = (NONE as u64) << 32 | sentinel as u64;
             mark.resize(n, none);
             let mark = &mut mark[..];
+            let hits = &mut self.hits;
+            hits.clear();
+            hits.resize(self.max_degree, (0, 0));
             for u in 0..n {
                 let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
                 for c in fu..eu {
@@ -788,11 +791,17 @@ impl Workspace {
                 for a in fu..eu {
                     let v = nbr[a] as usize;
                     let r_uv = ar[a];
-                    for b in fwd[v] as usize..start[v + 1] as usize {
-                        let cm = mark[nbr[b] as usize];
-                        let (c, rc, rb) = (cm as u32 as usize, (cm >> 32) as u32, ar[b]);
-                        triangles += (c != sentinel as usize) as u64;
-                        let (arc, mid) = latest(a, r_uv, c, rc, b, rb);
+                    let (fv, ev) = (fwd[v] as usize, start[v + 1] as usize);
+                    let mut k = 0;
+                    for (b, &x) in (fv..ev).zip(&nbr[fv..ev]) {
+                        let cm = mark[x as usize];
+                        hits[k] = (b as u32, cm);
+                        k += (cm != none) as usize;
+                    }
+                    triangles += k as u64;
+                    for &(b, cm) in &hits[..k] {
+                        let (b, c, rc) = (b as usize, cm as u32 as usize, (cm >> 32) as u32);
+                        let (arc, mid) = latest(a, r_uv, c, rc, b, ar[b]);
                         best[arc] = best[arc].min(mid);
                     }
                 }
