@@ -373,7 +373,7 @@ pub struct Workspace {
     r_data: Vec<u64>,
     cache: Vec<u64>,
     mark: Vec<u64>,
-    hits: Vec<(u32, u64)>,
+    hits: Vec<(u32, u32, u64)>,
     low: Vec<(u32, u32, u32)>,
     by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
@@ -766,44 +766,51 @@ impl Workspace {
         } else {
             // The upper neighbours x of u are marked with their arc and its rank; a
             // triangle u < v < x is an upper neighbour x of v that is marked. The
-            // candidates of each v are first compacted to the triangles, without a branch
-            // (a candidate is written every step and kept if marked), and only those
-            // propose. Against proposing from every candidate, an unmarked node standing
-            // for a sentinel arc whose rank is later than any edge's (builds alternated,
-            // with the branch-free `latest`: N = 20,000 pass 19.7 -> 18.6 and 20.6 ->
-            // 19.1 ms smooth, 22.1 -> 18.2 and 24.1 -> 17.5 uniform; N = 100,000 105 ->
-            // 101 smooth, 124 -> 104 uniform). The rank in the mark saves a dependent load
-            // per candidate (builds alternated: N = 100,000 pass 151-154 -> 137-140 ms
-            // smooth, 162-168 -> 157-158 uniform).
+            // candidates of all the upper neighbours v of u are first compacted to the
+            // triangles, without a branch (a candidate is written every step and kept if
+            // marked), and only those propose, in one loop per u: the loops' exits, a
+            // mispredicted branch per row, are then one per row of candidates and one
+            // per u. Against proposing from every candidate, an unmarked node standing
+            // for a sentinel arc later than any edge (builds alternated, with the
+            // branch-free `latest`, compacting per row: N = 20,000 pass 19.7 -> 18.6 and
+            // 20.6 -> 19.1 ms smooth, 22.1 -> 18.2 and 24.1 -> 17.5 uniform; N = 100,000
+            // 105 -> 101 smooth, 124 -> 104 uniform); then one loop of proposals per u
+            // instead of one per row (builds alternated: N = 20,000 17.6 -> 15.5 and 18.1
+            // -> 14.1 smooth, 17.2 -> 14.7 and 18.2 -> 14.1 uniform; N = 100,000 98.9 ->
+            // 82.3 smooth, 102.7 -> 84.0 uniform). The rank in the mark saves a dependent
+            // load per candidate (builds alternated: N = 100,000 pass 151-154 -> 137-140
+            // ms smooth, 162-168 -> 157-158 uniform).
             let none = u64::MAX;
             let mark = &mut self.mark;
             mark.clear();
             mark.resize(n, none);
             let mark = &mut mark[..];
             let hits = &mut self.hits;
-            hits.clear();
-            hits.resize(self.max_degree, (0, 0));
             for u in 0..n {
                 let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
                 for c in fu..eu {
                     mark[nbr[c] as usize] = (ar[c] as u64) << 32 | c as u64;
                 }
+                // Room for every candidate of u.
+                let room: usize = nbr[fu..eu].iter().map(|&v| (start[v as usize + 1] - fwd[v as usize]) as usize).sum();
+                if hits.len() < room {
+                    hits.resize(room, (0, 0, 0));
+                }
+                let mut k = 0;
                 for a in fu..eu {
                     let v = nbr[a] as usize;
-                    let r_uv = ar[a];
                     let (fv, ev) = (fwd[v] as usize, start[v + 1] as usize);
-                    let mut k = 0;
                     for (b, &x) in (fv..ev).zip(&nbr[fv..ev]) {
                         let cm = mark[x as usize];
-                        hits[k] = (b as u32, cm);
+                        hits[k] = (a as u32, b as u32, cm);
                         k += (cm != none) as usize;
                     }
-                    triangles += k as u64;
-                    for &(b, cm) in &hits[..k] {
-                        let (b, c, rc) = (b as usize, cm as u32 as usize, (cm >> 32) as u32);
-                        let (arc, mid) = latest(a, r_uv, c, rc, b, ar[b]);
-                        best[arc] = best[arc].min(mid);
-                    }
+                }
+                triangles += k as u64;
+                for &(a, b, cm) in &hits[..k] {
+                    let (a, b, c, rc) = (a as usize, b as usize, cm as u32 as usize, (cm >> 32) as u32);
+                    let (arc, mid) = latest(a, ar[a], c, rc, b, ar[b]);
+                    best[arc] = best[arc].min(mid);
                 }
                 for c in fu..eu {
                     mark[nbr[c] as usize] = none;
