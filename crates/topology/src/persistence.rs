@@ -929,20 +929,23 @@ impl Workspace {
                 }
                 let prefix_q = &by_rank[sq..sq + prefix_len[q] as usize];
                 let low = &mut low[..prefix_q.len()];
-                let mut len = 0;
+                // The earliest lower triangle, h's apparent partner, is tracked in the
+                // same loop (a loop of its own cost a mispredicted exit per edge: N = 1,000
+                // pass, builds alternated, smooth 1.50 -> 1.38 ms, uniform 2.22 -> 2.18).
+                let (mut len, mut first, mut first_mid) = (0, 0, NONE);
                 for &[rank, x] in prefix_q {
                     let [stamp, rank_p] = seen[x as usize];
-                    low[len] = (rank.max(rank_p), rank.min(rank_p), x);
+                    let mid = rank.max(rank_p);
+                    low[len] = (mid, rank.min(rank_p), x);
+                    let earlier = stamp == h32 && mid < first_mid;
+                    first = std::hint::select_unpredictable(earlier, len, first);
+                    first_mid = std::hint::select_unpredictable(earlier, mid, first_mid);
                     len += (stamp == h32) as usize;
                 }
                 triangles += len as u64;
                 if len > 0 {
                     let low = &mut low[..len];
-                    // The earliest lower triangle, h's apparent partner, to the front.
-                    let mut first = 0;
-                    for j in 1..len {
-                        first = if low[j].0 < low[first].0 { j } else { first };
-                    }
+                    // The partner to the front.
                     low.swap(0, first);
                     slots[h].apparent = low[0].0;
                     d.stats.apparent_pairs += 1;
