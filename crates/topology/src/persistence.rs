@@ -788,11 +788,13 @@ impl Workspace {
             let hits = &mut self.hits;
             for u in 0..n {
                 let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
+                // The marks, and room for every candidate of u.
+                let mut room = 0;
                 for c in fu..eu {
-                    mark[nbr[c] as usize] = (ar[c] as u64) << 32 | c as u64;
+                    let v = nbr[c] as usize;
+                    mark[v] = (ar[c] as u64) << 32 | c as u64;
+                    room += (start[v + 1] - fwd[v]) as usize;
                 }
-                // Room for every candidate of u.
-                let room: usize = nbr[fu..eu].iter().map(|&v| (start[v as usize + 1] - fwd[v as usize]) as usize).sum();
                 if hits.len() < room {
                     hits.resize(room, (0, 0, 0));
                 }
