@@ -58,15 +58,26 @@
 //! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each
 //!   triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
 //!   their arc and its rank, and each marked upper neighbour of an upper neighbour v
-//!   closes a triangle (one row read per arc instead of a merge of two). The scan has no
-//!   branch: an unmarked node holds a sentinel arc whose rank is later than any edge's,
-//!   so a candidate that closes no triangle names the sentinel as its latest edge and
-//!   writes only the sentinel's proposal. Against a branch on the mark, in one process:
-//!   N = 20,000 pass 23.5 → 20.7 ms smooth, 33.0 → 26.6 uniform; N = 100,000 138 → 126
-//!   and 172 → 143 (earlier stops timed this at N = 20,000 smooth only, without the rank
-//!   in the mark, and found no gain; see tried and left out). The rank in the mark saves
-//!   a dependent load per candidate (builds alternated: N = 100,000 pass 151–154 →
-//!   137–140 ms smooth, 162–168 → 157–158 uniform).
+//!   closes a triangle (one row read per arc instead of a merge of two). No step has a
+//!   branch on the data. The candidates of all the upper neighbours of u are first
+//!   compacted to the triangles (each candidate is written to a buffer and kept if
+//!   marked), and then the triangles propose in one loop per u, the latest edge and
+//!   middle rank picked without a branch (with uniform weights the order of the three
+//!   ranks is as good as random). Mispredicted loop exits are what this pass pays for
+//!   most. Timings of this stop's steps, each against the build before, builds
+//!   alternated, minima: the inner loop over zipped slices, fewer bounds checks (N =
+//!   20,000 pass 22.4 → 21.5 and 22.3 → 20.1 ms smooth, 25.6 → 24.6 and 24.7 → 22.1
+//!   uniform; N = 100,000 smooth 114 → 107); the candidates compacted row by row and the
+//!   branch-free pick, against every candidate proposing, a non-triangle to a sentinel
+//!   arc later than any edge (19.7 → 18.6 and 20.6 → 19.1 smooth, 22.1 → 18.2 and 24.1 →
+//!   17.5 uniform; N = 100,000 105 → 101 and 124 → 104); one proposal loop per u instead
+//!   of one per row (17.6 → 15.5 and 18.1 → 14.1 smooth, 17.2 → 14.7 and 18.2 → 14.1
+//!   uniform; N = 100,000 98.9 → 82.3 and 102.7 → 84.0); the buffer sized in the marking
+//!   loop instead of a loop of its own (13.95 → 13.59 smooth, 13.97 → 13.38 uniform). The
+//!   sentinel had gained against a branch on the mark (in one process, N = 20,000 23.5 →
+//!   20.7 smooth, 33.0 → 26.6 uniform), and the rank in the mark saves a dependent load
+//!   per candidate (builds alternated: N = 100,000 pass 151–154 → 137–140 ms smooth,
+//!   162–168 → 157–158 uniform).
 //! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest
 //!   edge; an edge keeps the earliest proposer, which is then both its first cofacet and a
 //!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
@@ -110,7 +121,10 @@
 //!   smooth 2.19 → 1.81 and 2.12 → 1.73 ms, uniform 3.01 → 2.64 and 3.56 → 3.10), and
 //!   the pass indexes slices rather than the vectors, whose buffer address every write
 //!   made it reload (builds alternated three times: smooth 1.68–1.73 → 1.56–1.63 ms,
-//!   uniform 2.56–2.80 → 2.40–2.50).
+//!   uniform 2.56–2.80 → 2.40–2.50). The scan of the second prefix also tracks the
+//!   earliest lower triangle, the partner, which a loop of its own looked for (its exit
+//!   mispredicted once an edge: builds alternated, smooth 1.50 → 1.38 ms, uniform 2.22 →
+//!   2.18).
 //! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
 //!   not positive is appended, at its latest edge's step, to the lists of its three
 //!   edges outside the forest (the only columns a reduction builds or adds). The steps
@@ -228,30 +242,25 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (run 2 / run 3 of this stop). Box: 2-core
-//! AMD EPYC (Zen 3) VM, shared and noisy, and in a faster period than for the previous
-//! stop's table (giotto-ph at N = 120 smooth took 3.0–3.2 ms against 4.0–4.4 then);
-//! whether a slow period slows ours and the references alike cannot be told, so the
-//! ratios, taken within one run, are what compare across stops.
+//! runs, for two runs of the script in a row (runs 2 and 3 of this stop, with the code of
+//! ddf61d2; run 1 was made, by mistake, with the build of an uncommitted experiment and
+//! is not used). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
+//! smooth took 2.75–3.49 ms in these runs, 3.0–3.2 at the previous stop); whether a slow
+//! period slows ours and the references alike cannot be told, so the ratios, taken
+//! within one run, are what compare across stops.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.20 / 0.22 | 3.0 / 3.2 | 4.4 / 4.5 | 3.9 / 4.0 | **14.94× / 14.58×** | 0.38 / 0.40 | 9.9 / 10.5 | 15.4 / 14.8 | 4.4 / 4.7 | **11.75× / 11.80×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 2.6 / 2.6 | 22.3 / 25.2 | 33.7 / 33.6 | 48.9 / 43.1 | 8.51× / 9.59× | 5.9 / 6.1 | 138 / 135 | 209 / 202 | 57.1 / 50.7 | 9.70× / 8.25× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 84 / 82 | 559 / 555 | 929 / 953 | 3,016 / 2,929 | 6.66× / 6.77× | 302 / 306 | 2,366 / 2,413 | 3,163 / 3,377 | 3,643 / 3,749 | 7.83× / 7.89× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 502 / 470 | 4,410 / 4,690 | 6,550 / 6,773 | 21,521 / 20,913 | 8.79× / 9.98× | 1,777 / 1,756 | 15,198 / 13,636 | 19,908 / 17,679 | 22,562 / 21,118 | 8.55× / 7.77× |
+//! | 120 | 1,617 | 8,221 | 0.20 / 0.21 | 3.5 / 2.8 | 4.3 / 4.1 | 3.9 / 3.7 | **17.31× / 13.40×** | 0.39 / 0.37 | 10.4 / 9.6 | 14.0 / 13.5 | 4.5 / 4.2 | **11.56× / 11.17×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 2.5 / 2.1 | 22.0 / 19.4 | 34.9 / 31.3 | 47.3 / 40.7 | 8.93× / 9.27× | 5.8 / 5.2 | 139 / 128 | 209 / 197 | 55.5 / 45.8 | 9.64× / 8.87× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 68 / 60 | 514 / 440 | 852 / 754 | 2,619 / 2,278 | 7.55× / 7.33× | 264 / 238 | 1,977 / 1,918 | 2,904 / 2,746 | 3,121 / 2,627 | 7.49× / 8.06× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 428 / 404 | 3,805 / 4,289 | 5,526 / 5,133 | 18,445 / 16,176 | 8.89× / **10.62×** | 1,536 / 1,420 | 12,696 / 12,940 | 16,028 / 18,010 | 18,967 / 18,443 | 8.27× / 9.11× |
 //!
-//! A first run of the script twenty minutes before, with the build before the last two
-//! changes (7ad0524: without the exact next-pivot prefetch and the bars made after the
-//! reduction), gave 15.73× / 11.59× at N = 120 (smooth / uniform), 8.44× / 9.99× at N =
-//! 1,000, 6.86× / 7.86× at N = 20,000 and 7.28× / 6.89× at N = 100,000.
-//!
-//! **The 10× target is met at N = 120, both kinds, in all three runs of this stop** (the
-//! first with the build before the last two changes; smooth 15.73×, 14.94×, 14.58× of
-//! giotto-ph; uniform 11.59×, 11.75×, 11.80× of GUDHI) and nowhere else: N = 1,000
-//! uniform (9.99× in one run) and N = 100,000 smooth (9.98× in one run) come closest; the
-//! other cells reach 6.66–9.70×, N = 20,000 smooth being the furthest (6.66–6.86×). The
-//! study's size takes 0.20–0.40 ms per diagram. Every diagram matched: GUDHI's exactly
+//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 17.31× and
+//! 13.40× of giotto-ph, uniform 11.56× and 11.17× of GUDHI), and at N = 100,000 smooth
+//! in one (10.62×; 8.89× in the other), nowhere else: the other cells reach 7.33–9.64×,
+//! N = 1,000 (8.87–9.64×) coming closest and N = 20,000 (7.33–8.06×) staying furthest.
+//! The study's size takes 0.20–0.39 ms per diagram. Every diagram matched: GUDHI's exactly
 //! (largest difference 0 in every dimension, essential and finite bars apart, in all 40
 //! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
 //! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
@@ -259,15 +268,16 @@
 //! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
 //! unit test that forces each path checks every tuning against the others).
 //!
-//! Against the previous stop's table (the same script, runs 3 / 4 then): N = 120 16.72× /
-//! 14.04× smooth and 11.66× / 8.88× uniform, N = 1,000 7.07× / 4.47× and 8.12× / 5.00×, N
-//! = 20,000 6.87× / 6.49× and 7.62× / 6.95×, N = 100,000 6.77× / 6.73× and 7.69× / 7.01×.
-//! This stop's changes (their own timings, each against the build before, are in the
-//! design note) sped up the rank-order pass of mid-sized graphs (N = 1,000) and, above
-//! 1,024 nodes, the load, the triangle pass and the reduction; N = 20,000 smooth moved
-//! least.
+//! Against the previous stop's table (the same script, its runs 2 / 3): N = 120 14.94× /
+//! 14.58× smooth and 11.75× / 11.80× uniform, N = 1,000 8.51× / 9.59× and 9.70× /
+//! 8.25×, N = 20,000 6.66× / 6.77× and 7.83× / 7.89×, N = 100,000 8.79× / 9.98× and
+//! 8.55× / 7.77×. This stop's changes (their own timings, each against the build before,
+//! are in the design note) sped up the triangle pass of graphs above 1,024 nodes (N =
+//! 20,000 from about 20 ms to 14, N = 100,000 from about 105 to 84) and the rank-order
+//! pass of mid-sized graphs (N = 1,000 smooth 1.50 → 1.38 ms); N = 20,000 smooth, the
+//! furthest cell, moved most (6.7× → 7.3–7.6×). The reduction did not change.
 //!
-//! Three stops ago the references were timed on one call each run (a first call) and
+//! Four stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -276,16 +286,19 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000, right after runs 2 and 3 of the table):
-//! N = 120 smooth load 0.055 ms, H0 0.007, the rank-order pass 0.106, the reduction
-//! 0.029, total 0.197 (uniform: pass 0.122, reduction 0.174, total 0.357); N = 1,000
-//! smooth load 0.44, pass 1.57, reduction 0.21, total 2.27 (uniform: pass 2.39,
-//! reduction 2.16, total 5.05); N = 20,000 smooth load 15.1, triangle pass 22.1,
-//! reduction 31.1, total 69.9 (uniform reduction 209, total 251); N = 100,000 smooth
-//! load 140, pass 119, reduction 196, total 465 (uniform reduction 1,315, total 1,599).
-//! The rank-order pass is the largest step at N = 1,000 (both kinds) and N = 120
-//! smooth, the reduction at N = 120 uniform and above 1,024 nodes; at N = 100,000 the
-//! load (sort, gather, vertex order and rows) is 30 % of the smooth total.
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000, right after runs 2 and 3 of the table,
+//! run 2 / run 3): N = 120 smooth load 0.056 / 0.052 ms, H0 0.008 / 0.007, the
+//! rank-order pass 0.112 / 0.105, the reduction 0.032 / 0.030, total 0.208 / 0.195
+//! (uniform: pass 0.130 / 0.120, reduction 0.186 / 0.176, total 0.380 / 0.357); N = 1,000
+//! smooth load 0.44 / 0.41, pass 1.50 / 1.39, reduction 0.22 / 0.20, total 2.23 / 2.07
+//! (uniform: pass 2.33 / 2.18, reduction 2.21 / 2.09, total 5.04 / 4.74); N = 20,000
+//! smooth load 14.1 / 13.0, triangle pass 17.3 / 14.7, reduction 35.2 / 29.6, total 68.3
+//! / 58.9 (uniform pass 14.5 / 14.0, reduction 191 / 179, total 221 / 208); N = 100,000
+//! smooth load 134 / 128, pass 86 / 85, reduction 188 / 170, total 418 / 392 (uniform
+//! reduction 1,199 / 1,201, total 1,422 / 1,425). The rank-order pass is the largest step
+//! at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N = 120 uniform and
+//! above 1,024 nodes (half of the total at N = 20,000 smooth); at N = 100,000 the load
+//! (sort, gather, vertex order and rows) is a third of the smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -301,83 +314,117 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up in this stop after timing them again on both
-//! kinds and at N = 100,000 (above); merges into uncleared spare capacity (alike);
-//! prefetching the weights gathered into rank order (−5 % of the load at N = 100,000
-//! only; taken up in this stop, with all three columns and then packed records, above);
-//! 8-bit digits for the large edge sort (no faster); in the rank-order pass, leaving the
-//! lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed
-//! 8-byte keys instead (alike) and scanning only the shorter of the two row prefixes
-//! against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so that the
-//! lower triangles come out in filtration order with no sort (N = 1,000 pass 2.90 → 3.33
-//! ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one before); in
-//! the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key against 12–15
-//! for the comparison sort, at 256 to over 4,096 keys) and sorting each radix-heap bucket
-//! alone (the buckets are ordered; N = 20,000 uniform reduction 313 → 308 ms, N = 100,000
-//! alike); carrying each edge's ends through the radix passes as an 8-byte payload, so
-//! that only the weight is gathered into rank order (load at N = 100,000 smooth 306 → 323
-//! ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table up to 1,024 nodes (4 MiB
-//! at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90 → 6.60 ms smooth, 3.15 →
-//! 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). Two stops ago, with
-//! the 256-key heap switch: a mark array in the coboundary enumeration again (N = 20,000
-//! smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free triangle pass with a
-//! sentinel arc again, its arrays as slices (N = 20,000 smooth pass 30.0 → 31.6 and 29.6
-//! → 29.3 ms; used since this stop); a one-ended merge below 64 keys (N = 120 uniform
-//! reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys
-//! (uniform 0.271 → 0.277); the bit-row pass on slices instead of vectors (totals 0.511 →
-//! 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied
-//! buckets instead of a scan for the first one (N = 20,000 uniform reduction 283–301 →
-//! 296–328 ms in five alternations of two variants); with the 4,096-key switch, galloping
-//! from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and
-//! 2.53, 2.57 → 2.72 and 2.63 ms). In the previous stop, the component test of the
-//! bit-row pass in the rank-order pass of larger graphs, on the sorted lower triangles
-//! (apices joined when the bit row of the edges before h says so): at N = 1,000 it merges
-//! fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636), but with every pair of
-//! apices tested the pass cost more than the reduction saved (totals, both variants
-//! alternated in one process: smooth 3.56 → 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59
-//! and 6.67 → 6.55), and with the one-tetrahedron test first and the pairs tested only
-//! where it keeps two or more triangles, no gain either (smooth 4.44 → 4.43 and 3.75 →
-//! 3.75 ms, uniform 7.56 → 7.93 and 7.08 → 7.19). Also that stop, for graphs above 1,024
-//! nodes: dropping positive triangles while a coboundary is enumerated from the rows (a
-//! triangle other than its latest edge's apparent partner is dropped when its apex is
-//! joined, by an edge before that latest edge, to the partner's apex; the test depends
-//! only on the triangle, so every column drops the same rows). The same hashes, the same
-//! additions and far fewer keys merged (N = 20,000 smooth 769,794 → 200,333, uniform
-//! 8,626,279 → 4,606,987), yet a slower reduction in three variants, alternated in one
-//! process: with the partner's apex per rank and a binary search in a row per key (smooth
-//! 36.2 → 38.9 ms, uniform 224 → 241), with stamped marks of the three rows concerned
-//! (38.8 → 43.7, 240 → 253), and with the apex carried per arc through the row merge and
-//! tested against the common neighbours that merge finds (36.6 → 43.2, 231 → 255): in the
-//! profile the enumeration grew from 14 % to 30 % of the time at N = 20,000 uniform while
-//! the merges fell only from 24 % to 11 %. And reducing up to 8 columns at once, each
-//! addition's slot and column prefetched while the others step, the columns finishing in
-//! processing order so that the pairs are the sequential ones (the same hashes): N =
-//! 20,000 uniform reduction 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of
-//! 128: 235.2 → 237.1), and slower where columns are short (N = 1,000 uniform 2.60 →
-//! 3.73, N = 120 uniform 0.200 → 0.305). From earlier sessions: a heap switch at 1,024
-//! keys (slower then; with the current merges 1,024 and 4,096 both beat 256, above);
-//! heap-finished columns stored unsorted; prefetching the next columns' rows; draining
-//! the heap by repeated pops; a branch-free latest-edge select in the triangle pass;
-//! merges only, no heap (all slower or no gain). This stop, for graphs above 1,024 nodes:
-//! writing each edge's upper-arc position while the rows are built, so that the slots
-//! could read the proposals in rank order (N = 100,000 pass 141.7, 131.9, 147.7 → 132.3,
-//! 131.9, 130.7 ms smooth, but the load 159, 134, 145 → 174, 178, 170: the position array
-//! is a random write of its own; the array by rank, above, needs none); the mark as a
-//! 4-byte rank and row offset instead of 8 bytes (N = 100,000 smooth pass 115.5 → 126.9
-//! ms, N = 20,000 21.5 → 24.0, in one process); the coboundary merge storing each step's
-//! two arc ranks and computing the keys of the common neighbours only afterwards (N =
-//! 20,000 smooth reduction 39.5 → 39.0 and 36.8 → 36.5 ms, uniform 247 → 253 and 251 →
-//! 254); the arcs scattered by source in two cache-friendly passes, buckets of
-//! consecutive sources first (N = 100,000 load 124 → 115 ms, but N = 20,000 14.2 → 16.1,
-//! and with 128, 512 or 2,048 buckets within the noise at N = 100,000); the mark array of
-//! the triangle pass as a slice (alike). And a measurement: the 32-byte pivot slot padded
-//! to 64 bytes made the reduction 9–13 % slower at N = 20,000 (smooth 34.0 → 37.3 and
-//! 33.1 → 37.3 ms, uniform 231 → 252 and 226 → 246, builds alternated twice), so a
-//! 16-byte slot (the ends and the first stored pivot moved out) may gain about half that.
+//! rank from the mark (−2 %), both taken up in the previous stop after timing them again
+//! on both kinds and at N = 100,000 (above); merges into uncleared spare capacity
+//! (alike); prefetching the weights gathered into rank order (−5 % of the load at N =
+//! 100,000 only; taken up in the previous stop, with all three columns and then packed
+//! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
+//! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
+//! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
+//! row prefixes against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so
+//! that the lower triangles come out in filtration order with no sort (N = 1,000 pass
+//! 2.90 → 3.33 ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one
+//! before); in the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key
+//! against 12–15 for the comparison sort, at 256 to over 4,096 keys) and sorting each
+//! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
+//! 308 ms, N = 100,000 alike); carrying each edge's ends through the radix passes as an
+//! 8-byte payload, so that only the weight is gathered into rank order (load at N =
+//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
+//! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
+//! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
+//! 1.21). Three stops ago, with the 256-key heap switch: a mark array in the coboundary
+//! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
+//! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
+//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since the previous stop, and replaced
+//! in this one); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 → 0.269
+//! ms, smooth 0.040 → 0.046) and galloping only from 64 keys (uniform 0.271 → 0.277); the
+//! bit-row pass on slices instead of vectors (totals 0.511 → 0.498, 0.490 → 0.499, 0.489
+//! → 0.497 ms); a bit mask of the radix heap's occupied buckets instead of a scan for the
+//! first one (N = 20,000 uniform reduction 283–301 → 296–328 ms in five alternations of
+//! two variants); with the 4,096-key switch, galloping from a ratio of 4 or 16 instead of
+//! 8 (N = 1,000 uniform reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). Two
+//! stops ago, the component test of the bit-row pass in the rank-order pass of larger
+//! graphs, on the sorted lower triangles (apices joined when the bit row of the edges
+//! before h says so): at N = 1,000 it merges fewer keys (uniform 155,003 → 112,365,
+//! smooth 8,815 → 8,636), but with every pair of apices tested the pass cost more than
+//! the reduction saved (totals, both variants alternated in one process: smooth 3.56 →
+//! 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59 and 6.67 → 6.55), and with the
+//! one-tetrahedron test first and the pairs tested only where it keeps two or more
+//! triangles, no gain either (smooth 4.44 → 4.43 and 3.75 → 3.75 ms, uniform 7.56 → 7.93
+//! and 7.08 → 7.19). Also that stop, for graphs above 1,024 nodes: dropping positive
+//! triangles while a coboundary is enumerated from the rows (a triangle other than its
+//! latest edge's apparent partner is dropped when its apex is joined, by an edge before
+//! that latest edge, to the partner's apex; the test depends only on the triangle, so
+//! every column drops the same rows). The same hashes, the same additions and far fewer
+//! keys merged (N = 20,000 smooth 769,794 → 200,333, uniform 8,626,279 → 4,606,987), yet
+//! a slower reduction in three variants, alternated in one process: with the partner's
+//! apex per rank and a binary search in a row per key (smooth 36.2 → 38.9 ms, uniform 224
+//! → 241), with stamped marks of the three rows concerned (38.8 → 43.7, 240 → 253), and
+//! with the apex carried per arc through the row merge and tested against the common
+//! neighbours that merge finds (36.6 → 43.2, 231 → 255): in the profile the enumeration
+//! grew from 14 % to 30 % of the time at N = 20,000 uniform while the merges fell only
+//! from 24 % to 11 %. And reducing up to 8 columns at once, each addition's slot and
+//! column prefetched while the others step, the columns finishing in processing order so
+//! that the pairs are the sequential ones (the same hashes): N = 20,000 uniform reduction
+//! 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of 128: 235.2 → 237.1), and
+//! slower where columns are short (N = 1,000 uniform 2.60 → 3.73, N = 120 uniform 0.200 →
+//! 0.305). From earlier sessions: a heap switch at 1,024 keys (slower then; with the
+//! current merges 1,024 and 4,096 both beat 256, above); heap-finished columns stored
+//! unsorted; prefetching the next columns' rows; draining the heap by repeated pops; a
+//! branch-free latest-edge select in the triangle pass (taken up in this stop, with the
+//! candidates compacted first, above); merges only, no heap (all slower or no gain). The
+//! previous stop, for graphs above 1,024 nodes: writing each edge's upper-arc position
+//! while the rows are built, so that the slots could read the proposals in rank order (N
+//! = 100,000 pass 141.7, 131.9, 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159,
+//! 134, 145 → 174, 178, 170: the position array is a random write of its own; the array
+//! by rank, above, needs none); the mark as a 4-byte rank and row offset instead of 8
+//! bytes (N = 100,000 smooth pass 115.5 → 126.9 ms, N = 20,000 21.5 → 24.0, in one
+//! process); the coboundary merge storing each step's two arc ranks and computing the
+//! keys of the common neighbours only afterwards (N = 20,000 smooth reduction 39.5 → 39.0
+//! and 36.8 → 36.5 ms, uniform 247 → 253 and 251 → 254); the arcs scattered by source in
+//! two cache-friendly passes, buckets of consecutive sources first (N = 100,000 load 124
+//! → 115 ms, but N = 20,000 14.2 → 16.1, and with 128, 512 or 2,048 buckets within the
+//! noise at N = 100,000); the mark array of the triangle pass as a slice (alike). And a
+//! measurement: the 32-byte pivot slot padded to 64 bytes made the reduction 9–13 %
+//! slower at N = 20,000 (smooth 34.0 → 37.3 and 33.1 → 37.3 ms, uniform 231 → 252 and 226
+//! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
+//! pivot moved out) may gain about half that.
+//!
+//! This stop (builds alternated, or code paths switched in one process, minima): the
+//! 16-byte slot, its cached range and first stored column moved to arrays by rank and a
+//! bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
+//! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
+//! 183 → 194, N = 100,000 uniform 1,178 → 1,338); in the coboundary enumeration, a mark
+//! array instead of the row merge (N = 20,000 smooth reduction 26.3 → 26.7 and 28.0 →
+//! 28.1 ms), prefetching both rows' lines first (26.3 → 25.9, 29.4 → 27.7, within the
+//! noise), and walking the rows in rank order with stamped marks so that the keys come
+//! out sorted (29.8 → 36.0 and 30.8 → 35.5: every arc of both rows is visited); the
+//! enumerated keys ranked on their 32-bit later rank, which orders them, four at a time
+//! (−1.5 % of the reduction in four comparisons; not worth its code); in the triangle
+//! pass, a sentinel per residue of the node mod 8 so that consecutive non-triangles write
+//! different entries (no gain, before the compaction), stopping each row at u's last
+//! upper neighbour (12 % fewer candidates at N = 20,000, no faster), marks that need no
+//! clearing (an arc outside u's row is stale; 13.8 → 14.1 and 13.7 → 14.2 ms), the
+//! candidate loops in fixed chunks of 8 (13.5 → 17.3); prefetching the arcs' rows ahead
+//! in both scatters of the load (−2 % of it at N = 100,000 in one process); the columns
+//! listed before the reduction instead of a scan of every slot (−1.5 % of it at N =
+//! 100,000, none at 20,000); prefetching each column's first pivot slot before its sort
+//! (−1.3 % smooth, +4 % uniform); a working column of three sorted lists instead of two
+//! (ratios 2, 4 and 8 all slower: N = 20,000 uniform reduction 169 → 180–195 ms) and one
+//! merge instead of two when the recent list is empty (alike); merges writing into
+//! uninitialised capacity (−4 % of the reduction at N = 1,000 uniform, alike at 20,000,
+//! and it needs `unsafe`); 8-bit digits for the edge sort at N = 20,000 (load 13.0 → 14.6
+//! ms); in the rank-order pass, moving the apices not joined to the partner's to the
+//! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
+//!
 //! Next steps, not done: above 1,024 nodes the number of keys merged no longer limits the
 //! reduction (halving it, above, gained nothing), so a positive-triangle test would have
-//! to come almost free with the triangle pass; the smaller slot; Ripser's representation
-//! of the heap-finished columns (the added columns instead of the reduced one).
+//! to come almost free with the triangle pass. In a profile of the reduction at N =
+//! 20,000 smooth the first read of each pivot's slot holds a third of the reduction
+//! loop's own samples (4 per cent of the run's): the slot, prefetched one merge ahead,
+//! arrives late, so the next pivot would have to be known earlier. And Ripser's
+//! representation of the heap-finished columns (the added columns instead of the reduced
+//! one).
 //!
 //! # Crates
 //!
