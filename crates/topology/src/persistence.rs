@@ -36,8 +36,10 @@
 //!    word-wise AND of bit rows for graphs of at most 256 nodes). Each triangle
 //!    proposes itself to its latest edge; an edge that receives at least one proposal forms
 //!    an *apparent pair* with the earliest proposer (zero length: both enter at that edge's
-//!    weight). One pass, no reduction; the proposals are kept per arc of the two rows being
-//!    merged (in cache) and moved to the edges at the end.
+//!    weight). One pass, no reduction, and no branch on the data: the candidates of each u
+//!    are compacted to its triangles, which then propose in one loop; the proposals are
+//!    kept per arc of the two rows being read (in cache) and moved to the edges at the
+//!    end.
 //!
 //!    Graphs of at most 1,024 nodes take another pass instead, over the edges in rank
 //!    order, which also finds *positive triangles*: the lower triangles of edge h (those
