@@ -770,18 +770,18 @@ impl Workspace {
             // triangle u < v < x is an upper neighbour x of v that is marked. The
             // candidates of all the upper neighbours v of u are first compacted to the
             // triangles, without a branch (a candidate is written every step and kept if
-            // marked), and only those propose, in one loop per u: the loops' exits, a
-            // mispredicted branch per row, are then one per row of candidates and one
-            // per u. Against proposing from every candidate, an unmarked node standing
-            // for a sentinel arc later than any edge (builds alternated, with the
-            // branch-free `latest`, compacting per row: N = 20,000 pass 19.7 -> 18.6 and
-            // 20.6 -> 19.1 ms smooth, 22.1 -> 18.2 and 24.1 -> 17.5 uniform; N = 100,000
-            // 105 -> 101 smooth, 124 -> 104 uniform); then one loop of proposals per u
-            // instead of one per row (builds alternated: N = 20,000 17.6 -> 15.5 and 18.1
-            // -> 14.1 smooth, 17.2 -> 14.7 and 18.2 -> 14.1 uniform; N = 100,000 98.9 ->
-            // 82.3 smooth, 102.7 -> 84.0 uniform). The rank in the mark saves a dependent
-            // load per candidate (builds alternated: N = 100,000 pass 151-154 -> 137-140
-            // ms smooth, 162-168 -> 157-158 uniform).
+            // marked), and only those propose, in one loop per u: the loop exits (each a
+            // likely mispredicted branch) are then one per row of candidates and one per
+            // u, not two per row. Against proposing from every candidate, an unmarked
+            // node standing for a sentinel arc later than any edge (builds alternated,
+            // with the branch-free `latest`, compacting per row: N = 20,000 pass 19.7 ->
+            // 18.6 and 20.6 -> 19.1 ms smooth, 22.1 -> 18.2 and 24.1 -> 17.5 uniform; N =
+            // 100,000 105 -> 101 smooth, 124 -> 104 uniform); then one loop of proposals
+            // per u instead of one per row (builds alternated: N = 20,000 17.6 -> 15.5
+            // and 18.1 -> 14.1 smooth, 17.2 -> 14.7 and 18.2 -> 14.1 uniform; N = 100,000
+            // 98.9 -> 82.3 smooth, 102.7 -> 84.0 uniform). The rank in the mark saves a
+            // dependent load per candidate (builds alternated: N = 100,000 pass 151-154
+            // -> 137-140 ms smooth, 162-168 -> 157-158 uniform).
             let none = u64::MAX;
             let mark = &mut self.mark;
             mark.clear();
