@@ -315,7 +315,8 @@
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
 //! rank from the mark (−2 %), both taken up in the previous stop after timing them again
-//! on both kinds and at N = 100,000 (above); merges into uncleared spare capacity
+//! on both kinds and at N = 100,000 (the sentinel since replaced by the compaction of
+//! the candidates, above); merges into uncleared spare capacity
 //! (alike); prefetching the weights gathered into rank order (−5 % of the load at N =
 //! 100,000 only; taken up in the previous stop, with all three columns and then packed
 //! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
