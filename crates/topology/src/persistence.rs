@@ -920,6 +920,19 @@ impl Workspace {
             let [p, q] = lends[h];
             let (p, q) = (p as usize, q as usize);
             let h32 = h as u32;
+            // The rows of the edge three steps ahead, which lie at random: the first two
+            // lines of both rank-ordered rows and the words of the bit rows set at the end
+            // of its step (N = 1,000 pass, in one process: smooth 1.404 -> 1.362 ms,
+            // uniform 2.210 -> 2.163; builds alternated: 1.374 -> 1.311, 2.161 -> 2.098).
+            if let Some(&[p2, q2]) = lends.get(h + 3) {
+                let (a, b) = (start[p2 as usize] as usize, start[q2 as usize] as usize);
+                prefetch(row_bits.as_ptr().wrapping_add(p2 as usize * words + q2 as usize / 64));
+                prefetch(row_bits.as_ptr().wrapping_add(q2 as usize * words + p2 as usize / 64));
+                prefetch(by_rank.as_ptr().wrapping_add(a));
+                prefetch(by_rank.as_ptr().wrapping_add(b));
+                prefetch(by_rank.as_ptr().wrapping_add(a + 8));
+                prefetch(by_rank.as_ptr().wrapping_add(b + 8));
+            }
             if !forest[h] {
                 // The prefix of p's row before h (its first `prefix_len[p]` arcs in rank
                 // order), marked with the rank of each arc; then the prefix of q's row:
