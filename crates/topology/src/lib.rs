@@ -192,6 +192,16 @@
 //!   mid-sized graphs sorts its kept 12-byte lower triangles with the standard sort:
 //!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86
 //!   with the keys copied out first).
+//! * **Huge pages for the large buffers** (Linux): a workspace buffer of 4 MiB or more
+//!   that has to grow is allocated afresh and advised (`madvise`, `MADV_HUGEPAGE`) to use
+//!   2 MiB transparent huge pages before any of its pages is touched. The sort, the
+//!   gather, the scatters, the triangle pass and the reduction read and write these
+//!   buffers at random, and with 4 KiB pages most such accesses of the largest graphs
+//!   also missed the TLB. This machine's kernel grants huge pages only on request (its
+//!   `transparent_hugepage` setting is `madvise`, a common default); the references ask
+//!   for none. The two builds alternated four times, minima: N = 100,000 total smooth
+//!   361.9 → 339.5 ms (load 105.6 → 97.5), uniform 1,256 → 1,198; N = 20,000, whose
+//!   buffers are smaller, smooth 52.9 → 52.0, uniform 191.0 → 188.9.
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!

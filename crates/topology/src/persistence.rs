@@ -70,11 +70,18 @@
 //!    rows) the first time it is added, then cached, sorted; the reduced columns of the
 //!    other pivots (a few per cent of the edges) are kept, sorted, so adding one is a
 //!    copy rather than a re-enumeration of a whole reduction-matrix column.
+//!
+//! The workspace keeps its buffers from one graph to the next. On Linux those of 4 MiB or
+//! more are allocated afresh when they have to grow and advised to use transparent huge
+//! pages before they are touched, since every step above reads or writes them at random.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::error::{Error, Result};
+
+/// Buffers from this size on are advised to use transparent huge pages.
+const HUGE_PAGE_MIN_BYTES: usize = 4 << 20;
 
 /// "No value" in the per-rank arrays.
 const NONE: u32 = u32::MAX;
@@ -477,7 +484,7 @@ impl Workspace {
         if m > limit / 2 {
             return Err(Error::TooLarge { what: "edges", value: m, limit: limit / 2 });
         }
-        self.input.clear();
+        make_room(&mut self.input, m);
         for k in 0..m {
             let (a, b) = (g.i[k], g.j[k]);
             for node in [a, b] {
@@ -506,9 +513,9 @@ impl Workspace {
         let fixed = |k: usize| !(fixed_point(g.w[k]));
         sort_ids(m, fixed, |k| !(g.w[k] + 0.0).to_bits(), &mut self.sort, &mut self.sort_tmp, &mut self.counts);
 
-        self.rank_edge.clear();
-        self.ends.clear();
-        self.wr.clear();
+        make_room(&mut self.rank_edge, m);
+        make_room(&mut self.ends, m);
+        make_room(&mut self.wr, m);
         // A gather in random order, from the edges packed while they were checked (one
         // cache line per edge instead of one per column: N = 100,000 load step 161 -> 139
         // ms, minima in one process), each fetched 16 edges ahead (211-248 -> 149-195 ms,
@@ -554,7 +561,7 @@ impl Workspace {
         self.label.extend(0..n as u32);
         self.vertex.clear();
         self.vertex.extend(0..n as u32);
-        self.lends.clear();
+        make_room(&mut self.lends, self.ends.len());
         self.lends.extend_from_slice(&self.ends);
     }
 
@@ -591,7 +598,7 @@ impl Workspace {
             }
         }
         self.stack = stack;
-        self.lends.clear();
+        make_room(&mut self.lends, self.ends.len());
         let label = &self.label;
         self.lends.extend(self.ends.iter().map(|&[a, b]| [label[a as usize], label[b as usize]]));
     }
@@ -603,8 +610,8 @@ impl Workspace {
         let arcs = 2 * m;
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
-        self.nbr.resize(arcs, 0);
-        self.arank.resize(arcs, 0);
+        make_room(&mut self.nbr, arcs).resize(arcs, 0);
+        make_room(&mut self.arank, arcs).resize(arcs, 0);
         // The rows sorted by neighbour, by a second scatter: walking the rows in order of
         // their source v and writing each arc v -> x reversed into row x, every row
         // receives its neighbours in increasing order (and a duplicate's arcs in rank
@@ -728,8 +735,7 @@ impl Workspace {
     fn apparent_pairs(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let m = self.ends.len();
         let n = d.nodes;
-        self.best.clear();
-        self.best.resize(2 * m, NONE);
+        make_room(&mut self.best, 2 * m).resize(2 * m, NONE);
         let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
         let best = &mut self.best[..];
         let mut triangles = 0u64;
@@ -826,8 +832,7 @@ impl Workspace {
         // random, rather than into the 32-byte slots), then the slots built in rank order
         // (in one process: pass 141.8 -> 123.4 ms at N = 100,000 smooth, 160.4 -> 142.9
         // uniform, 25.2 -> 23.6 at N = 20,000 smooth).
-        self.by_rank_best.clear();
-        self.by_rank_best.resize(m, NONE);
+        make_room(&mut self.by_rank_best, m).resize(m, NONE);
         let by_rank_best = &mut self.by_rank_best[..];
         let mut apparent_pairs = 0;
         for u in 0..n {
@@ -837,7 +842,7 @@ impl Workspace {
             }
         }
         d.stats.apparent_pairs = apparent_pairs;
-        self.slots.clear();
+        make_room(&mut self.slots, m);
         self.slots.extend(
             self.lends
                 .iter()
@@ -1127,7 +1132,7 @@ impl Workspace {
 
     /// One pivot slot per edge, nothing claimed yet.
     fn init_slots(&mut self) {
-        self.slots.clear();
+        make_room(&mut self.slots, self.lends.len());
         self.slots.extend(self.lends.iter().map(|&ends| PivotSlot::empty(ends)));
     }
 
@@ -1288,6 +1293,7 @@ impl Workspace {
             }
             if let Some(t) = pivot {
                 let start = self.r_data.len() as u32;
+                grow_advised(&mut self.r_data, work_keys.len());
                 self.r_data.extend_from_slice(work_keys);
                 self.set_pivot(t, self.cols.len() as u32);
                 self.cols.push(Column { start, len: work_keys.len() as u32 });
@@ -1368,6 +1374,7 @@ impl Workspace {
                         stats.merged_entries += scratch.len() as u64;
                         return &scratch[..];
                     }
+                    grow_advised(&mut self.cache, scratch.len());
                     self.cache.extend_from_slice(scratch);
                     c = Column { start: from as u32, len: scratch.len() as u32 };
                     self.slots[hi as usize].cached = c;
@@ -1454,7 +1461,7 @@ fn sort_ids(
     let buckets = 1usize << bits;
     let passes = 32_usize.div_ceil(bits);
     let digit = |x: u64, p: usize| ((x >> 32) >> (p * bits)) as usize & (buckets - 1);
-    out.clear();
+    make_room(out, len);
     out.extend((0..len).map(|id| (coarse(id) as u64) << 32 | id as u64));
     counts.clear();
     counts.resize(buckets * passes, 0);
@@ -1463,8 +1470,7 @@ fn sort_ids(
             counts[p * buckets + digit(x, p)] += 1;
         }
     }
-    tmp.clear();
-    tmp.resize(len, 0);
+    make_room(tmp, len).resize(len, 0);
     for p in 0..passes {
         let c = &mut counts[p * buckets..(p + 1) * buckets];
         if c.iter().any(|&x| x as usize == len) {
@@ -1497,6 +1503,54 @@ fn sort_ids(
         }
         i = j;
     }
+}
+
+/// Empties `v` and makes room for `len` items. A buffer that has to grow is allocated
+/// afresh (its old items are not needed) and, if large, advised to use huge pages before
+/// any of its pages is touched.
+fn make_room<T>(v: &mut Vec<T>, len: usize) -> &mut Vec<T> {
+    v.clear();
+    if v.capacity() < len {
+        *v = Vec::with_capacity(len);
+        advise_huge_pages(v);
+    }
+    v
+}
+
+/// Makes room for `extra` more items in `v`, advising the grown buffer as in [`make_room`].
+fn grow_advised<T>(v: &mut Vec<T>, extra: usize) {
+    if v.capacity() - v.len() < extra {
+        v.reserve(extra);
+        advise_huge_pages(v);
+    }
+}
+
+/// Asks the kernel to back the whole 2 MiB pages inside `v`'s buffer with transparent huge
+/// pages, on Linux, for buffers of at least [`HUGE_PAGE_MIN_BYTES`] (elsewhere, or where
+/// the kernel has them switched off, nothing changes). The large buffers are read and
+/// written at random, and with 4 KiB pages nearly every such access also missed the TLB.
+fn advise_huge_pages<T>(v: &Vec<T>) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = v.capacity() * std::mem::size_of::<T>();
+        if bytes < HUGE_PAGE_MIN_BYTES {
+            return;
+        }
+        let base = v.as_ptr().cast::<u8>();
+        let skip = (base as usize).next_multiple_of(HUGE) - base as usize;
+        let len = (bytes - skip.min(bytes)) / HUGE * HUGE;
+        if len > 0 {
+            // SAFETY: the range lies inside the buffer that `v` owns; MADV_HUGEPAGE only
+            // sets the kernel's page-size policy for it and changes no byte and no mapping
+            // the program can observe. The result is ignored: the advice is a hint.
+            unsafe {
+                libc::madvise(base.wrapping_add(skip).cast_mut().cast(), len, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
 }
 
 /// A weight in [0, 1] as 32-bit fixed point, rounded down (1 maps to the largest value):
@@ -1863,8 +1917,7 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
 /// arcs out of v, each as `target << 32 | rank`, in rank order. `fill` is scratch.
 fn scatter_arcs(ends: &[[u32; 2]], n: usize, start: &mut Vec<u32>, fill: &mut Vec<u32>, out: &mut Vec<u64>) {
     row_starts(start, ends, n);
-    out.clear();
-    out.resize(2 * ends.len(), 0);
+    make_room(out, 2 * ends.len()).resize(2 * ends.len(), 0);
     fill.clear();
     fill.extend_from_slice(&start[..n]);
     for (r, &[a, b]) in ends.iter().enumerate() {
@@ -1893,6 +1946,20 @@ fn row_starts(start: &mut Vec<u32>, ends: &[[u32; 2]], n: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn make_room_empties_the_buffer_and_grows_it_for_any_size() {
+        let mut v = vec![1u64, 2, 3];
+        assert!(make_room(&mut v, 2).is_empty() && v.capacity() >= 3);
+        // Large enough to be advised to use huge pages.
+        let big = 2 * HUGE_PAGE_MIN_BYTES / 8;
+        make_room(&mut v, big).resize(big, 7);
+        assert!(v.capacity() >= big && v.iter().all(|&x| x == 7));
+        grow_advised(&mut v, big);
+        assert!(v.capacity() >= 2 * big && v.len() == big && v[big - 1] == 7);
+        v.extend(std::iter::repeat_n(8, big));
+        assert!(v[big - 1] == 7 && v[big] == 8 && v.len() == 2 * big);
+    }
 
     #[test]
     fn max_mid_of_every_order() {
