@@ -252,25 +252,32 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 2 and 3 of this stop, with the code of
-//! ddf61d2; run 1 was made, by mistake, with the build of an uncommitted experiment and
-//! is not used). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
-//! smooth took 2.75–3.49 ms in these runs, 3.0–3.2 at the previous stop); whether a slow
-//! period slows ours and the references alike cannot be told, so the ratios, taken
-//! within one run, are what compare across stops.
+//! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
+//! 7bc8f6f). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
+//! smooth took 2.75–3.49 ms in these runs, 2.8–3.5 at the previous stop; at N = 100,000
+//! smooth 3.28–3.95 s); whether a slow period slows ours and the references alike cannot
+//! be told, so the ratios, taken within one run, are what compare across stops. The
+//! kernel's transparent huge pages are set to `madvise` here: ours asks for them for its
+//! large buffers (design note), the references ask for none. A third run with the
+//! setting at `always`, so that every process got huge pages, left the picture as it
+//! was (ratios N = 120 14.33× smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N =
+//! 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth
+//! 447 ms, N = 100,000 smooth 3,427 ms, within the range of the two runs above).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.20 / 0.21 | 3.5 / 2.8 | 4.3 / 4.1 | 3.9 / 3.7 | **17.31× / 13.40×** | 0.39 / 0.37 | 10.4 / 9.6 | 14.0 / 13.5 | 4.5 / 4.2 | **11.56× / 11.17×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 2.5 / 2.1 | 22.0 / 19.4 | 34.9 / 31.3 | 47.3 / 40.7 | 8.93× / 9.27× | 5.8 / 5.2 | 139 / 128 | 209 / 197 | 55.5 / 45.8 | 9.64× / 8.87× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 68 / 60 | 514 / 440 | 852 / 754 | 2,619 / 2,278 | 7.55× / 7.33× | 264 / 238 | 1,977 / 1,918 | 2,904 / 2,746 | 3,121 / 2,627 | 7.49× / 8.06× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 428 / 404 | 3,805 / 4,289 | 5,526 / 5,133 | 18,445 / 16,176 | 8.89× / **10.62×** | 1,536 / 1,420 | 12,696 / 12,940 | 16,028 / 18,010 | 18,967 / 18,443 | 8.27× / 9.11× |
+//! | 120 | 1,617 | 8,221 | 0.22 / 0.20 | 3.2 / 2.9 | 4.5 / 4.3 | 4.0 / 3.6 | **14.36× / 14.47×** | 0.40 / 0.37 | 10.5 / 10.0 | 14.5 / 13.7 | 4.6 / 4.3 | **11.54× / 11.71×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 2.4 / 2.1 | 24.4 / 22.5 | 35.1 / 32.5 | 46.6 / 43.6 | **10.22× / 10.68×** | 5.5 / 5.4 | 137 / 129 | 207 / 195 | 53.2 / 52.0 | 9.68× / 9.61× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 72 / 62 | 536 / 462 | 840 / 791 | 2,599 / 2,428 | 7.45× / 7.45× | 264 / 228 | 2,298 / 2,059 | 3,287 / 2,853 | 3,261 / 2,751 | 8.70× / 9.03× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 390 / 362 | 3,949 / 3,284 | 6,158 / 4,801 | 18,975 / 15,730 | **10.13×** / 9.07× | 1,452 / 1,292 | 12,101 / 11,048 | 17,723 / 15,642 | 20,926 / 17,215 | 8.33× / 8.55× |
 //!
-//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 17.31× and
-//! 13.40× of giotto-ph, uniform 11.56× and 11.17× of GUDHI), and at N = 100,000 smooth
-//! in one (10.62×; 8.89× in the other), nowhere else: the other cells reach 7.33–9.64×,
-//! N = 1,000 (8.87–9.64×) coming closest and N = 20,000 (7.33–8.06×) staying furthest.
-//! The study's size takes 0.20–0.39 ms per diagram. Every diagram matched: GUDHI's exactly
+//! **The 10× target is met at N = 120, both kinds, and at N = 1,000 smooth, in both
+//! runs** (N = 120 smooth 14.36× and 14.47× of giotto-ph, uniform 11.54× and 11.71× of
+//! GUDHI; N = 1,000 smooth 10.22× and 10.68× of giotto-ph), and at N = 100,000 smooth in
+//! one (10.13×; 9.07× in the other), nowhere else: N = 1,000 uniform reaches 9.68× and
+//! 9.61× (GUDHI), N = 100,000 uniform 8.33× and 8.55×, N = 20,000 uniform 8.70× and
+//! 9.03×, and N = 20,000 smooth, the furthest cell, 7.45× in both runs. The study's size
+//! takes 0.20–0.40 ms per diagram. Every diagram matched: GUDHI's exactly
 //! (largest difference 0 in every dimension, essential and finite bars apart, in all 40
 //! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
 //! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
@@ -278,14 +285,17 @@
 //! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
 //! unit test that forces each path checks every tuning against the others).
 //!
-//! Against the previous stop's table (the same script, its runs 2 / 3): N = 120 14.94× /
-//! 14.58× smooth and 11.75× / 11.80× uniform, N = 1,000 8.51× / 9.59× and 9.70× /
-//! 8.25×, N = 20,000 6.66× / 6.77× and 7.83× / 7.89×, N = 100,000 8.79× / 9.98× and
-//! 8.55× / 7.77×. This stop's changes (their own timings, each against the build before,
-//! are in the design note) sped up the triangle pass of graphs above 1,024 nodes (N =
-//! 20,000 from about 20 ms to 14, N = 100,000 from about 105 to 84) and the rank-order
-//! pass of mid-sized graphs (N = 1,000 smooth 1.50 → 1.38 ms); N = 20,000 smooth, the
-//! furthest cell, moved most (6.7× → 7.3–7.6×). The reduction did not change.
+//! Against the previous stop's table (the same script, its runs 2 / 3): N = 120 17.31× /
+//! 13.40× smooth and 11.56× / 11.17× uniform, N = 1,000 8.93× / 9.27× and 9.64× /
+//! 8.87×, N = 20,000 7.55× / 7.33× and 7.49× / 8.06×, N = 100,000 8.89× / 10.62× and
+//! 8.27× / 9.11×. This stop's two changes (their own timings are in the design note):
+//! huge pages for the large buffers, which took 5–6 % off the totals at N = 100,000 and
+//! 1–2 % at N = 20,000, and a prefetch in the rank-order pass of mid-sized graphs (N =
+//! 1,000 pass 3–5 % faster). Two cells moved by more than that explains, and mostly
+//! because the references were slower in these runs: N = 1,000 smooth crossed 10× in
+//! both (8.93× / 9.27× → 10.22× / 10.68×; giotto-ph 22.5–24.4 ms against 19.4–22.0, ours
+//! 2.1–2.4 against 2.1–2.5) and N = 20,000 uniform rose to 8.70× / 9.03× (giotto-ph
+//! 2,059–2,298 ms against 1,918–1,977). N = 20,000 smooth stayed where it was.
 //!
 //! Four stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
@@ -296,19 +306,17 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000, right after runs 2 and 3 of the table,
-//! run 2 / run 3): N = 120 smooth load 0.056 / 0.052 ms, H0 0.008 / 0.007, the
-//! rank-order pass 0.112 / 0.105, the reduction 0.032 / 0.030, total 0.208 / 0.195
-//! (uniform: pass 0.130 / 0.120, reduction 0.186 / 0.176, total 0.380 / 0.357); N = 1,000
-//! smooth load 0.44 / 0.41, pass 1.50 / 1.39, reduction 0.22 / 0.20, total 2.23 / 2.07
-//! (uniform: pass 2.33 / 2.18, reduction 2.21 / 2.09, total 5.04 / 4.74); N = 20,000
-//! smooth load 14.1 / 13.0, triangle pass 17.3 / 14.7, reduction 35.2 / 29.6, total 68.3
-//! / 58.9 (uniform pass 14.5 / 14.0, reduction 191 / 179, total 221 / 208); N = 100,000
-//! smooth load 134 / 128, pass 86 / 85, reduction 188 / 170, total 418 / 392 (uniform
-//! reduction 1,199 / 1,201, total 1,422 / 1,425). The rank-order pass is the largest step
-//! at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N = 120 uniform and
-//! above 1,024 nodes (half of the total at N = 20,000 smooth); at N = 100,000 the load
-//! (sort, gather, vertex order and rows) is a third of the smooth total.
+//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000, right after run 2 of the table): N = 120
+//! smooth load 0.056 ms, H0 0.007, the rank-order pass 0.111, the reduction 0.031, total
+//! 0.205 (uniform: pass 0.128, reduction 0.178, total 0.369); N = 1,000 smooth load 0.44,
+//! pass 1.38, reduction 0.21, total 2.09 (uniform: pass 2.18, reduction 2.10, total
+//! 4.77); N = 20,000 smooth load 13.0, triangle pass 15.2, reduction 29.6, total 59.5
+//! (uniform pass 14.3, reduction 187, total 216); N = 100,000 smooth load 103, pass 81,
+//! reduction 162, total 356 (uniform reduction 1,101, total 1,294). The rank-order pass
+//! is the largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N =
+//! 120 uniform and above 1,024 nodes (half of the total at N = 20,000 smooth); at N =
+//! 100,000 the load (sort, gather, vertex order and rows) is more than a quarter of the
+//! smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -401,9 +409,9 @@
 //! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
 //! pivot moved out) may gain about half that.
 //!
-//! This stop (builds alternated, or code paths switched in one process, minima): the
-//! 16-byte slot, its cached range and first stored column moved to arrays by rank and a
-//! bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
+//! The previous stop (builds alternated, or code paths switched in one process, minima):
+//! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
+//! a bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
 //! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
 //! 183 → 194, N = 100,000 uniform 1,178 → 1,338); in the coboundary enumeration, a mark
 //! array instead of the row merge (N = 20,000 smooth reduction 26.3 → 26.7 and 28.0 →
@@ -428,11 +436,43 @@
 //! ms); in the rank-order pass, moving the apices not joined to the partner's to the
 //! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
 //!
+//! This stop (the same methods): in the coboundary enumeration, the merge of the two rows
+//! from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 → 29.2 ms,
+//! uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26 → 28.23,
+//! 170.07 → 170.10). A second call of the enumeration at each first addition, its rows
+//! then in cache, cost 174 ns a call at N = 20,000 smooth (+6.3 ms over 36,225 calls;
+//! 135 ns uniform), about what the whole call costs: the merge of two rows of some 28
+//! arcs is bound by its own steps, not by memory; a second sort of the keys cost about
+//! 90 ns a call. A temporary timer per column at N = 20,000 smooth found no class of
+//! columns that dominates: the 49 essential columns took 8,352 additions and 17 % of the
+//! reduction, the 42 with more than 100 additions 12 %, the 670 with 11–100 additions 40
+//! %, the 3,158 with 1–10 26 %, the 2,197 emergent pairs 5 %: an addition costs 0.8–1.1
+//! µs wherever it is. Also tried: in the triangle pass, prefetching the rows of the next
+//! node's upper neighbours (pass 14.3 → 14.5 ms smooth, 14.8 → 15.1 uniform); in the
+//! rank-order pass, scanning the shorter of the two row prefixes and marking the longer,
+//! picked without a branch (N = 1,000 pass 1.302 → 1.308 ms, 2.072 → 2.084), and the
+//! positive test without branches, every apex tested against every other (1.317 → 2.159,
+//! 2.078 → 2.529) or only the test against the earlier apices (1.342 → 1.356, 2.173 →
+//! 2.255); huge pages also for the buffers of 1–4 MiB (given 2 MiB of slack so that they
+//! hold whole huge pages) and the cached and stored columns copied afresh when they grow
+//! (builds alternated: N = 20,000 smooth 55.2 → 54.8 ms, uniform 200.6 → 195.7, but N =
+//! 100,000 smooth 338.0 → 352.2, uniform 1,228 → 1,187); room for the bars reserved
+//! before H0 and H1 (alike); 11-bit digits for the edge sort from 4,096 edges instead of
+//! 65,536 (N = 1,000 load 0.418 → 0.411 ms, 0.2 % of the total); merges that keep their
+//! output's length from call to call, so that only growth is zeroed (alike, as the
+//! uncleared spare capacity before). A build for this processor (`-C target-cpu=native`:
+//! AVX2, BMI, POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform
+//! and ±1.5 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
+//! such binaries no longer run on every x86-64.
+//!
 //! Next steps, not done: above 1,024 nodes the number of keys merged no longer limits the
 //! reduction (halving it, above, gained nothing), so a positive-triangle test would have
-//! to come almost free with the triangle pass. In a profile of the reduction at N =
-//! 20,000 smooth the first read of each pivot's slot holds a third of the reduction
-//! loop's own samples (4 per cent of the run's): the slot, prefetched one merge ahead,
+//! to come almost free with the triangle pass. An addition there costs about a
+//! microsecond: some 40 % in enumerating an apparent edge's coboundary (a merge of two
+//! rows that no longer waits on memory; a four-wide SIMD intersection of the rows might
+//! halve it) and sorting it, a quarter in the merges of the working column. In a profile
+//! of the reduction at N = 20,000 smooth the first read of each pivot's slot holds a
+//! third of the reduction loop's own samples: the slot, prefetched one merge ahead,
 //! arrives late, so the next pivot would have to be known earlier. And Ripser's
 //! representation of the heap-finished columns (the added columns instead of the reduced
 //! one).
