@@ -196,12 +196,16 @@
 //!   that has to grow is allocated afresh and advised (`madvise`, `MADV_HUGEPAGE`) to use
 //!   2 MiB transparent huge pages before any of its pages is touched. The sort, the
 //!   gather, the scatters, the triangle pass and the reduction read and write these
-//!   buffers at random, and with 4 KiB pages most such accesses of the largest graphs
-//!   also missed the TLB. This machine's kernel grants huge pages only on request (its
-//!   `transparent_hugepage` setting is `madvise`, a common default); the references ask
-//!   for none. The two builds alternated four times, minima: N = 100,000 total smooth
-//!   361.9 → 339.5 ms (load 105.6 → 97.5), uniform 1,256 → 1,198; N = 20,000, whose
-//!   buffers are smaller, smooth 52.9 → 52.0, uniform 191.0 → 188.9.
+//!   buffers at random, and in 4 KiB pages those of the largest graphs span far more
+//!   pages than a TLB holds (`AnonHugePages` in /proc/meminfo read 163 MB during a run at
+//!   N = 100,000 smooth). This machine's kernel grants huge pages only on request (its
+//!   `transparent_hugepage` setting is `madvise`, a common default). The references'
+//!   compiled code asks for none (no `madvise` among the symbols of GUDHI's, giotto-ph's
+//!   and ripser.py's libraries; numpy, which holds their input arrays, advises its large
+//!   arrays the same way), and with the setting at `always` they ran no faster
+//!   (Performance, below). The two builds alternated four times, minima: N = 100,000
+//!   total smooth 361.9 → 339.5 ms (load 105.6 → 97.5), uniform 1,256 → 1,198; N =
+//!   20,000, whose buffers are smaller, smooth 52.9 → 52.0, uniform 191.0 → 188.9.
 //! * Batches of graphs run across threads with rayon, one workspace per thread; the
 //!   results do not depend on the thread count (each graph is reduced sequentially).
 //!
@@ -254,15 +258,16 @@
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
 //! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
 //! 7bc8f6f). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
-//! smooth took 2.75–3.49 ms in these runs, 2.8–3.5 at the previous stop; at N = 100,000
-//! smooth 3.28–3.95 s); whether a slow period slows ours and the references alike cannot
-//! be told, so the ratios, taken within one run, are what compare across stops. The
-//! kernel's transparent huge pages are set to `madvise` here: ours asks for them for its
-//! large buffers (design note), the references ask for none. A third run with the
-//! setting at `always`, so that every process got huge pages, left the picture as it
-//! was (ratios N = 120 14.33× smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N =
-//! 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth
-//! 447 ms, N = 100,000 smooth 3,427 ms, within the range of the two runs above).
+//! smooth took 3.22 and 2.88 ms in these runs, 3.49 and 2.75 at the previous stop; at N =
+//! 100,000 smooth 3.95 and 3.28 s); whether a slow period slows ours and the references
+//! alike cannot be told, so the ratios, taken within one run, are what compare across
+//! stops. The kernel's transparent huge pages are set to `madvise` here: ours asks for
+//! them for its large buffers (design note), the references' compiled code asks for none.
+//! A third run with the setting at `always`, so that every process got huge pages, left
+//! the picture as it was (ratios N = 120 14.33× smooth and 11.49× uniform, N = 1,000
+//! 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at
+//! N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms, within the range of the two
+//! runs above).
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|

@@ -1528,7 +1528,7 @@ fn grow_advised<T>(v: &mut Vec<T>, extra: usize) {
 /// Asks the kernel to back the whole 2 MiB pages inside `v`'s buffer with transparent huge
 /// pages, on Linux, for buffers of at least [`HUGE_PAGE_MIN_BYTES`] (elsewhere, or where
 /// the kernel has them switched off, nothing changes). The large buffers are read and
-/// written at random, and with 4 KiB pages nearly every such access also missed the TLB.
+/// written at random, and in 4 KiB pages they span far more pages than a TLB holds.
 fn advise_huge_pages<T>(v: &Vec<T>) {
     #[cfg(target_os = "linux")]
     {
