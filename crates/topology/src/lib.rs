@@ -445,14 +445,14 @@
 //! from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 → 29.2 ms,
 //! uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26 → 28.23,
 //! 170.07 → 170.10). A second call of the enumeration at each first addition, its rows
-//! then in cache, cost 174 ns a call at N = 20,000 smooth (+6.3 ms over 36,225 calls;
-//! 135 ns uniform), about what the whole call costs: the merge of two rows of some 28
-//! arcs is bound by its own steps, not by memory; a second sort of the keys cost about
-//! 90 ns a call. A temporary timer per column at N = 20,000 smooth found no class of
-//! columns that dominates: the 49 essential columns took 8,352 additions and 17 % of the
-//! reduction, the 42 with more than 100 additions 12 %, the 670 with 11–100 additions 40
-//! %, the 3,158 with 1–10 26 %, the 2,197 emergent pairs 5 %: an addition costs 0.8–1.1
-//! µs wherever it is. Also tried: in the triangle pass, prefetching the rows of the next
+//! then in cache, cost 174 ns a call at N = 20,000 smooth (+6.3 ms over 36,225 calls; 135
+//! ns uniform), about what the whole call costs: the merge of two rows of some 28 arcs is
+//! bound by its own steps, not by memory; a second sort of the keys cost about 90 ns a
+//! call. A temporary timer per column at N = 20,000 smooth found no class of columns that
+//! dominates: the 49 essential columns took 8,352 additions and 17 % of the reduction,
+//! the 42 with more than 100 additions 12 %, the 670 with 11–100 additions 40 %, the
+//! 3,158 with 1–10 26 %, the 2,197 emergent pairs 5 %: an addition costs 0.8–1.1 µs
+//! wherever it is. Also tried: in the triangle pass, prefetching the rows of the next
 //! node's upper neighbours (pass 14.3 → 14.5 ms smooth, 14.8 → 15.1 uniform); in the
 //! rank-order pass, scanning the shorter of the two row prefixes and marking the longer,
 //! picked without a branch (N = 1,000 pass 1.302 → 1.308 ms, 2.072 → 2.084), and the
@@ -465,10 +465,12 @@
 //! before H0 and H1 (alike); 11-bit digits for the edge sort from 4,096 edges instead of
 //! 65,536 (N = 1,000 load 0.418 → 0.411 ms, 0.2 % of the total); merges that keep their
 //! output's length from call to call, so that only growth is zeroed (alike, as the
-//! uncleared spare capacity before). A build for this processor (`-C target-cpu=native`:
-//! AVX2, BMI, POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform
-//! and ±1.5 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
-//! such binaries no longer run on every x86-64.
+//! uncleared spare capacity before); the recent list merged into the bulk at an eighth or
+//! a half of its length instead of a quarter (N = 1,000 uniform reduction 2.23 → 2.33 and
+//! 2.23 → 2.21 ms). A build for this processor (`-C target-cpu=native`: AVX2, BMI,
+//! POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform and ±1.5 %
+//! at N ≤ 1,000 (builds alternated four times); it is left to the user, since such
+//! binaries no longer run on every x86-64.
 //!
 //! Next steps, not done: above 1,024 nodes the number of keys merged no longer limits the
 //! reduction (halving it, above, gained nothing), so a positive-triangle test would have
