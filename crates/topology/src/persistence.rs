@@ -610,8 +610,13 @@ impl Workspace {
         let arcs = 2 * m;
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
-        make_room(&mut self.nbr, arcs).resize(arcs, 0);
-        make_room(&mut self.arank, arcs).resize(arcs, 0);
+        // Every entry is written below, so a buffer long enough already is not refilled.
+        for v in [&mut self.nbr, &mut self.arank] {
+            if v.capacity() < arcs {
+                make_room(v, arcs);
+            }
+            v.resize(arcs, 0);
+        }
         // The rows sorted by neighbour, by a second scatter: walking the rows in order of
         // their source v and writing each arc v -> x reversed into row x, every row
         // receives its neighbours in increasing order (and a duplicate's arcs in rank
