@@ -64,7 +64,7 @@
 //!   marked), and then the triangles propose in one loop per u, the latest edge and
 //!   middle rank picked without a branch (with uniform weights the order of the three
 //!   ranks is as good as random). Mispredicted loop exits are what this pass pays for
-//!   most. Timings of this stop's steps, each against the build before, builds
+//!   most. Timings of the previous stop's steps, each against the build before, builds
 //!   alternated, minima: the inner loop over zipped slices, fewer bounds checks (N =
 //!   20,000 pass 22.4 → 21.5 and 22.3 → 20.1 ms smooth, 25.6 → 24.6 and 24.7 → 22.1
 //!   uniform; N = 100,000 smooth 114 → 107); the candidates compacted row by row and the
@@ -302,7 +302,7 @@
 //! 2.1–2.4 against 2.1–2.5) and N = 20,000 uniform rose to 8.70× / 9.03× (giotto-ph
 //! 2,059–2,298 ms against 1,918–1,977). N = 20,000 smooth stayed where it was.
 //!
-//! Four stops ago the references were timed on one call each run (a first call) and
+//! Five stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -337,82 +337,82 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up in the previous stop after timing them again
-//! on both kinds and at N = 100,000 (the sentinel since replaced by the compaction of
-//! the candidates, above); merges into uncleared spare capacity
-//! (alike); prefetching the weights gathered into rank order (−5 % of the load at N =
-//! 100,000 only; taken up in the previous stop, with all three columns and then packed
-//! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
-//! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
-//! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
-//! row prefixes against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so
-//! that the lower triangles come out in filtration order with no sort (N = 1,000 pass
-//! 2.90 → 3.33 ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one
-//! before); in the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key
-//! against 12–15 for the comparison sort, at 256 to over 4,096 keys) and sorting each
-//! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
-//! 308 ms, N = 100,000 alike); carrying each edge's ends through the radix passes as an
-//! 8-byte payload, so that only the weight is gathered into rank order (load at N =
-//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
-//! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
-//! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). Three stops ago, with the 256-key heap switch: a mark array in the coboundary
-//! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
-//! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
-//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since the previous stop, and replaced
-//! in this one); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 → 0.269
-//! ms, smooth 0.040 → 0.046) and galloping only from 64 keys (uniform 0.271 → 0.277); the
-//! bit-row pass on slices instead of vectors (totals 0.511 → 0.498, 0.490 → 0.499, 0.489
-//! → 0.497 ms); a bit mask of the radix heap's occupied buckets instead of a scan for the
-//! first one (N = 20,000 uniform reduction 283–301 → 296–328 ms in five alternations of
-//! two variants); with the 4,096-key switch, galloping from a ratio of 4 or 16 instead of
-//! 8 (N = 1,000 uniform reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). Two
-//! stops ago, the component test of the bit-row pass in the rank-order pass of larger
-//! graphs, on the sorted lower triangles (apices joined when the bit row of the edges
-//! before h says so): at N = 1,000 it merges fewer keys (uniform 155,003 → 112,365,
-//! smooth 8,815 → 8,636), but with every pair of apices tested the pass cost more than
-//! the reduction saved (totals, both variants alternated in one process: smooth 3.56 →
-//! 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59 and 6.67 → 6.55), and with the
-//! one-tetrahedron test first and the pairs tested only where it keeps two or more
-//! triangles, no gain either (smooth 4.44 → 4.43 and 3.75 → 3.75 ms, uniform 7.56 → 7.93
-//! and 7.08 → 7.19). Also that stop, for graphs above 1,024 nodes: dropping positive
-//! triangles while a coboundary is enumerated from the rows (a triangle other than its
-//! latest edge's apparent partner is dropped when its apex is joined, by an edge before
-//! that latest edge, to the partner's apex; the test depends only on the triangle, so
-//! every column drops the same rows). The same hashes, the same additions and far fewer
-//! keys merged (N = 20,000 smooth 769,794 → 200,333, uniform 8,626,279 → 4,606,987), yet
-//! a slower reduction in three variants, alternated in one process: with the partner's
-//! apex per rank and a binary search in a row per key (smooth 36.2 → 38.9 ms, uniform 224
-//! → 241), with stamped marks of the three rows concerned (38.8 → 43.7, 240 → 253), and
-//! with the apex carried per arc through the row merge and tested against the common
-//! neighbours that merge finds (36.6 → 43.2, 231 → 255): in the profile the enumeration
-//! grew from 14 % to 30 % of the time at N = 20,000 uniform while the merges fell only
-//! from 24 % to 11 %. And reducing up to 8 columns at once, each addition's slot and
-//! column prefetched while the others step, the columns finishing in processing order so
-//! that the pairs are the sequential ones (the same hashes): N = 20,000 uniform reduction
-//! 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of 128: 235.2 → 237.1), and
-//! slower where columns are short (N = 1,000 uniform 2.60 → 3.73, N = 120 uniform 0.200 →
-//! 0.305). From earlier sessions: a heap switch at 1,024 keys (slower then; with the
-//! current merges 1,024 and 4,096 both beat 256, above); heap-finished columns stored
-//! unsorted; prefetching the next columns' rows; draining the heap by repeated pops; a
-//! branch-free latest-edge select in the triangle pass (taken up in this stop, with the
-//! candidates compacted first, above); merges only, no heap (all slower or no gain). The
-//! previous stop, for graphs above 1,024 nodes: writing each edge's upper-arc position
-//! while the rows are built, so that the slots could read the proposals in rank order (N
-//! = 100,000 pass 141.7, 131.9, 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159,
-//! 134, 145 → 174, 178, 170: the position array is a random write of its own; the array
-//! by rank, above, needs none); the mark as a 4-byte rank and row offset instead of 8
-//! bytes (N = 100,000 smooth pass 115.5 → 126.9 ms, N = 20,000 21.5 → 24.0, in one
-//! process); the coboundary merge storing each step's two arc ranks and computing the
-//! keys of the common neighbours only afterwards (N = 20,000 smooth reduction 39.5 → 39.0
-//! and 36.8 → 36.5 ms, uniform 247 → 253 and 251 → 254); the arcs scattered by source in
-//! two cache-friendly passes, buckets of consecutive sources first (N = 100,000 load 124
-//! → 115 ms, but N = 20,000 14.2 → 16.1, and with 128, 512 or 2,048 buckets within the
-//! noise at N = 100,000); the mark array of the triangle pass as a slice (alike). And a
-//! measurement: the 32-byte pivot slot padded to 64 bytes made the reduction 9–13 %
-//! slower at N = 20,000 (smooth 34.0 → 37.3 and 33.1 → 37.3 ms, uniform 231 → 252 and 226
-//! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
-//! pivot moved out) may gain about half that.
+//! rank from the mark (−2 %), both taken up two stops ago after timing them again on both
+//! kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
+//! candidates, above); merges into uncleared spare capacity (alike); prefetching the
+//! weights gathered into rank order (−5 % of the load at N = 100,000 only; taken up two
+//! stops ago, with all three columns and then packed records, above); 8-bit digits for
+//! the large edge sort (no faster); in the rank-order pass, leaving the lower triangles
+//! unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed 8-byte keys instead
+//! (alike) and scanning only the shorter of the two row prefixes against a bit row (2.6 →
+//! 3.1 ms); merging the two row prefixes by rank so that the lower triangles come out in
+//! filtration order with no sort (N = 1,000 pass 2.90 → 3.33 ms smooth, 2.96 → 3.13
+//! uniform: the merge's every step waits on the one before); in the heap drain, an 11-bit
+//! radix sort of compacted keys (21–36 ns a key against 12–15 for the comparison sort, at
+//! 256 to over 4,096 keys) and sorting each radix-heap bucket alone (the buckets are
+//! ordered; N = 20,000 uniform reduction 313 → 308 ms, N = 100,000 alike); carrying each
+//! edge's ends through the radix passes as an 8-byte payload, so that only the weight is
+//! gathered into rank order (load at N = 100,000 smooth 306 → 323 ms, N = 20,000 30.2 →
+//! 35.7); bit rows and the n² rank table up to 1,024 nodes (4 MiB at N = 1,000, not
+//! cleared between graphs; N = 1,000 pass 3.90 → 6.60 ms smooth, 3.15 → 4.65 uniform; N =
+//! 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). Four stops ago, with the 256-key heap
+//! switch: a mark array in the coboundary enumeration again (N = 20,000 smooth reduction
+//! 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free triangle pass with a sentinel arc
+//! again, its arrays as slices (N = 20,000 smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms;
+//! used since two stops ago, and replaced in the previous one); a one-ended merge below
+//! 64 keys (N = 120 uniform reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and
+//! galloping only from 64 keys (uniform 0.271 → 0.277); the bit-row pass on slices
+//! instead of vectors (totals 0.511 → 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask
+//! of the radix heap's occupied buckets instead of a scan for the first one (N = 20,000
+//! uniform reduction 283–301 → 296–328 ms in five alternations of two variants); with the
+//! 4,096-key switch, galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform
+//! reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). Three stops ago, the
+//! component test of the bit-row pass in the rank-order pass of larger graphs, on the
+//! sorted lower triangles (apices joined when the bit row of the edges before h says so):
+//! at N = 1,000 it merges fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636),
+//! but with every pair of apices tested the pass cost more than the reduction saved
+//! (totals, both variants alternated in one process: smooth 3.56 → 4.51 and 3.52 → 4.23
+//! ms, uniform 6.77 → 6.59 and 6.67 → 6.55), and with the one-tetrahedron test first and
+//! the pairs tested only where it keeps two or more triangles, no gain either (smooth
+//! 4.44 → 4.43 and 3.75 → 3.75 ms, uniform 7.56 → 7.93 and 7.08 → 7.19). Also that stop,
+//! for graphs above 1,024 nodes: dropping positive triangles while a coboundary is
+//! enumerated from the rows (a triangle other than its latest edge's apparent partner is
+//! dropped when its apex is joined, by an edge before that latest edge, to the partner's
+//! apex; the test depends only on the triangle, so every column drops the same rows). The
+//! same hashes, the same additions and far fewer keys merged (N = 20,000 smooth 769,794 →
+//! 200,333, uniform 8,626,279 → 4,606,987), yet a slower reduction in three variants,
+//! alternated in one process: with the partner's apex per rank and a binary search in a
+//! row per key (smooth 36.2 → 38.9 ms, uniform 224 → 241), with stamped marks of the
+//! three rows concerned (38.8 → 43.7, 240 → 253), and with the apex carried per arc
+//! through the row merge and tested against the common neighbours that merge finds (36.6
+//! → 43.2, 231 → 255): in the profile the enumeration grew from 14 % to 30 % of the time
+//! at N = 20,000 uniform while the merges fell only from 24 % to 11 %. And reducing up to
+//! 8 columns at once, each addition's slot and column prefetched while the others step,
+//! the columns finishing in processing order so that the pairs are the sequential ones
+//! (the same hashes): N = 20,000 uniform reduction 237.5 → 239.4 ms (4 of 16 in flight:
+//! 238.9 → 228.3, 16 of 128: 235.2 → 237.1), and slower where columns are short (N =
+//! 1,000 uniform 2.60 → 3.73, N = 120 uniform 0.200 → 0.305). From earlier sessions: a
+//! heap switch at 1,024 keys (slower then; with the current merges 1,024 and 4,096 both
+//! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns'
+//! rows; draining the heap by repeated pops; a branch-free latest-edge select in the
+//! triangle pass (taken up in the previous stop, with the candidates compacted first,
+//! above); merges only, no heap (all slower or no gain). Two stops ago, for graphs above
+//! 1,024 nodes: writing each edge's upper-arc position while the rows are built, so that
+//! the slots could read the proposals in rank order (N = 100,000 pass 141.7, 131.9, 147.7
+//! → 132.3, 131.9, 130.7 ms smooth, but the load 159, 134, 145 → 174, 178, 170: the
+//! position array is a random write of its own; the array by rank, above, needs none);
+//! the mark as a 4-byte rank and row offset instead of 8 bytes (N = 100,000 smooth pass
+//! 115.5 → 126.9 ms, N = 20,000 21.5 → 24.0, in one process); the coboundary merge
+//! storing each step's two arc ranks and computing the keys of the common neighbours only
+//! afterwards (N = 20,000 smooth reduction 39.5 → 39.0 and 36.8 → 36.5 ms, uniform 247 →
+//! 253 and 251 → 254); the arcs scattered by source in two cache-friendly passes, buckets
+//! of consecutive sources first (N = 100,000 load 124 → 115 ms, but N = 20,000 14.2 →
+//! 16.1, and with 128, 512 or 2,048 buckets within the noise at N = 100,000); the mark
+//! array of the triangle pass as a slice (alike). And a measurement: the 32-byte pivot
+//! slot padded to 64 bytes made the reduction 9–13 % slower at N = 20,000 (smooth 34.0 →
+//! 37.3 and 33.1 → 37.3 ms, uniform 231 → 252 and 226 → 246, builds alternated twice), so
+//! a 16-byte slot (the ends and the first stored pivot moved out) may gain about half
+//! that.
 //!
 //! The previous stop (builds alternated, or code paths switched in one process, minima):
 //! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
