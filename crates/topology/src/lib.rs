@@ -197,9 +197,9 @@
 //!   2 MiB transparent huge pages before any of its pages is touched. The sort, the
 //!   gather, the scatters, the triangle pass and the reduction read and write these
 //!   buffers at random, and in 4 KiB pages those of the largest graphs span far more
-//!   pages than a TLB holds (`AnonHugePages` in /proc/meminfo read 163 MB during a run at
-//!   N = 100,000 smooth). This machine's kernel grants huge pages only on request (its
-//!   `transparent_hugepage` setting is `madvise`, a common default). The references'
+//!   pages than a TLB holds (`AnonHugePages` in /proc/meminfo read 163,840 kB during a
+//!   run at N = 100,000 smooth). This machine's kernel grants huge pages only on request
+//!   (its `transparent_hugepage` setting is `madvise`, a common default). The references'
 //!   compiled code asks for none (no `madvise` among the symbols of GUDHI's, giotto-ph's
 //!   and ripser.py's libraries; numpy, which holds their input arrays, advises its large
 //!   arrays the same way), and with the setting at `always` they ran no faster
@@ -463,24 +463,26 @@
 //! (builds alternated: N = 20,000 smooth 55.2 → 54.8 ms, uniform 200.6 → 195.7, but N =
 //! 100,000 smooth 338.0 → 352.2, uniform 1,228 → 1,187); room for the bars reserved
 //! before H0 and H1 (alike); 11-bit digits for the edge sort from 4,096 edges instead of
-//! 65,536 (N = 1,000 load 0.418 → 0.411 ms, 0.2 % of the total); merges that keep their
+//! 65,536 (N = 1,000 load 0.418 → 0.411 ms, 0.4 % of the total); merges that keep their
 //! output's length from call to call, so that only growth is zeroed (alike, as the
 //! uncleared spare capacity before); the recent list merged into the bulk at an eighth or
 //! a half of its length instead of a quarter (N = 1,000 uniform reduction 2.23 → 2.33 and
 //! 2.23 → 2.21 ms). A build for this processor (`-C target-cpu=native`: AVX2, BMI,
-//! POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform and ±1.5 %
-//! at N ≤ 1,000 (builds alternated four times); it is left to the user, since such
+//! POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform and within
+//! 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since such
 //! binaries no longer run on every x86-64.
 //!
 //! Next steps, not done: above 1,024 nodes the number of keys merged no longer limits the
 //! reduction (halving it, above, gained nothing), so a positive-triangle test would have
 //! to come almost free with the triangle pass. An addition there costs about a
-//! microsecond: some 40 % in enumerating an apparent edge's coboundary (a merge of two
-//! rows that no longer waits on memory; a four-wide SIMD intersection of the rows might
-//! halve it) and sorting it, a quarter in the merges of the working column. In a profile
-//! of the reduction at N = 20,000 smooth the first read of each pivot's slot holds a
-//! third of the reduction loop's own samples: the slot, prefetched one merge ahead,
-//! arrives late, so the next pivot would have to be known earlier. And Ripser's
+//! microsecond. In a profile at N = 20,000 smooth the enumeration of apparent edges'
+//! coboundaries held 16 % of the run's samples and the merges of the working column 11 %,
+//! of some 44 % in the reduction's functions, and a second sort per enumeration cost
+//! about a tenth of the reduction (above); the enumeration is a merge of two rows that no
+//! longer waits on memory, which a four-wide SIMD intersection of the rows might speed
+//! up. In a profile of the reduction at N = 20,000 smooth the first read of each pivot's
+//! slot holds a third of the reduction loop's own samples: the slot, prefetched one merge
+//! ahead, arrives late, so the next pivot would have to be known earlier. And Ripser's
 //! representation of the heap-finished columns (the added columns instead of the reduced
 //! one).
 //!
