@@ -80,6 +80,13 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::error::{Error, Result};
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
+/// Entries past the last adjacency row, so that the AVX2 enumeration can load eight lanes
+/// from anywhere in a row.
+const ROW_PAD: usize = 8;
+
 /// Buffers from this size on are advised to use transparent huge pages.
 const HUGE_PAGE_MIN_BYTES: usize = 4 << 20;
 
@@ -327,6 +334,8 @@ struct Tuning {
     heap_switch_len: usize,
     bitset_max_nodes: usize,
     prune_max_nodes: usize,
+    /// Whether the AVX2 coboundary enumeration is used where the processor has it.
+    simd: bool,
 }
 
 impl Default for Tuning {
@@ -336,6 +345,7 @@ impl Default for Tuning {
             heap_switch_len: HEAP_SWITCH_LEN,
             bitset_max_nodes: BITSET_MAX_NODES,
             prune_max_nodes: PRUNE_MAX_NODES,
+            simd: true,
         }
     }
 }
@@ -393,6 +403,10 @@ pub struct Workspace {
     cob_start: Vec<u32>,
     cob_fill: Vec<u32>,
     cob_on: bool,
+    /// The reduction enumerates coboundaries with AVX2 (see `avx2`).
+    avx2: bool,
+    /// The 32-bit order keys of an enumerated coboundary (AVX2 path).
+    order: Vec<u32>,
     max_degree: usize,
 }
 
@@ -611,11 +625,12 @@ impl Workspace {
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
         // Every entry is written below, so a buffer long enough already is not refilled.
+        // (The padding past the rows is read, never used.)
         for v in [&mut self.nbr, &mut self.arank] {
-            if v.capacity() < arcs {
-                make_room(v, arcs);
+            if v.capacity() < arcs + ROW_PAD {
+                make_room(v, arcs + ROW_PAD);
             }
-            v.resize(arcs, 0);
+            v.resize(arcs + ROW_PAD, 0);
         }
         // The rows sorted by neighbour, by a second scatter: walking the rows in order of
         // their source v and writing each arc v -> x reversed into row x, every row
@@ -1205,6 +1220,26 @@ impl Workspace {
         out.truncate(len);
     }
 
+    /// The keys of the triangles containing edge `r`, sorted, appended to `out` (which
+    /// holds none of them); `order` is scratch.
+    fn sorted_cofacets(&self, r: u32, out: &mut Vec<u64>, order: &mut Vec<u32>) {
+        let from = out.len();
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 && self.words == 0 {
+            let [u, v] = self.slots[r as usize].ends;
+            let row = |x: u32| self.start[x as usize] as usize..self.start[x as usize + 1] as usize;
+            // SAFETY: `avx2` is set only where the processor has AVX2 and POPCNT.
+            unsafe {
+                avx2::cofacets(r, &self.nbr, &self.arank, row(u), row(v), out, order);
+                avx2::sort_by_order(&mut out[from..], order);
+            }
+            return;
+        }
+        let _ = order;
+        self.cofacets(r, out);
+        sort_distinct(&mut out[from..], |k| k);
+    }
+
     /// The column that owns pivot `t`, if any.
     fn owner(&self, t: u64) -> Option<Owner> {
         let (hi, mid) = ((t >> 32) as u32, t as u32);
@@ -1250,6 +1285,8 @@ impl Workspace {
         let mut scratch = std::mem::take(&mut self.cof);
         let mut heap = std::mem::take(&mut self.heap);
         let walk = !self.cob_on;
+        self.avx2 = self.tuning.simd && simd_available();
+        let mut order = std::mem::take(&mut self.order);
         for r in (0..self.ends.len() as u32).rev() {
             if self.forest[r as usize] || self.slots[r as usize].apparent != NONE {
                 continue;
@@ -1259,8 +1296,7 @@ impl Workspace {
                 let (s, e) = (self.cob_start[r as usize] as usize, self.cob_fill[r as usize] as usize);
                 bulk.extend_from_slice(&self.cob[s..e]);
             } else {
-                self.cofacets(r, bulk);
-                sort_distinct(bulk, |k| k);
+                self.sorted_cofacets(r, bulk, &mut order);
             }
             let mut additions = 0u64;
             let pivot = loop {
@@ -1355,6 +1391,7 @@ impl Workspace {
         self.work = work;
         self.cof = scratch;
         self.heap = heap;
+        self.order = order;
     }
 
     /// The keys of the column that owns a pivot: an apparent edge's coboundary
@@ -1371,8 +1408,9 @@ impl Workspace {
                 let mut c = self.slots[hi as usize].cached;
                 if c.len == 0 {
                     scratch.clear();
-                    self.cofacets(hi, scratch);
-                    sort_distinct(scratch, |k| k);
+                    let mut order = std::mem::take(&mut self.order);
+                    self.sorted_cofacets(hi, scratch, &mut order);
+                    self.order = order;
                     let from = self.cache.len();
                     if from + scratch.len() > u32::MAX as usize {
                         // Beyond what a slot can address: not cached.
@@ -1651,6 +1689,14 @@ fn sort_distinct<T: Copy, K: Ord + Copy>(v: &mut [T], key: impl Fn(T) -> K) {
         out[rank % MAX] = t;
     }
     v.copy_from_slice(&out[..v.len()]);
+}
+
+/// Whether [`avx2`] can run here.
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return avx2::available();
+    #[cfg(not(target_arch = "x86_64"))]
+    false
 }
 
 /// Triangle key: latest edge rank in the high half, second-latest in the low half.
@@ -2137,7 +2183,8 @@ mod tests {
     fn every_vertex_order_and_column_representation_gives_the_same_pairs() {
         use crate::generate::WeightKind;
         let keep = PersistenceOptions { keep_zero_length: true };
-        // (relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes)
+        // (relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes); the
+        // last path also without the AVX2 enumeration.
         let paths = [
             (usize::MAX, HEAP_SWITCH_LEN, 0, 0),
             (0, HEAP_SWITCH_LEN, 0, 0),
@@ -2150,6 +2197,7 @@ mod tests {
             (0, 0, 0, usize::MAX),
             (usize::MAX, HEAP_SWITCH_LEN, usize::MAX, usize::MAX),
             (0, usize::MAX, usize::MAX, usize::MAX),
+            (usize::MAX, HEAP_SWITCH_LEN, 0, 0),
         ];
         for (n, degree, kind, seed) in [
             (250, 28.0, WeightKind::Uniform, 1),
@@ -2158,8 +2206,11 @@ mod tests {
         ] {
             let g = geometric(n, degree, kind, seed);
             let mut results = Vec::new();
-            for (relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes) in paths {
-                let tuning = Tuning { relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes };
+            for (k, (relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes)) in
+                paths.into_iter().enumerate()
+            {
+                let simd = k + 1 < paths.len();
+                let tuning = Tuning { relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes, simd };
                 let mut ws = Workspace { tuning, ..Workspace::default() };
                 let d = ws.compute(g.as_ref(), &keep).unwrap();
                 // The workspace, reused, gives the same again.
@@ -2175,6 +2226,38 @@ mod tests {
             assert!(pruned.merged_entries < full.merged_entries, "{full:?} {pruned:?}");
             // Coboundaries written out by the bit-row pass (n <= 256): the same additions.
             assert_eq!(results[9].stats.column_additions, full.column_additions);
+        }
+    }
+
+    #[test]
+    fn the_avx2_enumeration_gives_the_scalar_coboundaries() {
+        if !simd_available() {
+            eprintln!("no AVX2 on this processor: nothing to compare");
+            return;
+        }
+        // Mean degree 28, the benchmarks' (coboundaries of some 16 keys), and 90, whose
+        // rows of about 90 neighbours and coboundaries beyond 64 keys take the long sort.
+        for (n, degree, seed) in [(3000, 28.0, 5), (1500, 90.0, 6)] {
+            let g = geometric(n, degree, crate::generate::WeightKind::Uniform, seed);
+            let mut ws = Workspace::new();
+            ws.compute(g.as_ref(), &PersistenceOptions::default()).unwrap();
+            assert_eq!(ws.words, 0);
+            let (mut scalar, mut simd, mut order) = (Vec::new(), Vec::new(), Vec::new());
+            let mut longest = 0;
+            for r in 0..ws.ends.len() as u32 {
+                ws.avx2 = false;
+                scalar.clear();
+                ws.sorted_cofacets(r, &mut scalar, &mut order);
+                ws.avx2 = true;
+                // Appended after what the buffer holds already.
+                simd.clear();
+                simd.push(7);
+                ws.sorted_cofacets(r, &mut simd, &mut order);
+                assert_eq!(simd[0], 7);
+                assert_eq!(&simd[1..], &scalar[..], "edge of rank {r}, n = {n}");
+                longest = longest.max(scalar.len());
+            }
+            assert!(longest > if degree > 50.0 { 64 } else { 8 }, "longest coboundary {longest}");
         }
     }
 
