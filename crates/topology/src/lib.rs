@@ -64,7 +64,7 @@
 //!   marked), and then the triangles propose in one loop per u, the latest edge and
 //!   middle rank picked without a branch (with uniform weights the order of the three
 //!   ranks is as good as random). Mispredicted loop exits are what this pass pays for
-//!   most. Timings of the previous stop's steps, each against the build before, builds
+//!   most. Timings of the steps of two stops ago, each against the build before, builds
 //!   alternated, minima: the inner loop over zipped slices, fewer bounds checks (N =
 //!   20,000 pass 22.4 → 21.5 and 22.3 → 20.1 ms smooth, 25.6 → 24.6 and 24.7 → 22.1
 //!   uniform; N = 100,000 smooth 114 → 107); the candidates compacted row by row and the
@@ -161,25 +161,26 @@
 //!   pair not yet cancelled, and with one sorted vector it was 11 and 57). In graphs
 //!   above 1,024 nodes the coboundary of an apparent edge is enumerated from the
 //!   adjacency rows (a branch-free merge: a key is written at every step and kept where
-//!   the rows meet) the first time it is added and then cached, sorted (at N = 100,000
-//!   with uniform weights 685,000 apparent additions touch 421,000 edges). The reduced
-//!   columns of the other pivots (1.4 to 9.7 % of the edges of the benchmark graphs above
-//!   1,024 nodes: 3,918 of 279,899 at N = 20,000 smooth, 27,129 uniform) are stored
-//!   sorted, instead of Ripser's reduction-matrix columns, so adding one is a copy. A
-//!   pivot lookup reads one 32-byte slot per latest edge (its apparent partner, its first
-//!   stored pivot, the edge's ends and its cached coboundary, so enumerating that
-//!   coboundary costs no further miss), a hash map only for further pivots with the same
-//!   latest edge. During each merge the slot of the next pivot is prefetched; in graphs
-//!   above 1,024 nodes that pivot is found by a walk of at most 8 keys over the heads of
-//!   the working and the added column, since the smaller of their second keys, the guess
-//!   that small graphs keep, is the next pivot in only 24 % of the additions with smooth
-//!   weights at N = 20,000 and 100,000 (63 % with uniform): the reduction, in one
-//!   process, N = 100,000 smooth 212.8 → 199.5 and 201.2 → 187.7 ms, uniform 1,336 →
-//!   1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7, uniform 234 → 229 and 196 →
-//!   191; at N = 1,000 uniform the walk cost more (2.09 → 2.27). The bars are made once
-//!   the reduction is done, the weight, input id and ends of each pivot's edges fetched 8
-//!   columns ahead rather than read at random as each column finished (N = 100,000
-//!   smooth reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms, builds alternated).
+//!   the rows meet; with AVX2 an intersection of eight with eight, below) the first time
+//!   it is added and then cached, sorted (at N = 100,000 with uniform weights 685,000
+//!   apparent additions touch 421,000 edges). The reduced columns of the other pivots
+//!   (1.4 to 9.7 % of the edges of the benchmark graphs above 1,024 nodes: 3,918 of
+//!   279,899 at N = 20,000 smooth, 27,129 uniform) are stored sorted, instead of Ripser's
+//!   reduction-matrix columns, so adding one is a copy. A pivot lookup reads one 32-byte
+//!   slot per latest edge (its apparent partner, its first stored pivot, the edge's ends
+//!   and its cached coboundary, so enumerating that coboundary costs no further miss), a
+//!   hash map only for further pivots with the same latest edge. During each merge the
+//!   slot of the next pivot is prefetched; in graphs above 1,024 nodes that pivot is
+//!   found by a walk of at most 8 keys over the heads of the working and the added
+//!   column, since the smaller of their second keys, the guess that small graphs keep, is
+//!   the next pivot in only 24 % of the additions with smooth weights at N = 20,000 and
+//!   100,000 (63 % with uniform): the reduction, in one process, N = 100,000 smooth 212.8
+//!   → 199.5 and 201.2 → 187.7 ms, uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6
+//!   and 32.2 → 30.7, uniform 234 → 229 and 196 → 191; at N = 1,000 uniform the walk cost
+//!   more (2.09 → 2.27). The bars are made once the reduction is done, the weight, input
+//!   id and ends of each pivot's edges fetched 8 columns ahead rather than read at random
+//!   as each column finished (N = 100,000 smooth reduction 209.9, 219.0, 212.9 → 205.2,
+//!   206.9, 201.1 ms, builds alternated).
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120; since the component test only the kept ones, most often one) and
 //!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up
@@ -192,6 +193,29 @@
 //!   mid-sized graphs sorts its kept 12-byte lower triangles with the standard sort:
 //!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86
 //!   with the keys copied out first).
+//! * **AVX2 coboundary enumeration** (x86-64 processors that have AVX2 and POPCNT,
+//!   detected at run time, so one binary still runs on every x86-64): in graphs above
+//!   1,024 nodes the coboundary of an apparent edge is the intersection of its ends'
+//!   rows, eight neighbours of one row against eight of the other per step (the second
+//!   block in eight lane rotations, which carry the partner arc's rank along), the keys
+//!   of the common neighbours computed eight at a time and compacted through a table, and
+//!   a 32-bit order key per triangle (its middle rank if its latest edge is the column's
+//!   own, else its latest edge: distinct, and in the keys' order) lets the sort count the
+//!   keys below each one eight per compare. The rows get eight entries of padding so that
+//!   a step may load past a row's end (those lanes are masked). Both enumerations give
+//!   the same keys (a unit test compares them on every edge of two graphs). On the 42,341
+//!   coboundaries that the reduction at N = 20,000 smooth enumerates, taken in the
+//!   reduction's order (a scratch benchmark, minima of 20 passes): enumeration and sort
+//!   406.5 → 304.2 ns per coboundary, the enumeration alone 300.3 → 216.4, and with
+//!   uniform weights (126,689 of them) 407.3 → 258.0; what is left is mostly waiting for
+//!   the rows (in a profile a third of the function's samples sit on the instructions
+//!   right after their first loads). The builds alternated four times, minima: N = 20,000
+//!   smooth reduction 30.1 → 24.6 ms (total 60.4 → 54.3), uniform 188.6 → 160.2 (218.0 →
+//!   187.5); twice at N = 100,000: smooth 175.1 → 157.9 (381.2 → 368.6), uniform 1,185 →
+//!   1,136 (1,399 → 1,352). With it a build for this processor's whole instruction set
+//!   (`-C target-cpu=x86-64-v3`) gains little or nothing (N = 20,000 totals 51.7 → 50.5
+//!   ms smooth, 187.8 → 189.7 uniform; N = 1,000 1.99 → 2.02 and 4.63 → 4.79, builds
+//!   alternated four times).
 //! * **Huge pages for the large buffers** (Linux): a workspace buffer of 4 MiB or more
 //!   that has to grow is allocated afresh and advised (`madvise`, `MADV_HUGEPAGE`) to use
 //!   2 MiB transparent huge pages before any of its pages is touched. The sort, the
@@ -257,32 +281,34 @@
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
 //! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
-//! 7bc8f6f). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
-//! smooth took 3.22 and 2.88 ms in these runs, 3.49 and 2.75 at the previous stop; at N =
-//! 100,000 smooth 3.95 and 3.28 s); whether a slow period slows ours and the references
-//! alike cannot be told, so the ratios, taken within one run, are what compare across
-//! stops. The kernel's transparent huge pages are set to `madvise` here: ours asks for
-//! them for its large buffers (design note), the references' compiled code asks for none.
-//! A third run with the setting at `always`, so that every process got huge pages, left
-//! the picture as it was (ratios N = 120 14.33× smooth and 11.49× uniform, N = 1,000
-//! 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at
-//! N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms, within the range of the two
-//! runs above).
+//! 9a43684). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
+//! smooth took 2.69 and 3.12 ms in these runs, 3.22 and 2.88 at the previous stop; at N =
+//! 100,000 smooth 2.77 and 3.82 s, against 3.95 and 3.28); whether a slow period slows
+//! ours and the references alike cannot be told, so the ratios, taken within one run, are
+//! what compare across stops. The kernel's transparent huge pages are set to `madvise`
+//! here: ours asks for them for its large buffers (design note), the references' compiled
+//! code asks for none. At the previous stop a third run with the setting at `always`, so
+//! that every process got huge pages, left the picture as it was (ratios N = 120 14.33×
+//! smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N =
+//! 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth
+//! 3,427 ms, within the range of that stop's two runs). On x86-64 processors without
+//! AVX2 the coboundaries are enumerated by the scalar merge (design note), and the
+//! reduction above 1,024 nodes is slower by what that bullet gives.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.22 / 0.20 | 3.2 / 2.9 | 4.5 / 4.3 | 4.0 / 3.6 | **14.36× / 14.47×** | 0.40 / 0.37 | 10.5 / 10.0 | 14.5 / 13.7 | 4.6 / 4.3 | **11.54× / 11.71×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 2.4 / 2.1 | 24.4 / 22.5 | 35.1 / 32.5 | 46.6 / 43.6 | **10.22× / 10.68×** | 5.5 / 5.4 | 137 / 129 | 207 / 195 | 53.2 / 52.0 | 9.68× / 9.61× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 72 / 62 | 536 / 462 | 840 / 791 | 2,599 / 2,428 | 7.45× / 7.45× | 264 / 228 | 2,298 / 2,059 | 3,287 / 2,853 | 3,261 / 2,751 | 8.70× / 9.03× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 390 / 362 | 3,949 / 3,284 | 6,158 / 4,801 | 18,975 / 15,730 | **10.13×** / 9.07× | 1,452 / 1,292 | 12,101 / 11,048 | 17,723 / 15,642 | 20,926 / 17,215 | 8.33× / 8.55× |
+//! | 120 | 1,617 | 8,221 | 0.20 / 0.21 | 2.7 / 3.1 | 4.0 / 4.3 | 3.5 / 3.8 | **13.38× / 14.65×** | 0.36 / 0.39 | 9.1 / 10.0 | 13.0 / 13.8 | 4.1 / 4.4 | **11.28× / 11.16×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 2.0 / 2.2 | 18.6 / 20.6 | 30.5 / 32.5 | 36.2 / 39.4 | 9.28× / 9.43× | 4.8 / 4.9 | 122 / 131 | 185 / 201 | 43.3 / 48.9 | 9.02× / 9.91× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 52 / 62 | 411 / 501 | 709 / 867 | 1,960 / 2,477 | 7.91× / 8.09× | 186 / 228 | 1,882 / 2,114 | 2,702 / 2,992 | 2,299 / 2,742 | **10.12×** / 9.28× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 338 / 352 | 2,768 / 3,820 | 4,356 / 6,442 | 14,833 / 17,128 | 8.19× / **10.85×** | 1,232 / 1,358 | 10,863 / 12,961 | 15,194 / 17,883 | 17,321 / 19,949 | 8.82× / 9.55× |
 //!
-//! **The 10× target is met at N = 120, both kinds, and at N = 1,000 smooth, in both
-//! runs** (N = 120 smooth 14.36× and 14.47× of giotto-ph, uniform 11.54× and 11.71× of
-//! GUDHI; N = 1,000 smooth 10.22× and 10.68× of giotto-ph), and at N = 100,000 smooth in
-//! one (10.13×; 9.07× in the other), nowhere else: N = 1,000 uniform reaches 9.68× and
-//! 9.61× (GUDHI), N = 100,000 uniform 8.33× and 8.55×, N = 20,000 uniform 8.70× and
-//! 9.03×, and N = 20,000 smooth, the furthest cell, 7.45× in both runs. The study's size
-//! takes 0.20–0.40 ms per diagram. Every diagram matched: GUDHI's exactly
+//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 13.38× and
+//! 14.65× of giotto-ph, uniform 11.28× and 11.16× of GUDHI), at N = 20,000 uniform in one
+//! (10.12×; 9.28× in the other) and at N = 100,000 smooth in one (10.85×; 8.19×), nowhere
+//! else: N = 1,000 reaches 9.28× and 9.43× smooth (giotto-ph), 9.02× and 9.91× uniform
+//! (GUDHI), N = 100,000 uniform 8.82× and 9.55×, and N = 20,000 smooth, the furthest
+//! cell, 7.91× and 8.09×. The study's size
+//! takes 0.20–0.39 ms per diagram. Every diagram matched: GUDHI's exactly
 //! (largest difference 0 in every dimension, essential and finite bars apart, in all 40
 //! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
 //! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
@@ -290,19 +316,20 @@
 //! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
 //! unit test that forces each path checks every tuning against the others).
 //!
-//! Against the previous stop's table (the same script, its runs 2 / 3): N = 120 17.31× /
-//! 13.40× smooth and 11.56× / 11.17× uniform, N = 1,000 8.93× / 9.27× and 9.64× /
-//! 8.87×, N = 20,000 7.55× / 7.33× and 7.49× / 8.06×, N = 100,000 8.89× / 10.62× and
-//! 8.27× / 9.11×. This stop's two changes (their own timings are in the design note):
-//! huge pages for the large buffers, which took 5–6 % off the totals at N = 100,000 and
-//! 1–2 % at N = 20,000, and a prefetch in the rank-order pass of mid-sized graphs (N =
-//! 1,000 pass 3–5 % faster). Two cells moved by more than that explains, and mostly
-//! because the references were slower in these runs: N = 1,000 smooth crossed 10× in
-//! both (8.93× / 9.27× → 10.22× / 10.68×; giotto-ph 22.5–24.4 ms against 19.4–22.0, ours
-//! 2.1–2.4 against 2.1–2.5) and N = 20,000 uniform rose to 8.70× / 9.03× (giotto-ph
-//! 2,059–2,298 ms against 1,918–1,977). N = 20,000 smooth stayed where it was.
+//! Against the previous stop's table (the same script, its runs 1 / 2): N = 120 14.36× /
+//! 14.47× smooth and 11.54× / 11.71× uniform, N = 1,000 10.22× / 10.68× and 9.68× /
+//! 9.61×, N = 20,000 7.45× / 7.45× and 8.70× / 9.03×, N = 100,000 10.13× / 9.07× and
+//! 8.33× / 8.55×. This stop's change, the AVX2 enumeration of coboundaries (design note),
+//! acts only above 1,024 nodes: ours fell there from 62–72 to 52–62 ms at N = 20,000
+//! smooth, from 228–264 to 186–228 uniform, and from 1,292–1,452 to 1,232–1,358 at N =
+//! 100,000 uniform; giotto-ph was faster in run 1 than in any run of the previous stop
+//! (N = 20,000 smooth 411 ms against 462–536), so the ratios rose by less than our times
+//! fell. At N ≤ 1,000, where the code is the previous stop's, the ratios fell with faster
+//! references: N = 1,000 smooth 10.22× / 10.68× → 9.28× / 9.43× (giotto-ph 18.6–20.6 ms
+//! against 22.5–24.4; ours 2.0–2.2 against 2.1–2.4), so the 10× of the previous stop
+//! there rested on slower references.
 //!
-//! Five stops ago the references were timed on one call each run (a first call) and
+//! Six stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -311,16 +338,16 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 10 at 20,000, 3 at 100,000, right after run 2 of the table): N = 120
-//! smooth load 0.056 ms, H0 0.007, the rank-order pass 0.111, the reduction 0.031, total
-//! 0.205 (uniform: pass 0.128, reduction 0.178, total 0.369); N = 1,000 smooth load 0.44,
-//! pass 1.38, reduction 0.21, total 2.09 (uniform: pass 2.18, reduction 2.10, total
-//! 4.77); N = 20,000 smooth load 13.0, triangle pass 15.2, reduction 29.6, total 59.5
-//! (uniform pass 14.3, reduction 187, total 216); N = 100,000 smooth load 103, pass 81,
-//! reduction 162, total 356 (uniform reduction 1,101, total 1,294). The rank-order pass
+//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, run after the two table runs): N = 120
+//! smooth load 0.052 ms, H0 0.007, the rank-order pass 0.099, the reduction 0.027, total
+//! 0.185 (uniform: pass 0.119, reduction 0.164, total 0.342); N = 1,000 smooth load 0.42,
+//! pass 1.31, reduction 0.20, total 1.98 (uniform: pass 2.10, reduction 2.06, total
+//! 4.63); N = 20,000 smooth load 12.7, triangle pass 14.5, reduction 25.1, total 53.8
+//! (uniform pass 14.5, reduction 167, total 196); N = 100,000 smooth load 101, pass 79,
+//! reduction 139, total 328 (uniform reduction 1,000, total 1,192). The rank-order pass
 //! is the largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N =
-//! 120 uniform and above 1,024 nodes (half of the total at N = 20,000 smooth); at N =
-//! 100,000 the load (sort, gather, vertex order and rows) is more than a quarter of the
+//! 120 uniform and above 1,024 nodes (47 % of the total at N = 20,000 smooth); at N =
+//! 100,000 the load (sort, gather, vertex order and rows) is almost a third of the
 //! smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
@@ -337,10 +364,10 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up two stops ago after timing them again on both
-//! kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
+//! rank from the mark (−2 %), both taken up three stops ago after timing them again on
+//! both kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
 //! candidates, above); merges into uncleared spare capacity (alike); prefetching the
-//! weights gathered into rank order (−5 % of the load at N = 100,000 only; taken up two
+//! weights gathered into rank order (−5 % of the load at N = 100,000 only; taken up three
 //! stops ago, with all three columns and then packed records, above); 8-bit digits for
 //! the large edge sort (no faster); in the rank-order pass, leaving the lower triangles
 //! unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed 8-byte keys instead
@@ -355,18 +382,18 @@
 //! gathered into rank order (load at N = 100,000 smooth 306 → 323 ms, N = 20,000 30.2 →
 //! 35.7); bit rows and the n² rank table up to 1,024 nodes (4 MiB at N = 1,000, not
 //! cleared between graphs; N = 1,000 pass 3.90 → 6.60 ms smooth, 3.15 → 4.65 uniform; N =
-//! 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). Four stops ago, with the 256-key heap
+//! 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). Five stops ago, with the 256-key heap
 //! switch: a mark array in the coboundary enumeration again (N = 20,000 smooth reduction
 //! 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free triangle pass with a sentinel arc
 //! again, its arrays as slices (N = 20,000 smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms;
-//! used since two stops ago, and replaced in the previous one); a one-ended merge below
+//! used since three stops ago, and replaced two stops ago); a one-ended merge below
 //! 64 keys (N = 120 uniform reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and
 //! galloping only from 64 keys (uniform 0.271 → 0.277); the bit-row pass on slices
 //! instead of vectors (totals 0.511 → 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask
 //! of the radix heap's occupied buckets instead of a scan for the first one (N = 20,000
 //! uniform reduction 283–301 → 296–328 ms in five alternations of two variants); with the
 //! 4,096-key switch, galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform
-//! reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). Three stops ago, the
+//! reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). Four stops ago, the
 //! component test of the bit-row pass in the rank-order pass of larger graphs, on the
 //! sorted lower triangles (apices joined when the bit row of the edges before h says so):
 //! at N = 1,000 it merges fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636),
@@ -395,11 +422,11 @@
 //! heap switch at 1,024 keys (slower then; with the current merges 1,024 and 4,096 both
 //! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns'
 //! rows; draining the heap by repeated pops; a branch-free latest-edge select in the
-//! triangle pass (taken up in the previous stop, with the candidates compacted first,
-//! above); merges only, no heap (all slower or no gain). Two stops ago, for graphs above
-//! 1,024 nodes: writing each edge's upper-arc position while the rows are built, so that
-//! the slots could read the proposals in rank order (N = 100,000 pass 141.7, 131.9, 147.7
-//! → 132.3, 131.9, 130.7 ms smooth, but the load 159, 134, 145 → 174, 178, 170: the
+//! triangle pass (taken up two stops ago, with the candidates compacted first,
+//! above); merges only, no heap (all slower or no gain). Three stops ago, for graphs
+//! above 1,024 nodes: writing each edge's upper-arc position while the rows are built, so
+//! that the slots could read the proposals in rank order (N = 100,000 pass 141.7, 131.9,
+//! 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159, 134, 145 → 174, 178, 170: the
 //! position array is a random write of its own; the array by rank, above, needs none);
 //! the mark as a 4-byte rank and row offset instead of 8 bytes (N = 100,000 smooth pass
 //! 115.5 → 126.9 ms, N = 20,000 21.5 → 24.0, in one process); the coboundary merge
@@ -414,7 +441,7 @@
 //! a 16-byte slot (the ends and the first stored pivot moved out) may gain about half
 //! that.
 //!
-//! The previous stop (builds alternated, or code paths switched in one process, minima):
+//! Two stops ago (builds alternated, or code paths switched in one process, minima):
 //! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
 //! a bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
 //! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
@@ -441,50 +468,73 @@
 //! ms); in the rank-order pass, moving the apices not joined to the partner's to the
 //! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
 //!
-//! This stop (the same methods): in the coboundary enumeration, the merge of the two rows
-//! from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 → 29.2 ms,
-//! uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26 → 28.23,
-//! 170.07 → 170.10). A second call of the enumeration at each first addition, its rows
-//! then in cache, cost 174 ns a call at N = 20,000 smooth (+6.3 ms over 36,225 calls; 135
-//! ns uniform), about what the whole call costs: the merge of two rows of some 28 arcs is
-//! bound by its own steps, not by memory; a second sort of the keys cost about 90 ns a
-//! call. A temporary timer per column at N = 20,000 smooth found no class of columns that
-//! dominates: the 49 essential columns took 8,352 additions and 17 % of the reduction,
-//! the 42 with more than 100 additions 12 %, the 670 with 11–100 additions 40 %, the
-//! 3,158 with 1–10 26 %, the 2,197 emergent pairs 5 %: an addition costs 0.8–1.1 µs
-//! wherever it is. Also tried: in the triangle pass, prefetching the rows of the next
-//! node's upper neighbours (pass 14.3 → 14.5 ms smooth, 14.8 → 15.1 uniform); in the
-//! rank-order pass, scanning the shorter of the two row prefixes and marking the longer,
-//! picked without a branch (N = 1,000 pass 1.302 → 1.308 ms, 2.072 → 2.084), and the
-//! positive test without branches, every apex tested against every other (1.317 → 2.159,
-//! 2.078 → 2.529) or only the test against the earlier apices (1.342 → 1.356, 2.173 →
-//! 2.255); huge pages also for the buffers of 1–4 MiB (given 2 MiB of slack so that they
-//! hold whole huge pages) and the cached and stored columns copied afresh when they grow
-//! (builds alternated: N = 20,000 smooth 55.2 → 54.8 ms, uniform 200.6 → 195.7, but N =
-//! 100,000 smooth 338.0 → 352.2, uniform 1,228 → 1,187); room for the bars reserved
-//! before H0 and H1 (alike); 11-bit digits for the edge sort from 4,096 edges instead of
-//! 65,536 (N = 1,000 load 0.418 → 0.411 ms, 0.4 % of the total); merges that keep their
-//! output's length from call to call, so that only growth is zeroed (alike, as the
-//! uncleared spare capacity before); the recent list merged into the bulk at an eighth or
-//! a half of its length instead of a quarter (N = 1,000 uniform reduction 2.23 → 2.33 and
-//! 2.23 → 2.21 ms). A build for this processor (`-C target-cpu=native`: AVX2, BMI,
-//! POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform and within
-//! 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since such
-//! binaries no longer run on every x86-64.
+//! The previous stop (the same methods): in the coboundary enumeration, the merge of the
+//! two rows from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 →
+//! 29.2 ms, uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26
+//! → 28.23, 170.07 → 170.10). A second call of the enumeration at each first addition,
+//! its rows then in cache, cost 174 ns a call at N = 20,000 smooth (+6.3 ms over 36,225
+//! calls; 135 ns uniform), about what the whole call costs: the merge of two rows of some
+//! 28 arcs is bound by its own steps, not by memory; a second sort of the keys cost about
+//! 90 ns a call. A temporary timer per column at N = 20,000 smooth found no class of
+//! columns that dominates: the 49 essential columns took 8,352 additions and 17 % of the
+//! reduction, the 42 with more than 100 additions 12 %, the 670 with 11–100 additions
+//! 40 %, the 3,158 with 1–10 26 %, the 2,197 emergent pairs 5 %: an addition costs
+//! 0.8–1.1 µs wherever it is. Also tried: in the triangle pass, prefetching the rows of
+//! the next node's upper neighbours (pass 14.3 → 14.5 ms smooth, 14.8 → 15.1 uniform); in
+//! the rank-order pass, scanning the shorter of the two row prefixes and marking the
+//! longer, picked without a branch (N = 1,000 pass 1.302 → 1.308 ms, 2.072 → 2.084), and
+//! the positive test without branches, every apex tested against every other (1.317 →
+//! 2.159, 2.078 → 2.529) or only the test against the earlier apices (1.342 → 1.356,
+//! 2.173 → 2.255); huge pages also for the buffers of 1–4 MiB (given 2 MiB of slack so
+//! that they hold whole huge pages) and the cached and stored columns copied afresh when
+//! they grow (builds alternated: N = 20,000 smooth 55.2 → 54.8 ms, uniform 200.6 → 195.7,
+//! but N = 100,000 smooth 338.0 → 352.2, uniform 1,228 → 1,187); room for the bars
+//! reserved before H0 and H1 (alike); 11-bit digits for the edge sort from 4,096 edges
+//! instead of 65,536 (N = 1,000 load 0.418 → 0.411 ms, 0.4 % of the total); merges that
+//! keep their output's length from call to call, so that only growth is zeroed (alike, as
+//! the uncleared spare capacity before); the recent list merged into the bulk at an
+//! eighth or a half of its length instead of a quarter (N = 1,000 uniform reduction 2.23
+//! → 2.33 and 2.23 → 2.21 ms). A build for this processor (`-C target-cpu=native`: AVX2,
+//! BMI, POPCNT) gave N = 20,000 totals 62.3 → 58.6 ms smooth, 234.9 → 225.3 uniform and
+//! within 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
+//! such binaries no longer run on every x86-64.
 //!
-//! Next steps, not done: above 1,024 nodes the number of keys merged no longer limits the
-//! reduction (halving it, above, gained nothing), so a positive-triangle test would have
-//! to come almost free with the triangle pass. An addition there costs about a
-//! microsecond. In a profile at N = 20,000 smooth the enumeration of apparent edges'
-//! coboundaries held 16 % of the run's samples and the merges of the working column 11 %,
-//! of some 44 % in the reduction's functions, and a second sort per enumeration cost
-//! about a tenth of the reduction (above); the enumeration is a merge of two rows that no
-//! longer waits on memory, which a four-wide SIMD intersection of the rows might speed
-//! up. In a profile of the reduction at N = 20,000 smooth the first read of each pivot's
-//! slot holds a third of the reduction loop's own samples: the slot, prefetched one merge
-//! ahead, arrives late, so the next pivot would have to be known earlier. And Ripser's
-//! representation of the heap-finished columns (the added columns instead of the reduced
-//! one).
+//! This stop (the same methods): the AVX2 intersection in the triangle pass too, each
+//! arc's two upper rows intersected eight by eight and the latest edge and middle rank
+//! picked eight at a time (N = 20,000 pass, in one process, smooth 15.0 → 17.7 and 15.8 →
+//! 17.4 ms, uniform 14.6 → 17.7 and 15.9 → 18.4: short rows, many calls, and an exit per
+//! call); prefetching every line of both rows at the start of the AVX2 enumeration
+//! (reduction 22.76 → 22.62 and 23.08 → 22.93 ms smooth, 162.2 → 160.8 and 151.2 → 148.8
+//! uniform: within 2 %); not caching the enumerated coboundaries, since only 4,221 of the
+//! 40,446 apparent additions at N = 20,000 smooth add one a second time (smooth 21.88 →
+//! 21.73 and 22.98 → 22.43 ms, uniform 164.8 → 163.8 and 161.2 → 164.5, N = 100,000
+//! smooth 131.6 → 131.4). For the merges, 12.6 % of the samples at N = 20,000 smooth (per
+//! run 38,323 merges of 2,815,869 keys and 21,301 galloping ones of 1,001,129; with
+//! uniform weights 222,208 of 29,290,465 and 158,798 of 12,877,784), in a scratch
+//! benchmark on random lists (the shorter of 8–80 keys, the longer up to seven times
+//! that, a fifth of the keys in both, the data in cache): the committed merge 2.00 ns a
+//! key, a bitonic AVX2 merge of four keys with four (the next block picked without a
+//! branch, the pairs cancelled in a second pass) 2.52, and a scalar merge from both ends
+//! that keeps each input's next two keys in registers, so that no load sits in the chain
+//! of compares, 2.89 (shorter lists of 4–20 keys: 2.33, 2.82, 3.16; 30–300 keys: 1.82,
+//! 2.41, 2.74); galloping with inline copies instead of library calls, at ratios of 8–20,
+//! cost the same as the committed galloping (2.12 and 2.13 ns a key), where copying both
+//! lists whole costs 0.4.
+//!
+//! Next steps, not done: at N = 20,000 smooth, the furthest cell, the reduction is now 25
+//! of 54 ms, the triangle pass 14.5 and the load 12.7. In the reduction the AVX2
+//! enumeration mostly waits for the rows, and the merges of the working column (12.6 % of
+//! the run's samples) cost about 2 ns a key however they were done this stop, against 0.4
+//! for a copy, so a cheaper addition has to move fewer keys: the recent list is rebuilt
+//! at every addition, and Ripser's representation of reduced columns (the added columns,
+//! not their sum) would avoid storing and re-merging long ones. Dropping positive
+//! triangles from the enumerated coboundaries cut the keys merged by half or more but
+//! cost more in the enumeration than the merges saved (above), so such a test would have
+//! to come almost free with the triangle pass. In an earlier stop's profile of the
+//! reduction at N = 20,000 smooth the first read of each pivot's slot holds a third of
+//! the reduction loop's own samples: the slot, prefetched one merge ahead, arrives late,
+//! so the next pivot would have to be known earlier. For graphs of at most 1,024 nodes
+//! the rank-order pass is the largest step (1.31 of 1.98 ms at N = 1,000 smooth).
 //!
 //! # Crates
 //!

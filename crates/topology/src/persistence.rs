@@ -67,9 +67,11 @@
 //!    radix heap instead (an addition then costs the added column's length, not the
 //!    working column's). In graphs without written-out coboundaries an apparent edge's
 //!    coboundary is enumerated from the adjacency rows (a branch-free merge of its ends'
-//!    rows) the first time it is added, then cached, sorted; the reduced columns of the
-//!    other pivots (a few per cent of the edges) are kept, sorted, so adding one is a
-//!    copy rather than a re-enumeration of a whole reduction-matrix column.
+//!    rows, or on x86-64 processors with AVX2, detected at run time, an intersection of
+//!    eight neighbours with eight per step) the first time it is added, then cached,
+//!    sorted; the reduced columns of the other pivots (a few per cent of the edges) are
+//!    kept, sorted, so adding one is a copy rather than a re-enumeration of a whole
+//!    reduction-matrix column.
 //!
 //! The workspace keeps its buffers from one graph to the next. On Linux those of 4 MiB or
 //! more are allocated afresh when they have to grow and advised to use transparent huge

@@ -1,5 +1,5 @@
-//! The coboundary of an edge from the adjacency rows with AVX2, for x86-64 processors that
-//! have it (detected at run time, so one binary still runs on every x86-64).
+//! The coboundary of an edge from the adjacency rows with AVX2, for x86-64 processors
+//! that have it (detected at run time, so one binary still runs on every x86-64).
 //!
 //! The scalar path merges the two rows one neighbour at a time; here eight neighbours of
 //! one row are compared with eight of the other in one step (the second block in eight
