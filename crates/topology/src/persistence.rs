@@ -828,6 +828,11 @@ impl Workspace {
                 if hits.len() < room {
                     hits.resize(room, (0, 0, 0));
                 }
+                // A slice: written through the `&mut Vec`, every step reloaded its address
+                // and length (N = 20,000 pass, builds alternated four times, twice: smooth
+                // 13.34 -> 12.80 and 13.29 -> 12.92 ms, uniform 13.29 -> 12.89 and 13.31 ->
+                // 12.90).
+                let hits = &mut hits[..];
                 let mut k = 0;
                 for a in fu..eu {
                     let v = nbr[a] as usize;
