@@ -1940,6 +1940,15 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
     // is at most what was read there, so the ends cannot meet.
     let total = a.len() + b.len();
     out.resize(total, 0);
+    let kept = merge_both_ends(a, b, out);
+    out.truncate(kept);
+}
+
+/// The merge of [`merge_mod2`] into `out` (of the inputs' total length) from both ends;
+/// returns the number of keys kept, at the front. On slices: written through the `&mut
+/// Vec`, every step reloaded the vector's address and length.
+fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [u64]) -> usize {
+    let total = out.len();
     let (mut i, mut j, mut k) = (0, 0, 0);
     let (mut ia, mut jb, mut kb) = (a.len(), b.len(), total);
     while i + 2 <= ia && j + 2 <= jb {
@@ -1967,7 +1976,7 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
         k += rest.len();
     }
     out.copy_within(kb..total, k);
-    out.truncate(k + total - kb);
+    k + total - kb
 }
 
 /// The arcs of the undirected edges `ends` (in rank order) on `n` vertices, by source:
