@@ -640,13 +640,14 @@ impl Workspace {
         // order, as they lie in v's row).
         self.fill.clear();
         self.fill.extend_from_slice(&self.start[..n]);
+        let (fill, nbr, arank) = (&mut self.fill[..], &mut self.nbr[..], &mut self.arank[..]);
         for v in 0..n {
             for &p in &self.packed[self.start[v] as usize..self.start[v + 1] as usize] {
                 let x = (p >> 32) as usize;
-                let slot = self.fill[x] as usize;
-                self.fill[x] += 1;
-                self.nbr[slot] = v as u32;
-                self.arank[slot] = p as u32;
+                let slot = fill[x] as usize;
+                fill[x] += 1;
+                nbr[slot] = v as u32;
+                arank[slot] = p as u32;
             }
         }
         // `fwd[v]`: the first arc of row v to a larger label.
@@ -1515,6 +1516,8 @@ fn sort_ids(
     out.extend((0..len).map(|id| (coarse(id) as u64) << 32 | id as u64));
     counts.clear();
     counts.resize(buckets * passes, 0);
+    // Slices in the loops: written through a `&mut Vec`, every step reloads its address.
+    let counts = &mut counts[..];
     for &x in out.iter() {
         for p in 0..passes {
             counts[p * buckets + digit(x, p)] += 1;
@@ -1532,9 +1535,10 @@ fn sort_ids(
             *x = sum;
             sum += k;
         }
+        let to = &mut tmp[..];
         for &x in out.iter() {
             let d = digit(x, p);
-            tmp[c[d] as usize] = x;
+            to[c[d] as usize] = x;
             c[d] += 1;
         }
         std::mem::swap(out, tmp);
@@ -1987,6 +1991,8 @@ fn scatter_arcs(ends: &[[u32; 2]], n: usize, start: &mut Vec<u32>, fill: &mut Ve
     make_room(out, 2 * ends.len()).resize(2 * ends.len(), 0);
     fill.clear();
     fill.extend_from_slice(&start[..n]);
+    // Slices: written through a `&mut Vec`, every step reloads its address.
+    let (fill, out) = (&mut fill[..], &mut out[..]);
     for (r, &[a, b]) in ends.iter().enumerate() {
         for (src, tgt) in [(a, b), (b, a)] {
             let slot = fill[src as usize] as usize;
