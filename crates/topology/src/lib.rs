@@ -280,10 +280,10 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
-//! 9a43684). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
-//! smooth took 2.69 and 3.12 ms in these runs, 3.22 and 2.88 at the previous stop; at N =
-//! 100,000 smooth 2.77 and 3.82 s, against 3.95 and 3.28); whether a slow period slows
+//! runs, for two runs of the script in a row (runs 3 and 4 of this stop, with the code of
+//! b120ffa). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
+//! smooth took 2.97 and 2.85 ms in these runs, 3.22 and 2.88 at the previous stop; at N =
+//! 100,000 smooth 3.02 and 3.55 s, against 3.95 and 3.28); whether a slow period slows
 //! ours and the references alike cannot be told, so the ratios, taken within one run, are
 //! what compare across stops. The kernel's transparent huge pages are set to `madvise`
 //! here: ours asks for them for its large buffers (design note), the references' compiled
@@ -297,18 +297,18 @@
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.20 / 0.21 | 2.7 / 3.1 | 4.0 / 4.3 | 3.5 / 3.8 | **13.38× / 14.65×** | 0.36 / 0.39 | 9.1 / 10.0 | 13.0 / 13.8 | 4.1 / 4.4 | **11.28× / 11.16×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 2.0 / 2.2 | 18.6 / 20.6 | 30.5 / 32.5 | 36.2 / 39.4 | 9.28× / 9.43× | 4.8 / 4.9 | 122 / 131 | 185 / 201 | 43.3 / 48.9 | 9.02× / 9.91× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 52 / 62 | 411 / 501 | 709 / 867 | 1,960 / 2,477 | 7.91× / 8.09× | 186 / 228 | 1,882 / 2,114 | 2,702 / 2,992 | 2,299 / 2,742 | **10.12×** / 9.28× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 338 / 352 | 2,768 / 3,820 | 4,356 / 6,442 | 14,833 / 17,128 | 8.19× / **10.85×** | 1,232 / 1,358 | 10,863 / 12,961 | 15,194 / 17,883 | 17,321 / 19,949 | 8.82× / 9.55× |
+//! | 120 | 1,617 | 8,221 | 0.20 / 0.20 | 3.0 / 2.9 | 4.1 / 4.3 | 3.6 / 3.8 | **15.26× / 14.45×** | 0.36 / 0.36 | 10.7 / 9.8 | 14.0 / 13.7 | 4.4 / 4.3 | **12.40× / 12.00×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 2.2 / 2.1 | 21.8 / 20.8 | 32.5 / 32.1 | 40.3 / 40.2 | 9.76× / 9.93× | 5.1 / 5.2 | 133 / 130 | 211 / 197 | 50.9 / 48.1 | 9.97× / 9.31× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 60 / 54 | 522 / 478 | 827 / 803 | 2,178 / 2,268 | 8.70× / 8.86× | 214 / 210 | 2,151 / 2,039 | 3,047 / 2,843 | 2,677 / 2,618 | **10.05×** / 9.71× |
+//! | 100,000 | 1,400,711 | 7,665,490 | 332 / 316 | 3,019 / 3,548 | 4,718 / 5,568 | 15,476 / 15,539 | 9.09× / **11.23×** | 1,124 / 1,204 | 11,414 / 11,217 | 15,490 / 15,223 | 18,601 / 16,299 | **10.16×** / 9.32× |
 //!
-//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 13.38× and
-//! 14.65× of giotto-ph, uniform 11.28× and 11.16× of GUDHI), at N = 20,000 uniform in one
-//! (10.12×; 9.28× in the other) and at N = 100,000 smooth in one (10.85×; 8.19×), nowhere
-//! else: N = 1,000 reaches 9.28× and 9.43× smooth (giotto-ph), 9.02× and 9.91× uniform
-//! (GUDHI), N = 100,000 uniform 8.82× and 9.55×, and N = 20,000 smooth, the furthest
-//! cell, 7.91× and 8.09×. The study's size
-//! takes 0.20–0.39 ms per diagram. Every diagram matched: GUDHI's exactly
+//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 15.26× and
+//! 14.45× of giotto-ph, uniform 12.40× and 12.00× of GUDHI), and in one run of two at N =
+//! 20,000 uniform (10.05×; 9.71× in the other), N = 100,000 smooth (11.23×; 9.09×) and N
+//! = 100,000 uniform (10.16×; 9.32×); nowhere else: N = 1,000 reaches 9.76× and 9.93×
+//! smooth (giotto-ph), 9.97× and 9.31× uniform (GUDHI), and N = 20,000 smooth, the
+//! furthest cell, 8.70× and 8.86×. The study's size
+//! takes 0.20–0.36 ms per diagram. Every diagram matched: GUDHI's exactly
 //! (largest difference 0 in every dimension, essential and finite bars apart, in all 40
 //! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
 //! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
@@ -319,15 +319,20 @@
 //! Against the previous stop's table (the same script, its runs 1 / 2): N = 120 14.36× /
 //! 14.47× smooth and 11.54× / 11.71× uniform, N = 1,000 10.22× / 10.68× and 9.68× /
 //! 9.61×, N = 20,000 7.45× / 7.45× and 8.70× / 9.03×, N = 100,000 10.13× / 9.07× and
-//! 8.33× / 8.55×. This stop's change, the AVX2 enumeration of coboundaries (design note),
-//! acts only above 1,024 nodes: ours fell there from 62–72 to 52–62 ms at N = 20,000
-//! smooth, from 228–264 to 186–228 uniform, and from 1,292–1,452 to 1,232–1,358 at N =
-//! 100,000 uniform; giotto-ph was faster in run 1 than in any run of the previous stop
-//! (N = 20,000 smooth 411 ms against 462–536), so the ratios rose by less than our times
-//! fell. At N ≤ 1,000, where the code is the previous stop's, the ratios fell with faster
-//! references: N = 1,000 smooth 10.22× / 10.68× → 9.28× / 9.43× (giotto-ph 18.6–20.6 ms
-//! against 22.5–24.4; ours 2.0–2.2 against 2.1–2.4), so the 10× of the previous stop
-//! there rested on slower references.
+//! 8.33× / 8.55×. This stop's changes (their own timings are in the design note and the
+//! commits): the AVX2 enumeration of coboundaries, which acts only above 1,024 nodes (N =
+//! 20,000 totals 10 % and 14 % faster), and writes through slices instead of vectors in
+//! the triangle pass (3–4 % of it at N = 20,000), the plain merge (1.5–4 % of the
+//! reductions) and the load's sort and scatters (9–14 % of the load at N = 1,000). Ours
+//! went from 62–72 to 54–60 ms at N = 20,000 smooth, from 228–264 to 210–214 uniform, and
+//! from 1,292–1,452 to 1,124–1,204 at N = 100,000 uniform. At N = 1,000, where only the
+//! load and the merges changed, the ratios are within the runs' spread: smooth 10.22× /
+//! 10.68× → 9.76× / 9.93× (giotto-ph 20.8–21.8 ms against 22.5–24.4, ours 2.1–2.2 against
+//! 2.1–2.4), so the previous stop's 10× there rested on slower references. Two runs
+//! earlier this stop, with the AVX2 enumeration alone (9a43684), gave N = 120 13.38× /
+//! 14.65× smooth and 11.28× / 11.16× uniform, N = 1,000 9.28× / 9.43× and 9.02× / 9.91×,
+//! N = 20,000 7.91× / 8.09× and 10.12× / 9.28×, N = 100,000 8.19× / 10.85× and 8.82× /
+//! 9.55× (giotto-ph at N = 20,000 smooth 411 and 501 ms).
 //!
 //! Six stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
@@ -338,15 +343,15 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, run after the two table runs): N = 120
-//! smooth load 0.052 ms, H0 0.007, the rank-order pass 0.099, the reduction 0.027, total
-//! 0.185 (uniform: pass 0.119, reduction 0.164, total 0.342); N = 1,000 smooth load 0.42,
-//! pass 1.31, reduction 0.20, total 1.98 (uniform: pass 2.10, reduction 2.06, total
-//! 4.63); N = 20,000 smooth load 12.7, triangle pass 14.5, reduction 25.1, total 53.8
-//! (uniform pass 14.5, reduction 167, total 196); N = 100,000 smooth load 101, pass 79,
-//! reduction 139, total 328 (uniform reduction 1,000, total 1,192). The rank-order pass
-//! is the largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N =
-//! 120 uniform and above 1,024 nodes (47 % of the total at N = 20,000 smooth); at N =
+//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 4 of the table): N = 120
+//! smooth load 0.049 ms, H0 0.007, the rank-order pass 0.106, the reduction 0.029, total
+//! 0.192 (uniform: pass 0.122, reduction 0.169, total 0.348); N = 1,000 smooth load 0.37,
+//! pass 1.31, reduction 0.20, total 1.94 (uniform: pass 2.13, reduction 2.02, total
+//! 4.57); N = 20,000 smooth load 11.5, triangle pass 13.1, reduction 21.6, total 47.7
+//! (uniform pass 13.2, reduction 146, total 172); N = 100,000 smooth load 98, pass 74,
+//! reduction 134, total 315 (uniform reduction 886, total 1,057). The rank-order pass is
+//! the largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N =
+//! 120 uniform and above 1,024 nodes (45 % of the total at N = 20,000 smooth); at N =
 //! 100,000 the load (sort, gather, vertex order and rows) is almost a third of the
 //! smooth total.
 //!
@@ -519,22 +524,28 @@
 //! of compares, 2.89 (shorter lists of 4–20 keys: 2.33, 2.82, 3.16; 30–300 keys: 1.82,
 //! 2.41, 2.74); galloping with inline copies instead of library calls, at ratios of 8–20,
 //! cost the same as the committed galloping (2.12 and 2.13 ns a key), where copying both
-//! lists whole costs 0.4.
+//! lists whole costs 0.4. Of the same kind as the slices taken up this stop (above), and
+//! no faster: H0's union-find on slices (N = 20,000 H0 1.716 → 1.728 ms smooth, 1.607 →
+//! 1.517 uniform, builds alternated four times), the galloping merge writing into a
+//! slice sized up front (slower: N = 20,000 uniform reduction 152.5 → 165.8 ms, N =
+//! 1,000 uniform 2.000 → 2.065), and the rank-order pass's marks as one 8-byte word
+//! instead of two 4-byte ones (N = 1,000 pass 1.303 → 1.320 ms smooth, 2.096 → 2.091
+//! uniform).
 //!
-//! Next steps, not done: at N = 20,000 smooth, the furthest cell, the reduction is now 25
-//! of 54 ms, the triangle pass 14.5 and the load 12.7. In the reduction the AVX2
-//! enumeration mostly waits for the rows, and the merges of the working column (12.6 % of
-//! the run's samples) cost about 2 ns a key however they were done this stop, against 0.4
-//! for a copy, so a cheaper addition has to move fewer keys: the recent list is rebuilt
-//! at every addition, and Ripser's representation of reduced columns (the added columns,
-//! not their sum) would avoid storing and re-merging long ones. Dropping positive
-//! triangles from the enumerated coboundaries cut the keys merged by half or more but
-//! cost more in the enumeration than the merges saved (above), so such a test would have
-//! to come almost free with the triangle pass. In an earlier stop's profile of the
-//! reduction at N = 20,000 smooth the first read of each pivot's slot holds a third of
-//! the reduction loop's own samples: the slot, prefetched one merge ahead, arrives late,
-//! so the next pivot would have to be known earlier. For graphs of at most 1,024 nodes
-//! the rank-order pass is the largest step (1.31 of 1.98 ms at N = 1,000 smooth).
+//! Next steps, not done: at N = 20,000 smooth, the furthest cell, the reduction is now
+//! 21.6 of 47.7 ms, the triangle pass 13.1 and the load 11.5. In the reduction the AVX2
+//! enumeration mostly waits for the rows, and the merges of the working column (some 12 %
+//! of the run's samples) cost about 2 ns a key however they were done this stop,
+//! against 0.4 for a copy, so a cheaper addition has to move fewer keys: the recent list
+//! is rebuilt at every addition, and Ripser's representation of reduced columns (the
+//! added columns, not their sum) would avoid storing and re-merging long ones. Dropping
+//! positive triangles from the enumerated coboundaries cut the keys merged by half or
+//! more but cost more in the enumeration than the merges saved (above), so such a test
+//! would have to come almost free with the triangle pass. In an earlier stop's profile of
+//! the reduction at N = 20,000 smooth the first read of each pivot's slot holds a third
+//! of the reduction loop's own samples: the slot, prefetched one merge ahead, arrives
+//! late, so the next pivot would have to be known earlier. For graphs of at most 1,024
+//! nodes the rank-order pass is the largest step (1.31 of 1.94 ms at N = 1,000 smooth).
 //!
 //! # Crates
 //!
