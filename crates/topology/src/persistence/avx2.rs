@@ -7,7 +7,7 @@
 //! of the common neighbours computed eight at a time and compacted through a table. The
 //! coboundary also gets a 32-bit order key per triangle, which lets the sort rank eight
 //! keys per compare. Both give exactly the scalar path's keys (a unit test compares them
-//! on every edge of a graph).
+//! on every edge of two graphs).
 
 use std::arch::x86_64::*;
 
