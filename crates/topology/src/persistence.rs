@@ -86,7 +86,7 @@ use crate::error::{Error, Result};
 mod avx2;
 
 /// Entries past the last adjacency row, so that the AVX2 enumeration can load eight lanes
-/// from anywhere in a row.
+/// from anywhere in a row (it asserts that the rows have them).
 const ROW_PAD: usize = 8;
 
 /// Buffers from this size on are advised to use transparent huge pages.
@@ -1312,11 +1312,18 @@ impl Workspace {
                 let Some(owner) = self.owner(t) else { break Some(t) };
                 if work.len() > self.tuning.heap_switch_len {
                     let bulk = work.finish();
-                    break self.reduce_with_heap(bulk, &mut heap, &mut scratch, &mut additions, &mut d.stats);
+                    break self.reduce_with_heap(
+                        bulk,
+                        &mut heap,
+                        &mut scratch,
+                        &mut order,
+                        &mut additions,
+                        &mut d.stats,
+                    );
                 }
                 additions += 1;
                 let slots = self.slots.as_ptr();
-                let added = self.added_column(owner, &mut scratch, &mut d.stats);
+                let added = self.added_column(owner, &mut scratch, &mut order, &mut d.stats);
                 // Start fetching the next pivot's slot while the merge runs. In large graphs
                 // (slots far out of cache) it is found by a short walk over the heads of
                 // the column and the added one; the smaller of the second keys, the guess
@@ -1403,9 +1410,15 @@ impl Workspace {
     }
 
     /// The keys of the column that owns a pivot: an apparent edge's coboundary
-    /// (enumerated into `scratch` and sorted on its first addition, then cached) or a
-    /// stored reduced column.
-    fn added_column<'s>(&'s mut self, owner: Owner, scratch: &'s mut Vec<u64>, stats: &mut Stats) -> &'s [u64] {
+    /// (enumerated into `scratch` and sorted on its first addition, then cached; `order`
+    /// is the enumeration's scratch) or a stored reduced column.
+    fn added_column<'s>(
+        &'s mut self,
+        owner: Owner,
+        scratch: &'s mut Vec<u64>,
+        order: &mut Vec<u32>,
+        stats: &mut Stats,
+    ) -> &'s [u64] {
         let added = match owner {
             Owner::Apparent(hi) if self.cob_on => {
                 stats.apparent_additions += 1;
@@ -1416,9 +1429,7 @@ impl Workspace {
                 let mut c = self.slots[hi as usize].cached;
                 if c.len == 0 {
                     scratch.clear();
-                    let mut order = std::mem::take(&mut self.order);
-                    self.sorted_cofacets(hi, scratch, &mut order);
-                    self.order = order;
+                    self.sorted_cofacets(hi, scratch, order);
                     let from = self.cache.len();
                     if from + scratch.len() > u32::MAX as usize {
                         // Beyond what a slot can address: not cached.
@@ -1448,6 +1459,7 @@ impl Workspace {
         work: &mut Vec<u64>,
         heap: &mut RadixHeap,
         scratch: &mut Vec<u64>,
+        order: &mut Vec<u32>,
         additions: &mut u64,
         stats: &mut Stats,
     ) -> Option<u64> {
@@ -1471,7 +1483,7 @@ impl Workspace {
             *additions += 1;
             // The added column starts with t, which cancels the one left by pop_odd.
             let slots = self.slots.as_ptr();
-            let added = self.added_column(owner, scratch, stats);
+            let added = self.added_column(owner, scratch, order, stats);
             // Often the next pivot: start fetching its slot.
             if let Some(&x) = added.get(1) {
                 prefetch(slots.wrapping_add((x >> 32) as usize));
@@ -1937,20 +1949,19 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
         out.extend_from_slice(&long[i..]);
         return;
     }
-    // From both ends at once: the smallest remaining key goes to the front, the largest to
-    // the back, two independent chains of loads and compares instead of one (each step of
-    // a branch-free merge waits for the previous one's compare). While both inputs have two
-    // keys left the two ends cannot take the same key, and the output written at either end
-    // is at most what was read there, so the ends cannot meet.
-    let total = a.len() + b.len();
-    out.resize(total, 0);
+    out.resize(a.len() + b.len(), 0);
     let kept = merge_both_ends(a, b, out);
     out.truncate(kept);
 }
 
-/// The merge of [`merge_mod2`] into `out` (of the inputs' total length) from both ends;
-/// returns the number of keys kept, at the front. On slices: written through the `&mut
-/// Vec`, every step reloaded the vector's address and length.
+/// The merge of [`merge_mod2`] into `out` (of the inputs' total length); returns the number
+/// of keys kept, at the front. From both ends at once: the smallest remaining key goes to
+/// the front, the largest to the back, two independent chains of loads and compares
+/// instead of one (each step of a branch-free merge waits for the previous one's compare).
+/// While both inputs have two keys left the two ends cannot take the same key, and the
+/// output written at either end is at most what was read there, so the ends cannot meet.
+/// On slices: written through the `&mut Vec`, every step reloaded the vector's address and
+/// length.
 fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [u64]) -> usize {
     let total = out.len();
     let (mut i, mut j, mut k) = (0, 0, 0);

@@ -11,9 +11,11 @@
 
 use std::arch::x86_64::*;
 
-/// The readable entries a row slice needs past its end: a step loads eight lanes from
-/// anywhere in a row (the lanes past the row's end are masked).
-pub(super) const PAD: usize = 8;
+/// Lanes of a step: a step loads eight entries from anywhere in a row (the lanes past the
+/// row's end are masked), so a row needs that many readable entries past its end, which
+/// the rows' padding gives.
+const LANES: usize = 8;
+const _: () = assert!(super::ROW_PAD >= LANES);
 
 /// Whether this processor has the instructions used here.
 pub(super) fn available() -> bool {
@@ -50,7 +52,7 @@ const fn keep_tables() -> ([[u32; 8]; 16], [[u32; 4]; 16]) {
 /// Appends to `keys` the keys of the triangles on edge `r` whose other ends are the
 /// common neighbours of rows `a` and `b` (ranges of `nbr` and `rank`, each sorted by
 /// neighbour, without repeats), in neighbour order, and sets `order` to their 32-bit
-/// order keys (see [`sort_by_order`]). `nbr` and `rank` hold [`PAD`] entries past the
+/// order keys (see [`sort_by_order`]). `nbr` and `rank` hold [`LANES`] entries past the
 /// end of either row.
 #[target_feature(enable = "avx2,popcnt")]
 pub(super) fn cofacets(
@@ -63,10 +65,10 @@ pub(super) fn cofacets(
     order: &mut Vec<u32>,
 ) {
     assert!(a.start <= a.end && b.start <= b.end);
-    assert!(a.end.max(b.end) + PAD <= nbr.len().min(rank.len()), "rows need {PAD} entries of padding");
+    assert!(a.end.max(b.end) + LANES <= nbr.len().min(rank.len()), "rows need {LANES} entries of padding");
     // A step writes four keys at the count so far and four more at the count plus the
     // first half's matches, never past the final count plus four.
-    let room = a.len().min(b.len()) + PAD;
+    let room = a.len().min(b.len()) + LANES;
     let base = keys.len();
     keys.reserve(room);
     order.clear();
