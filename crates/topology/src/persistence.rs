@@ -107,6 +107,19 @@ const NONE: u32 = u32::MAX;
 /// 16,384 (250, 279) and merges only (251, 261) were slower than 4,096.
 const HEAP_SWITCH_LEN: usize = 4096;
 
+/// Below this many edges the edge sort makes two passes of 12-bit digits on the top 24
+/// bits of its coarse key instead of three of 11 bits on all 32; the runs of equal top
+/// bits left to the final sort stay short (a few per cent of the edges at 280,000 edges).
+/// At N = 20,000 (280,000 edges), builds alternated four times: load 11.02 -> 10.73 ms
+/// smooth, 11.07 -> 10.92 uniform.
+const SORT_TOP_MAX: usize = 1 << 19;
+
+/// Below this many edges each edge is written to its rank as it is checked (the ranks'
+/// inverse is in cache) instead of being packed and then gathered into rank order. At N =
+/// 1,000, builds alternated three times: load 0.364 -> 0.349 ms; at N = 100,000 (1.4
+/// million edges) the scatter was slower (load 85.4 -> 109.9 ms, twice).
+const SCATTER_MAX_EDGES: usize = 1 << 18;
+
 /// The recent additions of a working column are merged into its bulk once they are more
 /// than this fraction of it (see [`WorkColumn`]). Chosen by timing the reduction with the
 /// list and without, in one process: 2 and 4 did best (N = 20,000 uniform 250 -> 225 and
@@ -384,6 +397,7 @@ pub struct Workspace {
     best: Vec<u32>,
     finished: Vec<(u32, Option<u64>)>,
     input: Vec<([u32; 2], f64)>,
+    rank_of: Vec<u32>,
     by_rank_best: Vec<u32>,
     slots: Vec<PivotSlot>,
     cof: Vec<u64>,
@@ -500,8 +514,17 @@ impl Workspace {
         if m > limit / 2 {
             return Err(Error::TooLarge { what: "edges", value: m, limit: limit / 2 });
         }
-        make_room(&mut self.input, m);
-        for k in 0..m {
+        // Largest weight first: the key is the negated bit pattern (`+ 0.0` turns −0.0
+        // into +0.0, so the pattern is monotone in the value); ties in id order. The coarse
+        // key is the weight in 32-bit fixed point (negated): a float's high 32 bits keep
+        // only 20 bits of mantissa, and at N = 100,000 (1.4 million edges in [0, 1]) they
+        // left 200,000 runs of equal high halves to sort; the fixed-point key leaves a
+        // few hundred. The weights are sorted before they are checked (any bit pattern
+        // sorts), so that the check can write each edge straight to its rank.
+        let fixed = |k: usize| !(fixed_point(g.w[k]));
+        sort_ids(m, fixed, |k| !(g.w[k] + 0.0).to_bits(), &mut self.sort, &mut self.sort_tmp, &mut self.counts);
+        // One edge checked: its ends (smaller id first) and weight.
+        let check = |k: usize| -> Result<([u32; 2], f64)> {
             let (a, b) = (g.i[k], g.j[k]);
             for node in [a, b] {
                 if node as usize >= g.nodes {
@@ -518,35 +541,61 @@ impl Workspace {
             if !(0.0..=1.0).contains(&w) {
                 return Err(Error::BadWeight { edge: k, value: w, limit: "is outside the filtration range [0, 1]" });
             }
-            self.input.push(([a.min(b), a.max(b)], w + 0.0));
+            Ok(([a.min(b), a.max(b)], w + 0.0))
+        };
+        if m < SCATTER_MAX_EDGES {
+            // Each edge written to its rank as it is checked, the ranks in cache.
+            let rank_of = make_room(&mut self.rank_of, m);
+            rank_of.resize(m, 0);
+            let rank_of = &mut rank_of[..];
+            for (s, &x) in self.sort.iter().enumerate() {
+                rank_of[x as u32 as usize] = s as u32;
+            }
+            make_room(&mut self.rank_edge, m).resize(m, 0);
+            make_room(&mut self.ends, m).resize(m, [0, 0]);
+            make_room(&mut self.wr, m).resize(m, 0.0);
+            let (rank_edge, ends, wr) = (&mut self.rank_edge[..], &mut self.ends[..], &mut self.wr[..]);
+            for k in 0..m {
+                let (e, w) = check(k)?;
+                let r = rank_of[k] as usize;
+                rank_edge[r] = k as u32;
+                ends[r] = e;
+                wr[r] = w;
+            }
+            return Ok(());
         }
-        // Largest weight first: the key is the negated bit pattern (`+ 0.0` turns −0.0
-        // into +0.0, so the pattern is monotone in the value); ties in id order. The coarse
-        // key is the weight in 32-bit fixed point (negated): a float's high 32 bits keep
-        // only 20 bits of mantissa, and at N = 100,000 (1.4 million edges in [0, 1]) they
-        // left 200,000 runs of equal high halves to sort; the fixed-point key leaves a
-        // few hundred.
-        let fixed = |k: usize| !(fixed_point(g.w[k]));
-        sort_ids(m, fixed, |k| !(g.w[k] + 0.0).to_bits(), &mut self.sort, &mut self.sort_tmp, &mut self.counts);
-
-        make_room(&mut self.rank_edge, m);
-        make_room(&mut self.ends, m);
-        make_room(&mut self.wr, m);
+        // Locals, not the fields: a push through `self` reloads the vector every step.
+        let mut input = std::mem::take(&mut self.input);
+        make_room(&mut input, m);
+        for k in 0..m {
+            match check(k) {
+                Ok(x) => input.push(x),
+                Err(e) => {
+                    self.input = input;
+                    return Err(e);
+                }
+            }
+        }
+        let (mut rank_edge, mut ends, mut wr) =
+            (std::mem::take(&mut self.rank_edge), std::mem::take(&mut self.ends), std::mem::take(&mut self.wr));
+        make_room(&mut rank_edge, m);
+        make_room(&mut ends, m);
+        make_room(&mut wr, m);
         // A gather in random order, from the edges packed while they were checked (one
         // cache line per edge instead of one per column: N = 100,000 load step 161 -> 139
         // ms, minima in one process), each fetched 16 edges ahead (211-248 -> 149-195 ms,
         // distances 8, 16 and 32 alike).
-        let input = &self.input[..];
         for (s, &x) in self.sort.iter().enumerate() {
             if let Some(&y) = self.sort.get(s + 16) {
                 prefetch(&input[y as u32 as usize]);
             }
             let k = x as u32 as usize;
-            let (ends, w) = input[k];
-            self.rank_edge.push(k as u32);
-            self.ends.push(ends);
-            self.wr.push(w);
+            let (e, w) = input[k];
+            rank_edge.push(k as u32);
+            ends.push(e);
+            wr.push(w);
         }
+        (self.input, self.rank_edge, self.ends, self.wr) = (input, rank_edge, ends, wr);
         Ok(())
     }
 
@@ -1508,10 +1557,11 @@ impl Workspace {
 /// Sorts the ids `0..len` into `out` by `key(id)`, equal keys in id order, given a coarse
 /// 32-bit key that never decreases as the key grows (`key(a) < key(b)` implies `coarse(a) <=
 /// coarse(b)`). A least-significant-digit radix sort of items `coarse << 32 | id` (8 bytes
-/// each; 8-bit digits for short inputs, 11-bit ones for long; digits on which all items
-/// agree are skipped), then a sort of each run of equal coarse keys by the whole key. With
-/// a coarse key that resolves the values finely the runs are few and short, and the sort
-/// costs two or three passes instead of the five or six of a full 64-bit radix sort.
+/// each; four 8-bit digits below 65,536 items, two 12-bit digits on the top 24 bits below
+/// [`SORT_TOP_MAX`], three 11-bit digits above; digits on which all items agree are
+/// skipped), then a sort of each run of items equal on the sorted bits by the whole key.
+/// With a coarse key that resolves the values finely the runs are few and short, and the
+/// sort costs two to four passes instead of the five or six of a full 64-bit radix sort.
 fn sort_ids(
     len: usize,
     coarse: impl Fn(usize) -> u32,
@@ -1520,10 +1570,16 @@ fn sort_ids(
     tmp: &mut Vec<u64>,
     counts: &mut Vec<u32>,
 ) {
-    let bits = if len < 1 << 16 { 8 } else { 11 };
+    let (bits, passes) = if len < 1 << 16 {
+        (8, 4)
+    } else if len < SORT_TOP_MAX {
+        (12, 2)
+    } else {
+        (11, 3)
+    };
     let buckets = 1usize << bits;
-    let passes = 32_usize.div_ceil(bits);
-    let digit = |x: u64, p: usize| ((x >> 32) >> (p * bits)) as usize & (buckets - 1);
+    let low = 32usize.saturating_sub(bits * passes);
+    let digit = |x: u64, p: usize| ((x >> 32) >> (low + p * bits)) as usize & (buckets - 1);
     make_room(out, len);
     out.extend((0..len).map(|id| (coarse(id) as u64) << 32 | id as u64));
     counts.clear();
@@ -1559,9 +1615,9 @@ fn sort_ids(
     // key, then id.
     let mut i = 0;
     while i < out.len() {
-        let hi = out[i] >> 32;
+        let hi = out[i] >> 32 >> low;
         let mut j = i + 1;
-        while j < out.len() && out[j] >> 32 == hi {
+        while j < out.len() && out[j] >> 32 >> low == hi {
             j += 1;
         }
         if j - i > 1 {
@@ -2177,7 +2233,8 @@ mod tests {
     #[test]
     fn sort_ids_is_stable_and_sorts_by_key() {
         let mut rng = crate::generate::SplitMix64::new(3);
-        for len in [0, 1, 5, 300, 70_000] {
+        // Lengths for every digit width: 8 bits, 12 bits (top 24), 11 bits.
+        for len in [0, 1, 5, 300, 70_000, 600_000] {
             // Few distinct keys at every bit position; long runs of equal high halves with
             // random low halves; negated weight bits with the coarse key of `load`, for
             // weights with many ties and for weights closer than the fixed point resolves.
