@@ -755,17 +755,25 @@ impl Workspace {
         self.parent.extend(0..n as u32);
         self.forest.clear();
         self.forest.resize(self.ends.len(), false);
-        for r in 0..self.ends.len() {
+        let m = self.ends.len();
+        let (parent, forest) = (&mut self.parent[..], &mut self.forest[..]);
+        // Once the forest spans (n − 1 edges), no later edge joins two components.
+        let mut joins = n - 1;
+        for r in 0..m {
+            if joins == 0 {
+                break;
+            }
             let [a, b] = self.ends[r];
-            let (ra, rb) = (find(&mut self.parent, a), find(&mut self.parent, b));
+            let (ra, rb) = (find(parent, a), find(parent, b));
             if ra == rb {
                 continue;
             }
             // The root is the component's oldest vertex (smallest input id); the younger
             // dies.
             let (old, young) = if ra < rb { (ra, rb) } else { (rb, ra) };
-            self.parent[young as usize] = old;
-            self.forest[r] = true;
+            parent[young as usize] = old;
+            forest[r] = true;
+            joins -= 1;
             d.stats.forest_edges += 1;
             let w = self.wr[r];
             if w < 1.0 || opt.keep_zero_length {
