@@ -675,13 +675,16 @@ impl Workspace {
         let arcs = 2 * m;
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
         let prune = n <= self.tuning.prune_max_nodes;
-        // Every entry is written below, so a buffer long enough already is not refilled.
-        // (The padding past the rows is read, never used.)
+        // Refilled with zeros although every entry is written below (the padding past the
+        // rows is read, never used): the scatter into them is then faster, presumably as
+        // the fill brings their lines into cache without reading them first (N = 20,000
+        // load, builds alternated four times: 10.43 -> 10.01 ms smooth, 10.32 -> 10.10
+        // uniform; N = 1,000 and 100,000 alike). Not refilling the other buffers written
+        // in full before they are read (the sort's second buffer, the arcs by source, the
+        // proposals by rank) made the load slower (N = 20,000 smooth 10.77 -> 11.73 ms, N =
+        // 1,000 0.348 -> 0.381).
         for v in [&mut self.nbr, &mut self.arank] {
-            if v.capacity() < arcs + ROW_PAD {
-                make_room(v, arcs + ROW_PAD);
-            }
-            v.resize(arcs + ROW_PAD, 0);
+            make_room(v, arcs + ROW_PAD).resize(arcs + ROW_PAD, 0);
         }
         // The rows sorted by neighbour, by a second scatter: walking the rows in order of
         // their source v and writing each arc v -> x reversed into row x, every row
