@@ -1581,29 +1581,44 @@ fn sort_ids(
     tmp: &mut Vec<u64>,
     counts: &mut Vec<u32>,
 ) {
-    let (bits, passes) = if len < 1 << 16 {
-        (8, 4)
+    // Digit width and count as constants, so that the counting loop is unrolled.
+    if len < 1 << 16 {
+        radix_ids::<8, 4>(len, coarse, key, out, tmp, counts);
     } else if len < SORT_TOP_MAX {
-        (12, 2)
+        radix_ids::<12, 2>(len, coarse, key, out, tmp, counts);
     } else {
-        (11, 3)
-    };
-    let buckets = 1usize << bits;
-    let low = 32usize.saturating_sub(bits * passes);
-    let digit = |x: u64, p: usize| ((x >> 32) >> (low + p * bits)) as usize & (buckets - 1);
-    make_room(out, len);
-    out.extend((0..len).map(|id| (coarse(id) as u64) << 32 | id as u64));
+        radix_ids::<11, 3>(len, coarse, key, out, tmp, counts);
+    }
+}
+
+/// [`sort_ids`] with `PASSES` digits of `BITS` bits, the lowest `32 − BITS · PASSES`
+/// bits of the coarse key (if any) left to the sort of the runs.
+fn radix_ids<const BITS: usize, const PASSES: usize>(
+    len: usize,
+    coarse: impl Fn(usize) -> u32,
+    key: impl Fn(usize) -> u64,
+    out: &mut Vec<u64>,
+    tmp: &mut Vec<u64>,
+    counts: &mut Vec<u32>,
+) {
+    let buckets = 1usize << BITS;
+    let low = 32usize.saturating_sub(BITS * PASSES);
+    let digit = |x: u64, p: usize| ((x >> 32) >> (low + p * BITS)) as usize & (buckets - 1);
     counts.clear();
-    counts.resize(buckets * passes, 0);
+    counts.resize(buckets * PASSES, 0);
     // Slices in the loops: written through a `&mut Vec`, every step reloads its address.
     let counts = &mut counts[..];
-    for &x in out.iter() {
-        for p in 0..passes {
+    // The items and the counts of every digit in one pass.
+    make_room(out, len).resize(len, 0);
+    for (id, o) in out.iter_mut().enumerate() {
+        let x = (coarse(id) as u64) << 32 | id as u64;
+        *o = x;
+        for p in 0..PASSES {
             counts[p * buckets + digit(x, p)] += 1;
         }
     }
     make_room(tmp, len).resize(len, 0);
-    for p in 0..passes {
+    for p in 0..PASSES {
         let c = &mut counts[p * buckets..(p + 1) * buckets];
         if c.iter().any(|&x| x as usize == len) {
             continue;
@@ -1622,19 +1637,23 @@ fn sort_ids(
         }
         std::mem::swap(out, tmp);
     }
-    // Runs of equal high halves (in id order, the passes being stable): order by the whole
-    // key, then id.
-    let mut i = 0;
+    // Runs of items equal on the sorted bits (in id order, the passes being stable): order
+    // by the whole key, then id. Runs are rare, so the scan tests each neighbour pair and
+    // only a pair found equal looks further.
+    let sorted = |x: u64| x >> 32 >> low;
+    let mut i = 1;
     while i < out.len() {
-        let hi = out[i] >> 32 >> low;
+        if sorted(out[i]) != sorted(out[i - 1]) {
+            i += 1;
+            continue;
+        }
+        let (from, hi) = (i - 1, sorted(out[i]));
         let mut j = i + 1;
-        while j < out.len() && out[j] >> 32 >> low == hi {
+        while j < out.len() && sorted(out[j]) == hi {
             j += 1;
         }
-        if j - i > 1 {
-            out[i..j].sort_unstable_by_key(|&x| (key(x as u32 as usize), x as u32));
-        }
-        i = j;
+        out[from..j].sort_unstable_by_key(|&x| (key(x as u32 as usize), x as u32));
+        i = j + 1;
     }
 }
 
@@ -1689,7 +1708,9 @@ fn advise_huge_pages<T>(v: &Vec<T>) {
 /// A weight in [0, 1] as 32-bit fixed point, rounded down (1 maps to the largest value):
 /// never decreasing in the weight.
 fn fixed_point(w: f64) -> u32 {
-    ((w * 4_294_967_296.0) as u64).min(u32::MAX as u64) as u32
+    // Through i64 (one conversion instruction on x86-64, against a longer sequence for
+    // u64); the clamp gives what the u64 route gave for every input, NaN included (0).
+    ((w * 4_294_967_296.0) as i64).clamp(0, u32::MAX as i64) as u32
 }
 
 /// Asks the processor to start loading the cache line at `p` (a hint: nothing is read,
