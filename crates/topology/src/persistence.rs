@@ -2056,19 +2056,28 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
 /// While both inputs have two keys left the two ends cannot take the same key, and the
 /// output written at either end is at most what was read there, so the ends cannot meet.
 /// On slices: written through the `&mut Vec`, every step reloaded the vector's address and
-/// length.
+/// length. The two-ended loop indexes without bounds checks: the six checks of a step and
+/// the lengths they compare with, spilled to the stack, were much of the loop (builds
+/// alternated: N = 20,000 reduction uniform 142.1 -> 137.3 ms, smooth 21.0 -> 20.5; N =
+/// 100,000 uniform 866 -> 840; N = 1,000 uniform 1.99 -> 1.92).
 fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [u64]) -> usize {
     let total = out.len();
     let (mut i, mut j, mut k) = (0, 0, 0);
     let (mut ia, mut jb, mut kb) = (a.len(), b.len(), total);
+    assert_eq!(out.len(), a.len() + b.len(), "the output holds both inputs");
     while i + 2 <= ia && j + 2 <= jb {
-        let (x, y) = (a[i], b[j]);
-        out[k] = x.min(y);
+        // SAFETY: i + 2 <= ia <= a.len() and j + 2 <= jb <= b.len(), so i, ia − 1, j and
+        // jb − 1 are in bounds. The front has written at most what it read (k <= i + j)
+        // and so has the back (total − kb <= (a.len() − ia) + (b.len() − jb)); with total
+        // = a.len() + b.len() (asserted), kb >= ia + jb > i + j >= k, so k and kb − 1 lie
+        // in 0..total.
+        let (x, y) = unsafe { (*a.get_unchecked(i), *b.get_unchecked(j)) };
+        unsafe { *out.get_unchecked_mut(k) = x.min(y) };
         k += (x != y) as usize;
         i += (x <= y) as usize;
         j += (y <= x) as usize;
-        let (x, y) = (a[ia - 1], b[jb - 1]);
-        out[kb - 1] = x.max(y);
+        let (x, y) = unsafe { (*a.get_unchecked(ia - 1), *b.get_unchecked(jb - 1)) };
+        unsafe { *out.get_unchecked_mut(kb - 1) = x.max(y) };
         kb -= (x != y) as usize;
         ia -= (x >= y) as usize;
         jb -= (y >= x) as usize;
