@@ -79,6 +79,7 @@
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
+use std::mem::MaybeUninit;
 
 use crate::error::{Error, Result};
 
@@ -2044,13 +2045,18 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
         out.extend_from_slice(&long[i..]);
         return;
     }
-    out.resize(a.len() + b.len(), 0);
-    let kept = merge_both_ends(a, b, out);
-    out.truncate(kept);
+    // Into the buffer's spare capacity, not zero-filled first (builds alternated: reduction
+    // at N = 1,000 uniform 1.899 -> 1.786 ms, smooth 0.185 -> 0.176; N = 20,000 uniform
+    // 136.8 -> 132.9, smooth 20.28 -> 19.96; N = 100,000 uniform 822 -> 811).
+    let total = a.len() + b.len();
+    out.reserve(total);
+    let kept = merge_both_ends(a, b, &mut out.spare_capacity_mut()[..total]);
+    // SAFETY: `merge_both_ends` has written the first `kept` items.
+    unsafe { out.set_len(kept) };
 }
 
-/// The merge of [`merge_mod2`] into `out` (of the inputs' total length); returns the number
-/// of keys kept, at the front. From both ends at once: the smallest remaining key goes to
+/// The merge of [`merge_mod2`] into `out` (of the inputs' total length, uninitialised);
+/// returns the number of keys kept, at the front, all of them written. From both ends at once: the smallest remaining key goes to
 /// the front, the largest to the back, two independent chains of loads and compares
 /// instead of one (each step of a branch-free merge waits for the previous one's compare).
 /// While both inputs have two keys left the two ends cannot take the same key, and the
@@ -2060,7 +2066,7 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
 /// the lengths they compare with, spilled to the stack, were much of the loop (builds
 /// alternated: N = 20,000 reduction uniform 142.1 -> 137.3 ms, smooth 21.0 -> 20.5; N =
 /// 100,000 uniform 866 -> 840; N = 1,000 uniform 1.99 -> 1.92).
-fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [u64]) -> usize {
+fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [MaybeUninit<u64>]) -> usize {
     let total = out.len();
     let (mut i, mut j, mut k) = (0, 0, 0);
     let (mut ia, mut jb, mut kb) = (a.len(), b.len(), total);
@@ -2072,12 +2078,12 @@ fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [u64]) -> usize {
         // = a.len() + b.len() (asserted), kb >= ia + jb > i + j >= k, so k and kb − 1 lie
         // in 0..total.
         let (x, y) = unsafe { (*a.get_unchecked(i), *b.get_unchecked(j)) };
-        unsafe { *out.get_unchecked_mut(k) = x.min(y) };
+        unsafe { *out.get_unchecked_mut(k) = MaybeUninit::new(x.min(y)) };
         k += (x != y) as usize;
         i += (x <= y) as usize;
         j += (y <= x) as usize;
         let (x, y) = unsafe { (*a.get_unchecked(ia - 1), *b.get_unchecked(jb - 1)) };
-        unsafe { *out.get_unchecked_mut(kb - 1) = x.max(y) };
+        unsafe { *out.get_unchecked_mut(kb - 1) = MaybeUninit::new(x.max(y)) };
         kb -= (x != y) as usize;
         ia -= (x >= y) as usize;
         jb -= (y >= x) as usize;
@@ -2085,13 +2091,13 @@ fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [u64]) -> usize {
     // The middle, then the back part moved down behind it.
     while i < ia && j < jb {
         let (x, y) = (a[i], b[j]);
-        out[k] = x.min(y);
+        out[k] = MaybeUninit::new(x.min(y));
         k += (x != y) as usize;
         i += (x <= y) as usize;
         j += (y <= x) as usize;
     }
     for rest in [&a[i..ia], &b[j..jb]] {
-        out[k..k + rest.len()].copy_from_slice(rest);
+        out[k..k + rest.len()].write_copy_of_slice(rest);
         k += rest.len();
     }
     out.copy_within(kb..total, k);
