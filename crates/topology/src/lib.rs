@@ -22,39 +22,57 @@
 //! Used (the route of Ripser, U. Bauer, J. Appl. Comput. Topol. 5, 2021, specialised to
 //! dimension ≤ 2 of a flag complex given as a graph):
 //!
-//! * **Radix sort of the edges** (stable, 11-bit digits on the weight in 32-bit fixed
-//!   point, digits on which all keys agree skipped: two or three passes, moving 8-byte
-//!   items of that key and the edge id), then a sort of each run of equal fixed-point keys
-//!   by the whole weight and id, so equal weights stay in edge-id order. At N = 100,000
-//!   that leaves 324 runs (648 edges) with smooth weights and 215 with uniform; the
-//!   float's high 32 bits, the coarse key before, hold only 20 bits of mantissa and left
-//!   some 200,000 runs of 430,000 edges (load 241 → 228 ms, smooth, minima of six runs
-//!   of each alternated in one process). The edges are then gathered into rank order from
-//!   16-byte records (ends and weight) packed while the input is checked, one cache line
-//!   per edge instead of one per input column, each fetched 16 edges ahead (load step at
-//!   N = 100,000 smooth 161 → 139 ms, minima in one process; the prefetch alone, from the
-//!   three columns, 211–248 → 149–195 before). The adjacency rows come out sorted by
+//! * **Radix sort of the edges** (stable, on the weight in 32-bit fixed point, moving
+//!   8-byte items of that key and the edge id: four 8-bit digits below 65,536 edges, two
+//!   12-bit digits on the top 24 bits below 524,288, three 11-bit digits above; digits on
+//!   which all keys agree skipped), then a sort of each run of keys equal on the sorted
+//!   bits by the whole weight and id, so equal weights stay in edge-id order. At N =
+//!   100,000 that leaves 324 runs (648 edges) with smooth weights and 215 with uniform;
+//!   the float's high 32 bits, the coarse key before, hold only 20 bits of mantissa and
+//!   left some 200,000 runs of 430,000 edges (load 241 → 228 ms, smooth, minima of six
+//!   runs of each alternated in one process). Two 12-bit passes instead of three 11-bit
+//!   ones made the load at N = 20,000 faster (11.02 → 10.73 ms smooth, 11.07 → 10.92
+//!   uniform, builds alternated four times), and the digit widths as constants, the items
+//!   made and counted in one pass and a scan for runs that tests neighbour pairs took the
+//!   load at N = 1,000 from 0.349 to 0.314 ms (20,000 and 100,000 alike). The edges are
+//!   then gathered into rank order from 16-byte records (ends and weight) packed while
+//!   the input is checked, one cache line per edge instead of one per input column, each
+//!   fetched 16 edges ahead (load step at N = 100,000 smooth 161 → 139 ms, minima in one
+//!   process; the prefetch alone, from the three columns, 211–248 → 149–195 before), into
+//!   local vectors rather than the workspace's fields, through which every push reloaded
+//!   its vector (N = 20,000 load 10.71 → 10.45 ms smooth, 10.73 → 10.37 uniform; N =
+//!   100,000 −2 %). Below 262,144 edges each edge is instead written to its rank as it is
+//!   checked, the sort's inverse being in cache (N = 1,000 load 0.364 → 0.349 ms; at N =
+//!   100,000 that was slower, 85.4 → 109.9). The adjacency rows come out sorted by
 //!   neighbour from two scatters, no sort: the arcs by source, then each row's arcs
-//!   reversed into their targets' rows in order of source.
+//!   reversed into their targets' rows in order of source. The second scatter's two
+//!   buffers are zero-filled first although it writes every entry, which made it faster
+//!   (N = 20,000 load 10.43 → 10.01 ms smooth, 10.32 → 10.10 uniform; 1,000 and 100,000
+//!   alike), presumably as the fill brings their lines into cache without reading them.
 //! * **Vertex labels in depth-first order of the maximum spanning forest** for graphs of
 //!   at least 4,096 nodes: consecutive labels are joined by a forest edge, so the
 //!   adjacency rows merged together lie close in memory (the benchmark graphs number
 //!   their nodes in random spatial order). H0 runs first, on input ids, and its forest
-//!   gives the order at the cost of a scatter of its n − 1 edges; the breadth-first order
-//!   of the whole graph used before needed a scatter of every arc in input ids and a copy
-//!   of the rows in label order (load at N = 100,000 smooth 224 → 175 and 222 → 178 ms,
-//!   uniform 249 → 193 and 222 → 175, with a third, noisier run 232 → 259 whose passes
-//!   went 206 → 245 as well; N = 20,000 smooth 29.9 → 24.7, uniform 30.3 → 26.7 and 30.3
-//!   → 24.7; minima, both orders alternated in one process; the passes and the reduction
-//!   moved by −8 % to +9 % between the other runs, uniform weights taking the worse end).
-//!   Pairings depend only on edge ranks, and every bar names input ids, so the diagram is
-//!   unchanged (a unit test runs both orders).
+//!   gives the order at the cost of a scatter of its n − 1 edges (H0 lists them as it
+//!   finds them: a scan of every edge's forest mark for them cost 0.27 ms at N = 20,000);
+//!   the breadth-first order of the whole graph used before needed a scatter of every arc
+//!   in input ids and a copy of the rows in label order (load at N = 100,000 smooth 224 →
+//!   175 and 222 → 178 ms, uniform 249 → 193 and 222 → 175, with a third, noisier run 232
+//!   → 259 whose passes went 206 → 245 as well; N = 20,000 smooth 29.9 → 24.7, uniform
+//!   30.3 → 26.7 and 30.3 → 24.7; minima, both orders alternated in one process; the
+//!   passes and the reduction moved by −8 % to +9 % between the other runs, uniform
+//!   weights taking the worse end). Pairings depend only on edge ranks, and every bar
+//!   names input ids, so the diagram is unchanged (a unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
 //!   adjacency also as bit rows (at most four words each, which the rank-order pass below
 //!   takes as fixed-size arrays) and an n × n table of each arc's rank and row position,
 //!   so common neighbours come from a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
-//!   forest edges are *cleared*: their dimension-1 columns are known to be zero.
+//!   forest edges are *cleared*: their dimension-1 columns are known to be zero. Kruskal
+//!   stops at the edge that completes a spanning tree (n − 1 forest edges), as no later
+//!   edge can join two components: H0 at N = 1,000 0.058 → 0.029 ms smooth, 0.052 → 0.025
+//!   uniform; N = 20,000 1.49 → 0.77 and 1.33 → 0.71; N = 100,000 8.4 → 4.7 and 8.4 → 4.4
+//!   (builds alternated).
 //! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each
 //!   triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
 //!   their arc and its rank, and each marked upper neighbour of an upper neighbour v
@@ -64,7 +82,7 @@
 //!   marked), and then the triangles propose in one loop per u, the latest edge and
 //!   middle rank picked without a branch (with uniform weights the order of the three
 //!   ranks is as good as random). Mispredicted loop exits are what this pass pays for
-//!   most. Timings of the steps of two stops ago, each against the build before, builds
+//!   most. Timings of the steps of three stops ago, each against the build before, builds
 //!   alternated, minima: the inner loop over zipped slices, fewer bounds checks (N =
 //!   20,000 pass 22.4 → 21.5 and 22.3 → 20.1 ms smooth, 25.6 → 24.6 and 24.7 → 22.1
 //!   uniform; N = 100,000 smooth 114 → 107); the candidates compacted row by row and the
@@ -141,46 +159,51 @@
 //!   the longer column when it is at least 8 times the other, else branch-free from both
 //!   ends at once: two independent chains of compares, each of which would otherwise wait
 //!   for the one before; reduction at N = 120 uniform 0.244 → 0.229 ms, N = 1,000 uniform
-//!   3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of runs alternated in one
-//!   process). The working column is two sorted lists whose sum mod 2 it is: an added
-//!   column is merged into the short list of recent additions only, and that list into
-//!   the bulk once it is more than a quarter of it, so most additions no longer pass over
-//!   the whole column (reduction, with and without, alternated in one process: N = 20,000
-//!   uniform 255 → 217 and 255 → 225 ms, smooth 39.2 → 37.9; N = 100,000 uniform 1,577 →
-//!   1,416, smooth 220 → 207; N = 1,000 uniform 2.72 → 2.56; N = 120 alike; the two
-//!   builds alternated three times, minima: N = 1,000 uniform 2.70–2.85 → 2.44–2.48, N =
-//!   120 uniform 0.200–0.212 → 0.192–0.196); past 4,096 keys (the essential and
-//!   longest-lived classes) the column moves to a radix heap (the keys pushed never fall
-//!   below the last pivot, so a monotone queue suffices and cancellation is the parity of
-//!   its lowest bucket). With galloping merges that switch point beats 256, the one
-//!   before, wherever columns grow long (reduction at N = 1,000 uniform 3.42 → 2.47 ms, N
-//!   = 20,000 uniform 298 → 238, N = 100,000 uniform 1,750 → 1,379, smooth 238 → 226; the
-//!   builds alternated, more numbers in the constant's docs). On the benchmark graphs the
-//!   heap now takes 15 columns at N = 20,000 uniform and 81 at N = 100,000 uniform, none
-//!   elsewhere (a temporary counter; the switch counts the keys of both lists, twice a
-//!   pair not yet cancelled, and with one sorted vector it was 11 and 57). In graphs
-//!   above 1,024 nodes the coboundary of an apparent edge is enumerated from the
-//!   adjacency rows (a branch-free merge: a key is written at every step and kept where
-//!   the rows meet; with AVX2 an intersection of eight with eight, below) the first time
-//!   it is added and then cached, sorted (at N = 100,000 with uniform weights 685,000
-//!   apparent additions touch 421,000 edges). The reduced columns of the other pivots
-//!   (1.4 to 9.7 % of the edges of the benchmark graphs above 1,024 nodes: 3,918 of
-//!   279,899 at N = 20,000 smooth, 27,129 uniform) are stored sorted, instead of Ripser's
-//!   reduction-matrix columns, so adding one is a copy. A pivot lookup reads one 32-byte
-//!   slot per latest edge (its apparent partner, its first stored pivot, the edge's ends
-//!   and its cached coboundary, so enumerating that coboundary costs no further miss), a
-//!   hash map only for further pivots with the same latest edge. During each merge the
-//!   slot of the next pivot is prefetched; in graphs above 1,024 nodes that pivot is
-//!   found by a walk of at most 8 keys over the heads of the working and the added
-//!   column, since the smaller of their second keys, the guess that small graphs keep, is
-//!   the next pivot in only 24 % of the additions with smooth weights at N = 20,000 and
-//!   100,000 (63 % with uniform): the reduction, in one process, N = 100,000 smooth 212.8
-//!   → 199.5 and 201.2 → 187.7 ms, uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6
-//!   and 32.2 → 30.7, uniform 234 → 229 and 196 → 191; at N = 1,000 uniform the walk cost
-//!   more (2.09 → 2.27). The bars are made once the reduction is done, the weight, input
-//!   id and ends of each pivot's edges fetched 8 columns ahead rather than read at random
-//!   as each column finished (N = 100,000 smooth reduction 209.9, 219.0, 212.9 → 205.2,
-//!   206.9, 201.1 ms, builds alternated).
+//!   3.70 → 3.51, N = 20,000 uniform 302 → 297, minima of runs alternated in one process;
+//!   that loop indexes without bounds checks, whose six compares a step and the lengths
+//!   they read back from the stack were much of it, N = 20,000 reduction uniform 142.1 →
+//!   137.3 ms and smooth 21.0 → 20.5, N = 100,000 uniform 866 → 840, and it writes into
+//!   the output's spare capacity, not zero-filled first, N = 20,000 uniform 136.8 →
+//!   132.9, N = 1,000 uniform 1.899 → 1.786, builds alternated). The working column is
+//!   two sorted lists whose sum mod 2 it is: an added column is merged into the short
+//!   list of recent additions only, and that list into the bulk once it is more than a
+//!   quarter of it, so most additions no longer pass over the whole column (reduction,
+//!   with and without, alternated in one process: N = 20,000 uniform 255 → 217 and 255 →
+//!   225 ms, smooth 39.2 → 37.9; N = 100,000 uniform 1,577 → 1,416, smooth 220 → 207; N =
+//!   1,000 uniform 2.72 → 2.56; N = 120 alike; the two builds alternated three times,
+//!   minima: N = 1,000 uniform 2.70–2.85 → 2.44–2.48, N = 120 uniform 0.200–0.212 →
+//!   0.192–0.196); past 4,096 keys (the essential and longest-lived classes) the column
+//!   moves to a radix heap (the keys pushed never fall below the last pivot, so a
+//!   monotone queue suffices and cancellation is the parity of its lowest bucket). With
+//!   galloping merges that switch point beats 256, the one before, wherever columns grow
+//!   long (reduction at N = 1,000 uniform 3.42 → 2.47 ms, N = 20,000 uniform 298 → 238, N
+//!   = 100,000 uniform 1,750 → 1,379, smooth 238 → 226; the builds alternated, more
+//!   numbers in the constant's docs). On the benchmark graphs the heap now takes 15
+//!   columns at N = 20,000 uniform and 81 at N = 100,000 uniform, none elsewhere (a
+//!   temporary counter; the switch counts the keys of both lists, twice a pair not yet
+//!   cancelled, and with one sorted vector it was 11 and 57). In graphs above 1,024 nodes
+//!   the coboundary of an apparent edge is enumerated from the adjacency rows (a
+//!   branch-free merge: a key is written at every step and kept where the rows meet; with
+//!   AVX2 an intersection of eight with eight, below) the first time it is added and then
+//!   cached, sorted (at N = 100,000 with uniform weights 685,000 apparent additions touch
+//!   421,000 edges). The reduced columns of the other pivots (1.4 to 9.7 % of the edges
+//!   of the benchmark graphs above 1,024 nodes: 3,918 of 279,899 at N = 20,000 smooth,
+//!   27,129 uniform) are stored sorted, instead of Ripser's reduction-matrix columns, so
+//!   adding one is a copy. A pivot lookup reads one 32-byte slot per latest edge (its
+//!   apparent partner, its first stored pivot, the edge's ends and its cached coboundary,
+//!   so enumerating that coboundary costs no further miss), a hash map only for further
+//!   pivots with the same latest edge. During each merge the slot of the next pivot is
+//!   prefetched; in graphs above 1,024 nodes that pivot is found by a walk of at most 8
+//!   keys over the heads of the working and the added column, since the smaller of their
+//!   second keys, the guess that small graphs keep, is the next pivot in only 24 % of the
+//!   additions with smooth weights at N = 20,000 and 100,000 (63 % with uniform): the
+//!   reduction, in one process, N = 100,000 smooth 212.8 → 199.5 and 201.2 → 187.7 ms,
+//!   uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7, uniform 234 →
+//!   229 and 196 → 191; at N = 1,000 uniform the walk cost more (2.09 → 2.27). The bars
+//!   are made once the reduction is done, the weight, input id and ends of each pivot's
+//!   edges fetched 8 columns ahead rather than read at random as each column finished (N
+//!   = 100,000 smooth reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms, builds
+//!   alternated).
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120; since the component test only the kept ones, most often one) and
 //!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up
@@ -280,61 +303,70 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 3 and 4 of this stop, with the code of
-//! b120ffa). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
-//! smooth took 2.97 and 2.85 ms in these runs, 3.22 and 2.88 at the previous stop; at N =
-//! 100,000 smooth 3.02 and 3.55 s, against 3.95 and 3.28); whether a slow period slows
-//! ours and the references alike cannot be told, so the ratios, taken within one run, are
-//! what compare across stops. The kernel's transparent huge pages are set to `madvise`
-//! here: ours asks for them for its large buffers (design note), the references' compiled
-//! code asks for none. At the previous stop a third run with the setting at `always`, so
-//! that every process got huge pages, left the picture as it was (ratios N = 120 14.33×
-//! smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N =
-//! 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth
-//! 3,427 ms, within the range of that stop's two runs). On x86-64 processors without
-//! AVX2 the coboundaries are enumerated by the scalar merge (design note), and the
-//! reduction above 1,024 nodes is slower by what that bullet gives.
+//! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
+//! 7a29935). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
+//! smooth took 2.82 and 2.81 ms in these runs, 2.97 and 2.85 at the previous stop; at N =
+//! 20,000 smooth 383 and 392 ms, against 522 and 478; at N = 100,000 smooth 2.72 and 2.65
+//! s, against 3.02 and 3.55); whether a slow period slows ours and the references alike
+//! cannot be told, so the ratios, taken within one run, are what compare across stops.
+//! The kernel's transparent huge pages are set to `madvise` here: ours asks for them for
+//! its large buffers (design note), the references' compiled code asks for none. Two
+//! stops ago a third run with the setting at `always`, so that every process got huge
+//! pages, left the picture as it was (ratios N = 120 14.33× smooth and 11.49× uniform, N
+//! = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×;
+//! giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms, within the range
+//! of that stop's two runs). On x86-64 processors without AVX2 the coboundaries are
+//! enumerated by the scalar merge (design note), and the reduction above 1,024 nodes is
+//! slower by what that bullet gives.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.20 / 0.20 | 3.0 / 2.9 | 4.1 / 4.3 | 3.6 / 3.8 | **15.26× / 14.45×** | 0.36 / 0.36 | 10.7 / 9.8 | 14.0 / 13.7 | 4.4 / 4.3 | **12.40× / 12.00×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 2.2 / 2.1 | 21.8 / 20.8 | 32.5 / 32.1 | 40.3 / 40.2 | 9.76× / 9.93× | 5.1 / 5.2 | 133 / 130 | 211 / 197 | 50.9 / 48.1 | 9.97× / 9.31× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 60 / 54 | 522 / 478 | 827 / 803 | 2,178 / 2,268 | 8.70× / 8.86× | 214 / 210 | 2,151 / 2,039 | 3,047 / 2,843 | 2,677 / 2,618 | **10.05×** / 9.71× |
-//! | 100,000 | 1,400,711 | 7,665,490 | 332 / 316 | 3,019 / 3,548 | 4,718 / 5,568 | 15,476 / 15,539 | 9.09× / **11.23×** | 1,124 / 1,204 | 11,414 / 11,217 | 15,490 / 15,223 | 18,601 / 16,299 | **10.16×** / 9.32× |
+//! | 120 | 1,617 | 8,221 | 0.171 / 0.168 | 2.8 / 2.8 | 4.0 / 4.0 | 3.5 / 3.5 | **16.49× / 16.70×** | 0.322 / 0.318 | 9.3 / 9.4 | 13.0 / 13.1 | 4.0 / 4.0 | **12.43× / 12.58×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 1.92 / 1.92 | 19.2 / 19.2 | 30.0 / 30.4 | 36.1 / 36.2 | 9.98× / **10.00×** | 4.36 / 4.36 | 123 / 123 | 184 / 183 | 42.2 / 42.1 | 9.67× / 9.64× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 44 / 44 | 383 / 392 | 667 / 682 | 1,730 / 1,798 | 8.71× / 8.91× | 156 / 160 | 1,716 / 1,721 | 2,522 / 2,510 | 1,990 / 1,998 | **11.00× / 10.76×** |
+//! | 100,000 | 1,400,711 | 7,665,490 | 282 / 282 | 2,717 / 2,646 | 4,231 / 4,300 | 12,772 / 12,766 | 9.64× / 9.38× | 980 / 999 | 9,846 / 9,948 | 14,225 / 14,440 | 15,102 / 14,987 | **10.05×** / 9.96× |
 //!
-//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 15.26× and
-//! 14.45× of giotto-ph, uniform 12.40× and 12.00× of GUDHI), and in one run of two at N =
-//! 20,000 uniform (10.05×; 9.71× in the other), N = 100,000 smooth (11.23×; 9.09×) and N
-//! = 100,000 uniform (10.16×; 9.32×); nowhere else: N = 1,000 reaches 9.76× and 9.93×
-//! smooth (giotto-ph), 9.97× and 9.31× uniform (GUDHI), and N = 20,000 smooth, the
-//! furthest cell, 8.70× and 8.86×. The study's size
-//! takes 0.20–0.36 ms per diagram. Every diagram matched: GUDHI's exactly
-//! (largest difference 0 in every dimension, essential and finite bars apart, in all 40
-//! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
-//! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
-//! destroyer, values and edges, with and without the zero-length bars) gave the same
-//! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
-//! unit test that forces each path checks every tuning against the others).
+//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 16.49× and
+//! 16.70× of giotto-ph, uniform 12.43× and 12.58× of GUDHI), **at N = 20,000 uniform in
+//! both runs** (11.00× and 10.76×), and in one run of two at N = 1,000 smooth (10.00×,
+//! giotto-ph 19.21 ms against ours 1.920; 9.98× in the other) and N = 100,000 uniform
+//! (10.05×; 9.96×); not at N = 1,000 uniform (9.67× and 9.64× of GUDHI), N = 100,000
+//! smooth (9.64× and 9.38×) and N = 20,000 smooth, still the furthest cell (8.71× and
+//! 8.91×). The study's size takes 0.17–0.32 ms per diagram. Every diagram matched:
+//! GUDHI's exactly (largest difference 0 in every dimension, essential and finite bars
+//! apart, in all 40 comparisons of each run), giotto-ph's and ripser.py's within their
+//! float32 rounding (at most 2.98e-8), and `--example persistence_phases` (a hash of
+//! every bar's creator, destroyer, values and edges, with and without the zero-length
+//! bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after
+//! every change (and the unit test that forces each path checks every tuning against the
+//! others).
 //!
-//! Against the previous stop's table (the same script, its runs 1 / 2): N = 120 14.36× /
-//! 14.47× smooth and 11.54× / 11.71× uniform, N = 1,000 10.22× / 10.68× and 9.68× /
-//! 9.61×, N = 20,000 7.45× / 7.45× and 8.70× / 9.03×, N = 100,000 10.13× / 9.07× and
-//! 8.33× / 8.55×. This stop's changes (their own timings are in the design note and the
-//! commits): the AVX2 enumeration of coboundaries, which acts only above 1,024 nodes (N =
-//! 20,000 totals 10 % and 14 % faster), and writes through slices instead of vectors in
-//! the triangle pass (3–4 % of it at N = 20,000), the plain merge (1.5–4 % of the
-//! reductions) and the load's sort and scatters (9–14 % of the load at N = 1,000). Ours
-//! went from 62–72 to 54–60 ms at N = 20,000 smooth, from 228–264 to 210–214 uniform, and
-//! from 1,292–1,452 to 1,124–1,204 at N = 100,000 uniform. At N = 1,000, where only the
-//! load and the merges changed, the ratios are within the runs' spread: smooth 10.22× /
-//! 10.68× → 9.76× / 9.93× (giotto-ph 20.8–21.8 ms against 22.5–24.4, ours 2.1–2.2 against
-//! 2.1–2.4), so the previous stop's 10× there rested on slower references. Two runs
-//! earlier this stop, with the AVX2 enumeration alone (9a43684), gave N = 120 13.38× /
-//! 14.65× smooth and 11.28× / 11.16× uniform, N = 1,000 9.28× / 9.43× and 9.02× / 9.91×,
-//! N = 20,000 7.91× / 8.09× and 10.12× / 9.28×, N = 100,000 8.19× / 10.85× and 8.82× /
-//! 9.55× (giotto-ph at N = 20,000 smooth 411 and 501 ms).
+//! Against the previous stop's table (the same script, its runs 3 / 4): N = 120 15.26× /
+//! 14.45× smooth and 12.40× / 12.00× uniform, N = 1,000 9.76× / 9.93× and 9.97× / 9.31×,
+//! N = 20,000 8.70× / 8.86× and 10.05× / 9.71×, N = 100,000 9.09× / 11.23× and 10.16× /
+//! 9.32×. Ours went from 0.195–0.197 to 0.168–0.171 ms at N = 120 smooth and from
+//! 0.355–0.358 to 0.318–0.322 uniform, from 2.10–2.23 to 1.92 at N = 1,000 smooth and
+//! from 5.11–5.16 to 4.36 uniform, from 54–60 to 44 ms at N = 20,000 smooth and from
+//! 210–214 to 156–160 uniform, from 316–332 to 282 at N = 100,000 smooth and from
+//! 1,124–1,204 to 980–999 uniform; the references were faster this stop too (above), our
+//! medians came closer to the phases' minima (44.0 ms against 43.8 at N = 20,000 smooth,
+//! where the previous stop had 54–60 against 47.7), so the ratios moved less than our
+//! times did: the machine, it seems, was quieter. The code's share, from
+//! `persistence_phases` with both builds alternated in one script (the previous stop's
+//! last commit, 3fad2b4, and this stop's 7a29935; minima of rounds of 2,000 runs at N =
+//! 120, 200 at 1,000, 20 at 20,000, 5 at 100,000): totals N = 120 0.186 → 0.174 ms smooth
+//! and 0.344 → 0.316 uniform, N = 1,000 1.931 → 1.835 and 4.539 → 4.222, N = 20,000 46.67
+//! → 42.54 and 165.5 → 155.3, N = 100,000 285.2 → 279.3 and 1,030 → 971. This stop's
+//! changes (design note and commits): the load (the edge sort, the gather into locals or,
+//! below 262,144 edges, the scatter at the check, the forest's edges listed by H0, the
+//! zero-filled rows), 14–16 % of it at N = 120 and N = 1,000 and 12–15 % at N = 20,000,
+//! alike at N = 100,000 (83.96 → 85.08 ms smooth, 84.35 → 86.34 uniform); H0 stopping at
+//! a spanning tree (about half of H0 everywhere); and the two-ended merge without bounds
+//! checks into unfilled capacity (reduction N = 1,000 uniform 2.021 → 1.796 ms, N =
+//! 20,000 smooth 20.92 → 19.57 and uniform 140.2 → 131.7, N = 100,000 120.9 → 116.1 and
+//! 864 → 807).
 //!
-//! Six stops ago the references were timed on one call each run (a first call) and
+//! Seven stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -343,17 +375,17 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 4 of the table): N = 120
-//! smooth load 0.049 ms, H0 0.007, the rank-order pass 0.106, the reduction 0.029, total
-//! 0.192 (uniform: pass 0.122, reduction 0.169, total 0.348); N = 1,000 smooth load 0.37,
-//! pass 1.31, reduction 0.20, total 1.94 (uniform: pass 2.13, reduction 2.02, total
-//! 4.57); N = 20,000 smooth load 11.5, triangle pass 13.1, reduction 21.6, total 47.7
-//! (uniform pass 13.2, reduction 146, total 172); N = 100,000 smooth load 98, pass 74,
-//! reduction 134, total 315 (uniform reduction 886, total 1,057). The rank-order pass is
-//! the largest step at N = 1,000 (both kinds) and N = 120 smooth, the reduction at N =
-//! 120 uniform and above 1,024 nodes (45 % of the total at N = 20,000 smooth); at N =
-//! 100,000 the load (sort, gather, vertex order and rows) is almost a third of the
-//! smooth total.
+//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 2 of the table): N = 120
+//! smooth load 0.042 ms, H0 0.003, the rank-order pass 0.099, the reduction 0.025, total
+//! 0.169 (uniform: pass 0.117, reduction 0.147, total 0.309); N = 1,000 smooth load 0.32,
+//! pass 1.30, reduction 0.18, total 1.84 (uniform: pass 2.07, reduction 1.80, total
+//! 4.21); N = 20,000 smooth load 10.3, triangle pass 12.7, reduction 20.0, total 43.8
+//! (uniform pass 12.8, reduction 134, total 158); N = 100,000 smooth load 88, pass 72,
+//! reduction 119, total 284 (uniform reduction 832, total 1,002). The rank-order pass is
+//! the largest step at N = 1,000 (71 % of the total smooth, 49 % uniform) and N = 120
+//! smooth, the reduction at N = 120 uniform and above 1,024 nodes (46 % of the total at N
+//! = 20,000 smooth); at N = 100,000 the load (sort, gather, vertex order and rows) is
+//! almost a third of the smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -369,84 +401,84 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up three stops ago after timing them again on
+//! rank from the mark (−2 %), both taken up four stops ago after timing them again on
 //! both kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
-//! candidates, above); merges into uncleared spare capacity (alike); prefetching the
-//! weights gathered into rank order (−5 % of the load at N = 100,000 only; taken up three
-//! stops ago, with all three columns and then packed records, above); 8-bit digits for
-//! the large edge sort (no faster); in the rank-order pass, leaving the lower triangles
-//! unsorted (−4 % smooth, +2 % uniform at N = 1,000), sorting packed 8-byte keys instead
-//! (alike) and scanning only the shorter of the two row prefixes against a bit row (2.6 →
-//! 3.1 ms); merging the two row prefixes by rank so that the lower triangles come out in
-//! filtration order with no sort (N = 1,000 pass 2.90 → 3.33 ms smooth, 2.96 → 3.13
-//! uniform: the merge's every step waits on the one before); in the heap drain, an 11-bit
-//! radix sort of compacted keys (21–36 ns a key against 12–15 for the comparison sort, at
-//! 256 to over 4,096 keys) and sorting each radix-heap bucket alone (the buckets are
-//! ordered; N = 20,000 uniform reduction 313 → 308 ms, N = 100,000 alike); carrying each
-//! edge's ends through the radix passes as an 8-byte payload, so that only the weight is
-//! gathered into rank order (load at N = 100,000 smooth 306 → 323 ms, N = 20,000 30.2 →
-//! 35.7); bit rows and the n² rank table up to 1,024 nodes (4 MiB at N = 1,000, not
-//! cleared between graphs; N = 1,000 pass 3.90 → 6.60 ms smooth, 3.15 → 4.65 uniform; N =
-//! 400 smooth 0.85 → 1.02, uniform 1.46 → 1.21). Five stops ago, with the 256-key heap
-//! switch: a mark array in the coboundary enumeration again (N = 20,000 smooth reduction
-//! 45.4 → 45.6 and 43.4 → 44.9 ms); the branch-free triangle pass with a sentinel arc
-//! again, its arrays as slices (N = 20,000 smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms;
-//! used since three stops ago, and replaced two stops ago); a one-ended merge below
-//! 64 keys (N = 120 uniform reduction 0.271 → 0.269 ms, smooth 0.040 → 0.046) and
-//! galloping only from 64 keys (uniform 0.271 → 0.277); the bit-row pass on slices
-//! instead of vectors (totals 0.511 → 0.498, 0.490 → 0.499, 0.489 → 0.497 ms); a bit mask
-//! of the radix heap's occupied buckets instead of a scan for the first one (N = 20,000
-//! uniform reduction 283–301 → 296–328 ms in five alternations of two variants); with the
-//! 4,096-key switch, galloping from a ratio of 4 or 16 instead of 8 (N = 1,000 uniform
-//! reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and 2.63 ms). Four stops ago, the
-//! component test of the bit-row pass in the rank-order pass of larger graphs, on the
-//! sorted lower triangles (apices joined when the bit row of the edges before h says so):
-//! at N = 1,000 it merges fewer keys (uniform 155,003 → 112,365, smooth 8,815 → 8,636),
-//! but with every pair of apices tested the pass cost more than the reduction saved
-//! (totals, both variants alternated in one process: smooth 3.56 → 4.51 and 3.52 → 4.23
-//! ms, uniform 6.77 → 6.59 and 6.67 → 6.55), and with the one-tetrahedron test first and
-//! the pairs tested only where it keeps two or more triangles, no gain either (smooth
-//! 4.44 → 4.43 and 3.75 → 3.75 ms, uniform 7.56 → 7.93 and 7.08 → 7.19). Also that stop,
-//! for graphs above 1,024 nodes: dropping positive triangles while a coboundary is
-//! enumerated from the rows (a triangle other than its latest edge's apparent partner is
-//! dropped when its apex is joined, by an edge before that latest edge, to the partner's
-//! apex; the test depends only on the triangle, so every column drops the same rows). The
-//! same hashes, the same additions and far fewer keys merged (N = 20,000 smooth 769,794 →
-//! 200,333, uniform 8,626,279 → 4,606,987), yet a slower reduction in three variants,
-//! alternated in one process: with the partner's apex per rank and a binary search in a
-//! row per key (smooth 36.2 → 38.9 ms, uniform 224 → 241), with stamped marks of the
-//! three rows concerned (38.8 → 43.7, 240 → 253), and with the apex carried per arc
-//! through the row merge and tested against the common neighbours that merge finds (36.6
-//! → 43.2, 231 → 255): in the profile the enumeration grew from 14 % to 30 % of the time
-//! at N = 20,000 uniform while the merges fell only from 24 % to 11 %. And reducing up to
-//! 8 columns at once, each addition's slot and column prefetched while the others step,
-//! the columns finishing in processing order so that the pairs are the sequential ones
-//! (the same hashes): N = 20,000 uniform reduction 237.5 → 239.4 ms (4 of 16 in flight:
-//! 238.9 → 228.3, 16 of 128: 235.2 → 237.1), and slower where columns are short (N =
-//! 1,000 uniform 2.60 → 3.73, N = 120 uniform 0.200 → 0.305). From earlier sessions: a
-//! heap switch at 1,024 keys (slower then; with the current merges 1,024 and 4,096 both
-//! beat 256, above); heap-finished columns stored unsorted; prefetching the next columns'
-//! rows; draining the heap by repeated pops; a branch-free latest-edge select in the
-//! triangle pass (taken up two stops ago, with the candidates compacted first,
-//! above); merges only, no heap (all slower or no gain). Three stops ago, for graphs
-//! above 1,024 nodes: writing each edge's upper-arc position while the rows are built, so
-//! that the slots could read the proposals in rank order (N = 100,000 pass 141.7, 131.9,
-//! 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159, 134, 145 → 174, 178, 170: the
-//! position array is a random write of its own; the array by rank, above, needs none);
-//! the mark as a 4-byte rank and row offset instead of 8 bytes (N = 100,000 smooth pass
-//! 115.5 → 126.9 ms, N = 20,000 21.5 → 24.0, in one process); the coboundary merge
-//! storing each step's two arc ranks and computing the keys of the common neighbours only
-//! afterwards (N = 20,000 smooth reduction 39.5 → 39.0 and 36.8 → 36.5 ms, uniform 247 →
-//! 253 and 251 → 254); the arcs scattered by source in two cache-friendly passes, buckets
-//! of consecutive sources first (N = 100,000 load 124 → 115 ms, but N = 20,000 14.2 →
-//! 16.1, and with 128, 512 or 2,048 buckets within the noise at N = 100,000); the mark
-//! array of the triangle pass as a slice (alike). And a measurement: the 32-byte pivot
-//! slot padded to 64 bytes made the reduction 9–13 % slower at N = 20,000 (smooth 34.0 →
-//! 37.3 and 33.1 → 37.3 ms, uniform 231 → 252 and 226 → 246, builds alternated twice), so
-//! a 16-byte slot (the ends and the first stored pivot moved out) may gain about half
-//! that.
+//! candidates, above); merges into uncleared spare capacity (alike then; taken up this
+//! stop, above); prefetching the weights gathered into rank order (−5 % of the load at N
+//! = 100,000 only; taken up four stops ago, with all three columns and then packed
+//! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
+//! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
+//! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
+//! row prefixes against a bit row (2.6 → 3.1 ms); merging the two row prefixes by rank so
+//! that the lower triangles come out in filtration order with no sort (N = 1,000 pass
+//! 2.90 → 3.33 ms smooth, 2.96 → 3.13 uniform: the merge's every step waits on the one
+//! before); in the heap drain, an 11-bit radix sort of compacted keys (21–36 ns a key
+//! against 12–15 for the comparison sort, at 256 to over 4,096 keys) and sorting each
+//! radix-heap bucket alone (the buckets are ordered; N = 20,000 uniform reduction 313 →
+//! 308 ms, N = 100,000 alike); carrying each edge's ends through the radix passes as an
+//! 8-byte payload, so that only the weight is gathered into rank order (load at N =
+//! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
+//! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
+//! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
+//! 1.21). Six stops ago, with the 256-key heap switch: a mark array in the coboundary
+//! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
+//! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
+//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since four stops ago, and replaced
+//! three stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
+//! 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys (uniform 0.271 →
+//! 0.277); the bit-row pass on slices instead of vectors (totals 0.511 → 0.498, 0.490 →
+//! 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied buckets instead of a
+//! scan for the first one (N = 20,000 uniform reduction 283–301 → 296–328 ms in five
+//! alternations of two variants); with the 4,096-key switch, galloping from a ratio of 4
+//! or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and
+//! 2.63 ms). Five stops ago, the component test of the bit-row pass in the rank-order
+//! pass of larger graphs, on the sorted lower triangles (apices joined when the bit row
+//! of the edges before h says so): at N = 1,000 it merges fewer keys (uniform 155,003 →
+//! 112,365, smooth 8,815 → 8,636), but with every pair of apices tested the pass cost
+//! more than the reduction saved (totals, both variants alternated in one process: smooth
+//! 3.56 → 4.51 and 3.52 → 4.23 ms, uniform 6.77 → 6.59 and 6.67 → 6.55), and with the
+//! one-tetrahedron test first and the pairs tested only where it keeps two or more
+//! triangles, no gain either (smooth 4.44 → 4.43 and 3.75 → 3.75 ms, uniform 7.56 → 7.93
+//! and 7.08 → 7.19). Also that stop, for graphs above 1,024 nodes: dropping positive
+//! triangles while a coboundary is enumerated from the rows (a triangle other than its
+//! latest edge's apparent partner is dropped when its apex is joined, by an edge before
+//! that latest edge, to the partner's apex; the test depends only on the triangle, so
+//! every column drops the same rows). The same hashes, the same additions and far fewer
+//! keys merged (N = 20,000 smooth 769,794 → 200,333, uniform 8,626,279 → 4,606,987), yet
+//! a slower reduction in three variants, alternated in one process: with the partner's
+//! apex per rank and a binary search in a row per key (smooth 36.2 → 38.9 ms, uniform 224
+//! → 241), with stamped marks of the three rows concerned (38.8 → 43.7, 240 → 253), and
+//! with the apex carried per arc through the row merge and tested against the common
+//! neighbours that merge finds (36.6 → 43.2, 231 → 255): in the profile the enumeration
+//! grew from 14 % to 30 % of the time at N = 20,000 uniform while the merges fell only
+//! from 24 % to 11 %. And reducing up to 8 columns at once, each addition's slot and
+//! column prefetched while the others step, the columns finishing in processing order so
+//! that the pairs are the sequential ones (the same hashes): N = 20,000 uniform reduction
+//! 237.5 → 239.4 ms (4 of 16 in flight: 238.9 → 228.3, 16 of 128: 235.2 → 237.1), and
+//! slower where columns are short (N = 1,000 uniform 2.60 → 3.73, N = 120 uniform 0.200 →
+//! 0.305). From earlier sessions: a heap switch at 1,024 keys (slower then; with the
+//! current merges 1,024 and 4,096 both beat 256, above); heap-finished columns stored
+//! unsorted; prefetching the next columns' rows; draining the heap by repeated pops; a
+//! branch-free latest-edge select in the triangle pass (taken up three stops ago, with
+//! the candidates compacted first, above); merges only, no heap (all slower or no gain).
+//! Four stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
+//! while the rows are built, so that the slots could read the proposals in rank order (N
+//! = 100,000 pass 141.7, 131.9, 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159,
+//! 134, 145 → 174, 178, 170: the position array is a random write of its own; the array
+//! by rank, above, needs none); the mark as a 4-byte rank and row offset instead of 8
+//! bytes (N = 100,000 smooth pass 115.5 → 126.9 ms, N = 20,000 21.5 → 24.0, in one
+//! process); the coboundary merge storing each step's two arc ranks and computing the
+//! keys of the common neighbours only afterwards (N = 20,000 smooth reduction 39.5 → 39.0
+//! and 36.8 → 36.5 ms, uniform 247 → 253 and 251 → 254); the arcs scattered by source in
+//! two cache-friendly passes, buckets of consecutive sources first (N = 100,000 load 124
+//! → 115 ms, but N = 20,000 14.2 → 16.1, and with 128, 512 or 2,048 buckets within the
+//! noise at N = 100,000); the mark array of the triangle pass as a slice (alike). And a
+//! measurement: the 32-byte pivot slot padded to 64 bytes made the reduction 9–13 %
+//! slower at N = 20,000 (smooth 34.0 → 37.3 and 33.1 → 37.3 ms, uniform 231 → 252 and 226
+//! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
+//! pivot moved out) may gain about half that.
 //!
-//! Two stops ago (builds alternated, or code paths switched in one process, minima):
+//! Three stops ago (builds alternated, or code paths switched in one process, minima):
 //! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
 //! a bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
 //! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
@@ -473,7 +505,7 @@
 //! ms); in the rank-order pass, moving the apices not joined to the partner's to the
 //! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
 //!
-//! The previous stop (the same methods): in the coboundary enumeration, the merge of the
+//! Two stops ago (the same methods): in the coboundary enumeration, the merge of the
 //! two rows from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 →
 //! 29.2 ms, uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26
 //! → 28.23, 170.07 → 170.10). A second call of the enumeration at each first addition,
@@ -504,48 +536,95 @@
 //! within 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
 //! such binaries no longer run on every x86-64.
 //!
-//! This stop (the same methods): the AVX2 intersection in the triangle pass too, each
-//! arc's two upper rows intersected eight by eight and the latest edge and middle rank
-//! picked eight at a time (N = 20,000 pass, in one process, smooth 15.0 → 17.7 and 15.8 →
-//! 17.4 ms, uniform 14.6 → 17.7 and 15.9 → 18.4: short rows, many calls, and an exit per
-//! call); prefetching every line of both rows at the start of the AVX2 enumeration
-//! (reduction 22.76 → 22.62 and 23.08 → 22.93 ms smooth, 162.2 → 160.8 and 151.2 → 148.8
-//! uniform: within 2 %); not caching the enumerated coboundaries, since only 4,221 of the
-//! 40,446 apparent additions at N = 20,000 smooth add one a second time (smooth 21.88 →
-//! 21.73 and 22.98 → 22.43 ms, uniform 164.8 → 163.8 and 161.2 → 164.5, N = 100,000
-//! smooth 131.6 → 131.4). For the merges, 12.6 % of the samples at N = 20,000 smooth (per
-//! run 38,323 merges of 2,815,869 keys and 21,301 galloping ones of 1,001,129; with
-//! uniform weights 222,208 of 29,290,465 and 158,798 of 12,877,784), in a scratch
-//! benchmark on random lists (the shorter of 8–80 keys, the longer up to seven times
-//! that, a fifth of the keys in both, the data in cache): the committed merge 2.00 ns a
-//! key, a bitonic AVX2 merge of four keys with four (the next block picked without a
+//! The previous stop (the same methods): the AVX2 intersection in the triangle pass too,
+//! each arc's two upper rows intersected eight by eight and the latest edge and middle
+//! rank picked eight at a time (N = 20,000 pass, in one process, smooth 15.0 → 17.7 and
+//! 15.8 → 17.4 ms, uniform 14.6 → 17.7 and 15.9 → 18.4: short rows, many calls, and an
+//! exit per call); prefetching every line of both rows at the start of the AVX2
+//! enumeration (reduction 22.76 → 22.62 and 23.08 → 22.93 ms smooth, 162.2 → 160.8 and
+//! 151.2 → 148.8 uniform: within 2 %); not caching the enumerated coboundaries, since
+//! only 4,221 of the 40,446 apparent additions at N = 20,000 smooth add one a second time
+//! (smooth 21.88 → 21.73 and 22.98 → 22.43 ms, uniform 164.8 → 163.8 and 161.2 → 164.5, N
+//! = 100,000 smooth 131.6 → 131.4). For the merges, 12.6 % of the samples at N = 20,000
+//! smooth (per run 38,323 merges of 2,815,869 keys and 21,301 galloping ones of
+//! 1,001,129; with uniform weights 222,208 of 29,290,465 and 158,798 of 12,877,784), in a
+//! scratch benchmark on random lists (the shorter of 8–80 keys, the longer up to seven
+//! times that, a fifth of the keys in both, the data in cache): the committed merge 2.00
+//! ns a key, a bitonic AVX2 merge of four keys with four (the next block picked without a
 //! branch, the pairs cancelled in a second pass) 2.52, and a scalar merge from both ends
 //! that keeps each input's next two keys in registers, so that no load sits in the chain
 //! of compares, 2.89 (shorter lists of 4–20 keys: 2.33, 2.82, 3.16; 30–300 keys: 1.82,
 //! 2.41, 2.74); galloping with inline copies instead of library calls, at ratios of 8–20,
 //! cost the same as the committed galloping (2.12 and 2.13 ns a key), where copying both
-//! lists whole costs 0.4. Of the same kind as the slices taken up this stop (above), and
-//! no faster: H0's union-find on slices (N = 20,000 H0 1.716 → 1.728 ms smooth, 1.607 →
-//! 1.517 uniform, builds alternated four times), the galloping merge writing into a
-//! slice sized up front (slower: N = 20,000 uniform reduction 152.5 → 165.8 ms, N =
-//! 1,000 uniform 2.000 → 2.065), and the rank-order pass's marks as one 8-byte word
-//! instead of two 4-byte ones (N = 1,000 pass 1.303 → 1.320 ms smooth, 2.096 → 2.091
-//! uniform).
+//! lists whole costs 0.4. Of the same kind as the slices taken up at the previous stop
+//! (above), and no faster: H0's union-find on slices (N = 20,000 H0 1.716 → 1.728 ms
+//! smooth, 1.607 → 1.517 uniform, builds alternated four times), the galloping merge
+//! writing into a slice sized up front (slower: N = 20,000 uniform reduction 152.5 →
+//! 165.8 ms, N = 1,000 uniform 2.000 → 2.065), and the rank-order pass's marks as one
+//! 8-byte word instead of two 4-byte ones (N = 1,000 pass 1.303 → 1.320 ms smooth, 2.096
+//! → 2.091 uniform).
+//!
+//! This stop (builds alternated, minima of the phase times): in the triangle pass, the
+//! two arc offsets packed into the mark so that a candidate costs two stores instead of
+//! three (N = 20,000 pass 12.72 → 13.57 ms smooth, 12.74 → 13.64 uniform), a bit row of
+//! u's upper neighbours tested per candidate instead of the 8-byte mark, the mark read
+//! only for the triangles (12.79 → 13.29, 12.80 → 13.23), the proposals of the two halves
+//! of a node's triangles interleaved, two chains of minimum updates instead of one (12.56
+//! → 13.28, 12.61 → 13.37), and the candidate loop without bounds checks (12.56 → 12.43
+//! smooth, 12.70 → 12.69 uniform: not worth `unsafe`); the vertex order read off H0's
+//! unions, each component a list and the two lists joined at each union (a single-linkage
+//! order, no depth-first search: N = 20,000 smooth total 44.80 → 44.21 ms, its load 10.34
+//! → 9.75, but uniform 163.8 → 168.9, the pass 12.98 → 13.41 and the reduction 139.8 →
+//! 144.4, and N = 100,000 uniform 1,045 → 1,070, the pass 73.8 → 82.9); an apparent
+//! coboundary cached only on its second addition (N = 20,000 reduction 21.11 → 20.99 ms
+//! smooth, 142.2 → 143.7 uniform); the long edge sort split first by the top byte (256
+//! buckets) and each bucket sorted in cache by 8-bit passes (N = 20,000 load 10.06 →
+//! 11.06 ms smooth, 9.96 → 10.86 uniform; N = 100,000 88.2 → 85.8 and 87.2 → 88.0); the
+//! buffers written in full before they are read kept from graph to graph instead of
+//! refilled (slower, above); local vectors instead of the workspace's fields in the
+//! depth-first search, the row bounds and the row starts (N = 20,000 load 10.58 → 10.53
+//! ms smooth, 10.42 → 10.55 uniform); huge-page advice from 2 MiB instead of 4 (the
+//! process held the same 10 MiB of huge pages, `AnonHugePages` in /proc, and the times
+//! were alike); an apparent coboundary enumerated straight into the cache instead of
+//! copied there from scratch (N = 20,000 reduction 19.64 → 19.59 ms smooth, 131.0 → 129.9
+//! uniform; N = 100,000 116.3 → 115.9, 803.6 → 805.5); the two-ended merge skipping its
+//! final move when no key cancelled (N = 1,000 reduction 0.177 → 0.173 ms smooth, 1.788 →
+//! 1.801 uniform); in the rank-order pass, h's own coboundary list written in one run,
+//! its fill read once (N = 1,000 pass 1.301 → 1.333 ms smooth, 2.061 → 2.104 uniform).
+//! Temporary timers at N = 20,000 smooth (minima of 20 runs) split the load at 7123eca
+//! into the sort 2.75 ms, the check and gather 2.38, the vertex order 1.38 (in a second
+//! build, at 317d52e: the forest-mark scan since removed 0.27, the forest's scatter 0.19,
+//! the search 0.45, the relabelling 0.56), the arcs by source 1.89, the rows by neighbour
+//! 1.30 and the row bounds with the duplicate check 0.59; at b24ee65 the sort into making
+//! and counting the items 0.89, its two passes 1.37 and the scan for runs 0.36; and at
+//! 42724d4 the triangle pass into the enumeration 11.26 ms and the slots 1.59 (1.68
+//! uniform). Temporary counters in the working column at N = 20,000 smooth: 43,341
+//! additions merged 0.77 million added keys with 1.12 million keys of the recent list,
+//! 15,182 rebuilds of the bulk moved 1.74 million and 6,116 finishes 0.44 million, some
+//! 4.1 million keys through merges for 0.77 million added (uniform, the radix heap's
+//! columns apart: 212,459 additions, 8.56 million added keys, 8.12 million recent, 19.2
+//! million in 101,440 rebuilds, 4.48 million in finishes).
 //!
 //! Next steps, not done: at N = 20,000 smooth, the furthest cell, the reduction is now
-//! 21.6 of 47.7 ms, the triangle pass 13.1 and the load 11.5. In the reduction the AVX2
-//! enumeration mostly waits for the rows, and the merges of the working column (some 12 %
-//! of the run's samples) cost about 2 ns a key however they were done this stop,
-//! against 0.4 for a copy, so a cheaper addition has to move fewer keys: the recent list
-//! is rebuilt at every addition, and Ripser's representation of reduced columns (the
-//! added columns, not their sum) would avoid storing and re-merging long ones. Dropping
-//! positive triangles from the enumerated coboundaries cut the keys merged by half or
-//! more but cost more in the enumeration than the merges saved (above), so such a test
-//! would have to come almost free with the triangle pass. In an earlier stop's profile of
-//! the reduction at N = 20,000 smooth the first read of each pivot's slot holds a third
-//! of the reduction loop's own samples: the slot, prefetched one merge ahead, arrives
-//! late, so the next pivot would have to be known earlier. For graphs of at most 1,024
-//! nodes the rank-order pass is the largest step (1.31 of 1.94 ms at N = 1,000 smooth).
+//! 20.0 of 43.8 ms, the triangle pass 12.7 (its enumeration 11.3, the slots 1.6) and the
+//! load 10.3; 10× there needs ours near 39 ms at this stop's giotto-ph times. In the
+//! reduction the AVX2 enumeration mostly waits for the rows; in the reduction loop's own
+//! samples (N = 20,000 uniform) a third wait at the first read of the added column, which
+//! lies at random in the cache or the stored columns, and a sixth for the pivot's slot,
+//! prefetched one merge ahead, so the next pivot and its column would have to be known
+//! earlier. The merges move some 4.1 million keys per diagram at N = 20,000 smooth for
+//! 0.77 million added (above) at about 2 ns a key, so a cheaper addition has to move
+//! fewer keys: the recent list is rebuilt at every addition, and Ripser's representation
+//! of reduced columns (the added columns, not their sum) would avoid storing and
+//! re-merging long ones. Dropping positive triangles from the enumerated coboundaries cut
+//! the keys merged by half or more but cost more in the enumeration than the merges saved
+//! (above), so such a test would have to come almost free with the triangle pass. In the
+//! load the two scatters that build the rows (1.9 and 1.3 ms at N = 20,000) and the
+//! sort's two passes (1.4) are bound by memory, and the other layouts of the sort tried
+//! (8-bit digits, the ends carried as a payload, a split by the top byte) were slower.
+//! For graphs of at most 1,024 nodes the rank-order pass is the largest step (1.30 of
+//! 1.84 ms at N = 1,000 smooth, 2.07 of 4.21 uniform, where 10× of GUDHI needs 4.21 ms in
+//! this stop's runs).
 //!
 //! # Crates
 //!

@@ -18,19 +18,19 @@
 //! # The route (steps named as in Ripser, Bauer 2021)
 //!
 //! 1. Sort the edges (step 2 above; a stable radix sort on the weight in 32-bit fixed
-//!    point, then each run of equal fixed-point keys by the whole weight, so ties keep id
-//!    order).
-//! 2. H0 by Kruskal: a union-find over the edges in rank order (on input ids); an edge
-//!    joining two components kills the younger one (the component whose oldest vertex has
-//!    the larger id: the elder rule, exactly what the standard reduction pairs). These
-//!    forest edges are *cleared*: their coboundary columns are zero in dimension 1 and are
-//!    never built. Graphs of at least 4,096 nodes then get internal vertex labels in
-//!    depth-first preorder of this forest, so that the rows merged together lie close in
-//!    memory (pairings depend only on edge ranks; every bar names input ids). Build the
-//!    adjacency rows, sorted by neighbour, without a sort: the arcs scattered by source in
-//!    rank order, then each row's arcs reversed into their targets' rows, which receive
-//!    their neighbours in increasing order; duplicates show up as equal neighbours in a
-//!    row.
+//!    point, on its top 24 bits for 65,536 to 524,287 edges, then each run of keys equal
+//!    on the sorted bits by the whole weight, so ties keep id order).
+//! 2. H0 by Kruskal: a union-find over the edges in rank order (on input ids), up to the
+//!    edge that completes a spanning tree; an edge joining two components kills the
+//!    younger one (the component whose oldest vertex has the larger id: the elder rule,
+//!    exactly what the standard reduction pairs). These forest edges are *cleared*: their
+//!    coboundary columns are zero in dimension 1 and are never built. Graphs of at least
+//!    4,096 nodes then get internal vertex labels in depth-first preorder of this forest,
+//!    so that the rows merged together lie close in memory (pairings depend only on edge
+//!    ranks; every bar names input ids). Build the adjacency rows, sorted by neighbour,
+//!    without a sort: the arcs scattered by source in rank order, then each row's arcs
+//!    reversed into their targets' rows, which receive their neighbours in increasing
+//!    order; duplicates show up as equal neighbours in a row.
 //! 3. Triangles are enumerated once: the upper neighbours of u are marked, and each
 //!    marked upper neighbour x of an upper neighbour v of u is a triangle u < v < x (a
 //!    word-wise AND of bit rows for graphs of at most 256 nodes). Each triangle
