@@ -110,7 +110,8 @@ const HEAP_SWITCH_LEN: usize = 4096;
 
 /// Below this many edges the edge sort makes two passes of 12-bit digits on the top 24
 /// bits of its coarse key instead of three of 11 bits on all 32; the runs of equal top
-/// bits left to the final sort stay short (a few per cent of the edges at 280,000 edges).
+/// bits left to the final sort stay short (6,394 of 279,899 edges in runs at N = 20,000
+/// smooth, a temporary counter).
 /// At N = 20,000 (280,000 edges), builds alternated four times: load 11.02 -> 10.73 ms
 /// smooth, 11.07 -> 10.92 uniform.
 const SORT_TOP_MAX: usize = 1 << 19;
@@ -2056,16 +2057,17 @@ fn merge_mod2(a: &[u64], b: &[u64], out: &mut Vec<u64>) {
 }
 
 /// The merge of [`merge_mod2`] into `out` (of the inputs' total length, uninitialised);
-/// returns the number of keys kept, at the front, all of them written. From both ends at once: the smallest remaining key goes to
-/// the front, the largest to the back, two independent chains of loads and compares
-/// instead of one (each step of a branch-free merge waits for the previous one's compare).
-/// While both inputs have two keys left the two ends cannot take the same key, and the
-/// output written at either end is at most what was read there, so the ends cannot meet.
-/// On slices: written through the `&mut Vec`, every step reloaded the vector's address and
-/// length. The two-ended loop indexes without bounds checks: the six checks of a step and
-/// the lengths they compare with, spilled to the stack, were much of the loop (builds
-/// alternated: N = 20,000 reduction uniform 142.1 -> 137.3 ms, smooth 21.0 -> 20.5; N =
-/// 100,000 uniform 866 -> 840; N = 1,000 uniform 1.99 -> 1.92).
+/// returns the number of keys kept, at the front, all of them written. From both ends at
+/// once: the smallest remaining key goes to the front, the largest to the back, two
+/// independent chains of loads and compares instead of one (each step of a branch-free
+/// merge waits for the previous one's compare). While both inputs have two keys left the
+/// two ends cannot take the same key, and the output written at either end is at most
+/// what was read there, so the ends cannot meet. On a slice: written through the `&mut
+/// Vec`, every step reloaded the vector's address and length. The two-ended loop indexes
+/// without bounds checks: the six checks of a step and the lengths they compare with,
+/// spilled to the stack, were much of the loop (builds alternated: N = 20,000 reduction
+/// uniform 142.1 -> 137.3 ms, smooth 21.0 -> 20.5; N = 100,000 uniform 866 -> 840; N =
+/// 1,000 uniform 1.99 -> 1.92).
 fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [MaybeUninit<u64>]) -> usize {
     let total = out.len();
     let (mut i, mut j, mut k) = (0, 0, 0);
