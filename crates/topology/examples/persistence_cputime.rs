@@ -46,7 +46,13 @@ fn main() {
             }
             times.sort_by(f64::total_cmp);
             let median = times[times.len() / 2];
-            println!("{n},{name},{},{},{},{median:.4},{:.4}", g.w.len(), d.stats.triangles, times.len(), times[0]);
+            println!(
+                "{n},{name},{},{},{},{median:.4},{:.4}",
+                g.w.len(),
+                d.stats.triangles.map_or(String::new(), |t| t.to_string()),
+                times.len(),
+                times[0]
+            );
         }
     }
 }

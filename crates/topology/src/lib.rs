@@ -73,38 +73,30 @@
 //!   edge can join two components: H0 at N = 1,000 0.058 → 0.029 ms smooth, 0.052 → 0.025
 //!   uniform; N = 20,000 1.49 → 0.77 and 1.33 → 0.71; N = 100,000 8.4 → 4.7 and 8.4 → 4.4
 //!   (builds alternated).
-//! * **Triangles by marks** (graphs of more than 1,024 nodes): one pass enumerates each
-//!   triangle once (u < v < x) from the rows: the upper neighbours of u are marked with
-//!   their arc and its rank, and each marked upper neighbour of an upper neighbour v
-//!   closes a triangle (one row read per arc instead of a merge of two). No step has a
-//!   branch on the data. The candidates of all the upper neighbours of u are first
-//!   compacted to the triangles (each candidate is written to a buffer and kept if
-//!   marked), and then the triangles propose in one loop per u, the latest edge and
-//!   middle rank picked without a branch (with uniform weights the order of the three
-//!   ranks is as good as random). Mispredicted loop exits are what this pass pays for
-//!   most. Timings of the steps of three stops ago, each against the build before, builds
-//!   alternated, minima: the inner loop over zipped slices, fewer bounds checks (N =
-//!   20,000 pass 22.4 → 21.5 and 22.3 → 20.1 ms smooth, 25.6 → 24.6 and 24.7 → 22.1
-//!   uniform; N = 100,000 smooth 114 → 107); the candidates compacted row by row and the
-//!   branch-free pick, against every candidate proposing, a non-triangle to a sentinel
-//!   arc later than any edge (19.7 → 18.6 and 20.6 → 19.1 smooth, 22.1 → 18.2 and 24.1 →
-//!   17.5 uniform; N = 100,000 105 → 101 and 124 → 104); one proposal loop per u instead
-//!   of one per row (17.6 → 15.5 and 18.1 → 14.1 smooth, 17.2 → 14.7 and 18.2 → 14.1
-//!   uniform; N = 100,000 98.9 → 82.3 and 102.7 → 84.0); the buffer sized in the marking
-//!   loop instead of a loop of its own (13.95 → 13.59 smooth, 13.97 → 13.38 uniform). The
-//!   sentinel had gained against a branch on the mark (in one process, N = 20,000 23.5 →
-//!   20.7 smooth, 33.0 → 26.6 uniform), and the rank in the mark saves a dependent load
-//!   per candidate (builds alternated: N = 100,000 pass 151–154 → 137–140 ms smooth,
-//!   162–168 → 157–158 uniform).
-//! * **Apparent pairs in that same pass**: every triangle proposes itself to its latest
-//!   edge; an edge keeps the earliest proposer, which is then both its first cofacet and a
-//!   triangle whose latest facet it is. These zero-length pairs are the vast majority of
-//!   all H1 pairs and need no column at all. The proposals are kept per arc of the two
-//!   rows being read (in cache) and moved to the edges once at the end, through a 4-byte
-//!   array by rank from which the 32-byte pivot slots are then built in order (written
-//!   straight into the slots, the proposals were a random write into 45 MB at N =
-//!   100,000; pass, in one process, 141.8 → 123.4 ms smooth, 160.4 → 142.9 uniform, N =
-//!   20,000 smooth 25.2 → 23.6).
+//! * **Apparent pairs by a walk** (graphs of more than 1,024 nodes): an edge with a lower
+//!   triangle (one whose latest edge it is) pairs at zero length with the earliest of
+//!   them, which is both its first cofacet and a triangle whose latest facet it is; these
+//!   pairs are the vast majority of all H1 pairs and need no column at all. For edge {p,
+//!   q} of rank r the partner's apex is the common neighbour, both of whose arcs come
+//!   before r, with the smallest max(rank px, rank qx). q's arcs are marked with their
+//!   ranks (once for all of q's edges to smaller labels, and cleared after), and p's row
+//!   is walked in rank order until its ranks reach r or the best maximum so far: 6.0
+//!   steps on average at N = 20,000 with smooth weights and 5.5 with uniform (a temporary
+//!   counter). The first 8 steps are taken without a branch, a step past the walk's end
+//!   masked out, so that only the longer walks end in a mispredicted exit (N = 20,000
+//!   pass 9.26 → 8.96 ms smooth, 9.13 → 8.54 uniform, builds alternated four times). The
+//!   walk replaced a pass, tuned over several stops, that listed every triangle once (u <
+//!   v < x: the upper neighbours of u marked, the candidates compacted to the triangles
+//!   without a branch, each triangle proposing itself to its latest edge, which kept the
+//!   earliest): pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at N = 20,000 (builds
+//!   alternated six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000 (three times). A
+//!   walk over both ends' rows until their first common neighbour had been tried before
+//!   and was slower than that pass (below): marking one row for all its edges and walking
+//!   the other only as far as the best maximum takes fewer steps. The partners go to a
+//!   4-byte array by rank, from which the 32-byte pivot slots are built in order (written
+//!   straight into the slots, the proposals of the triangle pass were a random write into
+//!   45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms smooth, 160.4 → 142.9
+//!   uniform; N = 20,000 smooth 25.2 → 23.6).
 //! * **Positive triangles left out of the columns** (graphs of at most 1,024 nodes,
 //!   where the bit rows below fit in cache). A triangle that is the latest facet of a
 //!   tetrahedron whose other three facets came earlier has a boundary that already

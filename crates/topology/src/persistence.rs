@@ -31,15 +31,14 @@
 //!    without a sort: the arcs scattered by source in rank order, then each row's arcs
 //!    reversed into their targets' rows, which receive their neighbours in increasing
 //!    order; duplicates show up as equal neighbours in a row.
-//! 3. Triangles are enumerated once: the upper neighbours of u are marked, and each
-//!    marked upper neighbour x of an upper neighbour v of u is a triangle u < v < x (a
-//!    word-wise AND of bit rows for graphs of at most 256 nodes). Each triangle
-//!    proposes itself to its latest edge; an edge that receives at least one proposal forms
-//!    an *apparent pair* with the earliest proposer (zero length: both enter at that edge's
-//!    weight). One pass, no reduction, and no branch on the data: the candidates of each u
-//!    are compacted to its triangles, which then propose in one loop; the proposals are
-//!    kept per arc of the two rows being read (in cache) and moved to the edges at the
-//!    end.
+//! 3. Every edge with a *lower triangle* (one whose latest edge it is) forms an *apparent
+//!    pair* with the earliest of them (zero length: both enter at that edge's weight),
+//!    its first cofacet and a triangle whose latest facet it is. For edge {p, q} of rank
+//!    r that is the common neighbour x, both of whose arcs come before r, with the
+//!    smallest max(rank px, rank qx): with q's arcs marked by rank, p's row is walked in
+//!    rank order until the ranks pass r or the best maximum found, a few steps per edge;
+//!    no triangle is listed. One pass, no reduction; its first eight steps have no
+//!    branch on the data.
 //!
 //!    Graphs of at most 1,024 nodes take another pass instead, over the edges in rank
 //!    order, which also finds *positive triangles*: the lower triangles of edge h (those
@@ -86,8 +85,9 @@ use crate::error::{Error, Result};
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 
-/// Entries past the last adjacency row, so that the AVX2 enumeration can load eight lanes
-/// from anywhere in a row (it asserts that the rows have them).
+/// Entries past the last adjacency row (rows by neighbour and by rank), so that the AVX2
+/// enumeration can load eight lanes from anywhere in a row (it asserts that the rows have
+/// them) and the walk for the apparent pairs take its first steps past a row's end.
 const ROW_PAD: usize = 8;
 
 /// Buffers from this size on are advised to use transparent huge pages.
@@ -128,6 +128,13 @@ const SCATTER_MAX_EDGES: usize = 1 << 18;
 /// 255 -> 225 ms), 8 and 16 less well (255 -> 235, 255 -> 247).
 const RECENT_RATIO: usize = 4;
 
+/// Steps of [`Workspace::apparent_pairs`]'s walk taken without a branch: where the
+/// walks' lengths spread from 0 to about 15 (mean 6.0 at N = 20,000 smooth, 5.5 uniform),
+/// 8 did best (builds alternated four times, N = 20,000 pass: smooth 9.26 ms without,
+/// 9.05 with 6, 8.96 with 8, 9.30 with 12; uniform 9.13, 9.06, 8.54, 9.09).
+const WALK_STEPS: usize = 8;
+const _: () = assert!(WALK_STEPS <= ROW_PAD);
+
 /// A merge of a column at least this many times longer than the other finds the short
 /// one's keys by galloping and copies the long one's runs between them.
 const GALLOP_RATIO: usize = 8;
@@ -144,11 +151,12 @@ const BITSET_MAX_NODES: usize = 256;
 /// Graphs with at most this many nodes get [`Workspace::rank_pass`] (a bit row per node
 /// for the edges seen so far: 128 KiB at this size), columns without their provably
 /// positive triangles, and their coboundaries written out by the pass; larger ones the
-/// triangle pass of [`Workspace::apparent_pairs`]. The pass costs more than the triangle
-/// pass, and more so as the bit rows outgrow the caches; with uniform weights the shorter,
-/// ready-made columns repay it at every size timed, with smooth weights only up to about
-/// this size (totals, both paths alternated in one process: N = 1,000 smooth 3.9 -> 3.4
-/// ms, uniform 16.2 -> 7.0; N = 2,000 smooth 10.2 -> 14.2, uniform 41.5 -> 18.7).
+/// walk of [`Workspace::apparent_pairs`] (the triangle pass when this was set). The pass
+/// costs more than the triangle pass did, and more so as the bit rows outgrow the caches;
+/// with uniform weights the shorter, ready-made columns repay it at every size timed,
+/// with smooth weights only up to about this size (totals, both paths alternated in one
+/// process: N = 1,000 smooth 3.9 -> 3.4 ms, uniform 16.2 -> 7.0; N = 2,000 smooth 10.2 ->
+/// 14.2, uniform 41.5 -> 18.7).
 const PRUNE_MAX_NODES: usize = 1024;
 
 /// Graphs with at least this many nodes get local labels in depth-first order of the
@@ -227,13 +235,15 @@ impl Bar {
 /// Counts from one computation, for reports and the design note.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
-    /// Triangles of the flag complex.
-    pub triangles: u64,
+    /// Triangles of the flag complex, where the pass lists them: graphs that get the
+    /// rank-order pass (at most 1,024 nodes by default). `None` where each edge's apparent
+    /// partner is found without listing the triangles ([`Workspace`]'s larger graphs).
+    pub triangles: Option<u64>,
     /// Connected components (essential H0 bars).
     pub components: usize,
     /// Edges of the maximum spanning forest (cleared columns).
     pub forest_edges: usize,
-    /// Apparent pairs (zero-length edge–triangle pairs found in the triangle pass).
+    /// Apparent pairs (zero-length edge–triangle pairs, found before the reduction).
     pub apparent_pairs: usize,
     /// Columns whose unreduced pivot was free (no addition needed).
     pub emergent_pairs: usize,
@@ -396,7 +406,6 @@ pub struct Workspace {
     arank: Vec<u32>,
     parent: Vec<u32>,
     forest: Vec<bool>,
-    best: Vec<u32>,
     finished: Vec<(u32, Option<u64>)>,
     input: Vec<([u32; 2], f64)>,
     rank_of: Vec<u32>,
@@ -409,8 +418,7 @@ pub struct Workspace {
     cols: Vec<Column>,
     r_data: Vec<u64>,
     cache: Vec<u64>,
-    mark: Vec<u64>,
-    hits: Vec<(u32, u32, u64)>,
+    mark: Vec<u32>,
     low: Vec<(u32, u32, u32)>,
     by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
@@ -745,7 +753,7 @@ impl Workspace {
         if prune && self.words == 0 {
             // The rows in rank order as (rank, neighbour), for `rank_pass` (its bit-row
             // variant reads none).
-            self.by_rank.extend(self.packed.iter().map(|&p| [p as u32, (p >> 32) as u32]));
+            self.by_rank.extend(self.packed[..arcs].iter().map(|&p| [p as u32, (p >> 32) as u32]));
         }
         Ok(())
     }
@@ -819,123 +827,72 @@ impl Workspace {
         }
     }
 
-    /// Enumerates every triangle once (u < v < x in local labels: the upper neighbours x
-    /// of v that are also upper neighbours of u); each proposes itself to its latest edge,
-    /// which keeps the earliest proposer. The proposals are collected per arc (all three
-    /// arcs of a triangle lie in the rows of u and v, so the writes stay in cache) and
-    /// moved to the edges once at the end.
+    /// Each edge's apparent partner, its lower triangle of smallest middle rank, found
+    /// without listing the triangles. For edge {p, q} of rank r the partner's apex x
+    /// minimises max(rank px, rank qx) over the common neighbours x whose two arcs both
+    /// come before r. With q's arcs marked by rank, p's row is walked in rank order, and
+    /// the walk stops at the first arc not before both r and the best maximum so far (every
+    /// later apex has a larger one). Each edge is taken at its end of larger label q, whose
+    /// row is marked once for all its edges to smaller labels (and unmarked after). At N =
+    /// 20,000 a walk takes 6.0 steps on average with smooth weights and 5.5 with uniform
+    /// (a temporary counter), where the triangle pass this replaces listed all 1.53
+    /// million triangles, 5.5 per edge, each proposing itself to its latest edge, which
+    /// kept the earliest (builds alternated six times: pass 12.85 -> 8.80 ms smooth, 12.89
+    /// -> 8.74 uniform; N = 100,000, three times: 73.2 -> 47.4 and 73.3 -> 47.5). Marks of
+    /// u32 cleared after each row beat marks of u64 stamped with the row's node (N =
+    /// 20,000 pass 9.46 -> 9.02 ms smooth, 9.27 -> 8.92 uniform). The first [`WALK_STEPS`]
+    /// steps are taken without a branch (a step past the walk's end is masked out), so
+    /// only the longer walks, about 24 % of them with smooth weights and 17 % with uniform,
+    /// end in a mispredicted exit.
     fn apparent_pairs(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
-        let m = self.ends.len();
-        let n = d.nodes;
-        make_room(&mut self.best, 2 * m).resize(2 * m, NONE);
-        let (nbr, ar, start, fwd) = (&self.nbr[..], &self.arank[..], &self.start[..], &self.fwd[..]);
-        let best = &mut self.best[..];
-        let mut triangles = 0u64;
-        // The latest edge's arc and the middle rank of triangle (arcs a, c, b of ranks
-        // r_uv, rc, rb), without a branch: the ranks' order is as good as random with
-        // uniform weights.
-        let latest = |a: usize, r_uv: u32, c: usize, rc: u32, b: usize, rb: u32| {
-            use std::hint::select_unpredictable as pick;
-            let (x, rx) = (pick(rc > rb, c, b), rc.max(rb));
-            let a_latest = r_uv > rx;
-            (pick(a_latest, a, x), pick(a_latest, rx, r_uv.max(rc.min(rb))))
-        };
-        if self.words > 0 {
-            let (words, bits, rank_at) = (self.words, &self.bits[..], &self.rank_at[..]);
-            for u in 0..n {
-                for a in fwd[u] as usize..start[u + 1] as usize {
-                    let v = nbr[a] as usize;
-                    let first = (v + 1) / 64;
-                    for w in first..words {
-                        let mut common = bits[u * words + w] & bits[v * words + w];
-                        if w == first {
-                            common &= u64::MAX << ((v + 1) % 64);
-                        }
-                        while common != 0 {
-                            let x = w * 64 + common.trailing_zeros() as usize;
-                            common &= common - 1;
-                            triangles += 1;
-                            let (c, b) = (rank_at[u * n + x] & 255, rank_at[v * n + x] & 255);
-                            let (c, b) = (start[u] as usize + c as usize, start[v] as usize + b as usize);
-                            let (arc, mid) = latest(a, ar[a], c, ar[c], b, ar[b]);
-                            best[arc] = best[arc].min(mid);
-                        }
-                    }
-                }
-            }
-        } else {
-            // The upper neighbours x of u are marked with their arc and its rank; a
-            // triangle u < v < x is an upper neighbour x of v that is marked. The
-            // candidates of all the upper neighbours v of u are first compacted to the
-            // triangles, without a branch (a candidate is written every step and kept if
-            // marked), and only those propose, in one loop per u: the loop exits (each a
-            // likely mispredicted branch) are then one per row of candidates and one per
-            // u, not two per row. Against proposing from every candidate, an unmarked
-            // node standing for a sentinel arc later than any edge (builds alternated,
-            // with the branch-free `latest`, compacting per row: N = 20,000 pass 19.7 ->
-            // 18.6 and 20.6 -> 19.1 ms smooth, 22.1 -> 18.2 and 24.1 -> 17.5 uniform; N =
-            // 100,000 105 -> 101 smooth, 124 -> 104 uniform); then one loop of proposals
-            // per u instead of one per row (builds alternated: N = 20,000 17.6 -> 15.5
-            // and 18.1 -> 14.1 smooth, 17.2 -> 14.7 and 18.2 -> 14.1 uniform; N = 100,000
-            // 98.9 -> 82.3 smooth, 102.7 -> 84.0 uniform). The rank in the mark saves a
-            // dependent load per candidate (builds alternated: N = 100,000 pass 151-154
-            // -> 137-140 ms smooth, 162-168 -> 157-158 uniform).
-            let none = u64::MAX;
-            let mark = &mut self.mark;
-            mark.clear();
-            mark.resize(n, none);
-            let mark = &mut mark[..];
-            let hits = &mut self.hits;
-            for u in 0..n {
-                let (fu, eu) = (fwd[u] as usize, start[u + 1] as usize);
-                // The marks, and room for every candidate of u.
-                let mut room = 0;
-                for c in fu..eu {
-                    let v = nbr[c] as usize;
-                    mark[v] = (ar[c] as u64) << 32 | c as u64;
-                    room += (start[v + 1] - fwd[v]) as usize;
-                }
-                if hits.len() < room {
-                    hits.resize(room, (0, 0, 0));
-                }
-                // A slice: written through the `&mut Vec`, every step reloaded its address
-                // and length (N = 20,000 pass, builds alternated four times, twice: smooth
-                // 13.34 -> 12.80 and 13.29 -> 12.92 ms, uniform 13.29 -> 12.89 and 13.31 ->
-                // 12.90).
-                let hits = &mut hits[..];
-                let mut k = 0;
-                for a in fu..eu {
-                    let v = nbr[a] as usize;
-                    let (fv, ev) = (fwd[v] as usize, start[v + 1] as usize);
-                    for (b, &x) in (fv..ev).zip(&nbr[fv..ev]) {
-                        let cm = mark[x as usize];
-                        hits[k] = (a as u32, b as u32, cm);
-                        k += (cm != none) as usize;
-                    }
-                }
-                triangles += k as u64;
-                for &(a, b, cm) in &hits[..k] {
-                    let (a, b, c, rc) = (a as usize, b as usize, cm as u32 as usize, (cm >> 32) as u32);
-                    let (arc, mid) = latest(a, ar[a], c, rc, b, ar[b]);
-                    best[arc] = best[arc].min(mid);
-                }
-                for c in fu..eu {
-                    mark[nbr[c] as usize] = none;
-                }
-            }
-        }
-        d.stats.triangles = triangles;
-        // Each edge's proposal moved from its upper arc to its rank (4 bytes written at
-        // random, rather than into the 32-byte slots), then the slots built in rank order
-        // (in one process: pass 141.8 -> 123.4 ms at N = 100,000 smooth, 160.4 -> 142.9
-        // uniform, 25.2 -> 23.6 at N = 20,000 smooth).
+        let (n, m) = (d.nodes, self.ends.len());
         make_room(&mut self.by_rank_best, m).resize(m, NONE);
+        let mark = &mut self.mark;
+        mark.clear();
+        mark.resize(n, NONE);
+        let mark = &mut mark[..];
+        let (packed, start, nbr, arank, fwd) =
+            (&self.packed[..], &self.start[..], &self.nbr[..], &self.arank[..], &self.fwd[..]);
         let by_rank_best = &mut self.by_rank_best[..];
         let mut apparent_pairs = 0;
-        for u in 0..n {
-            for a in self.fwd[u] as usize..self.start[u + 1] as usize {
-                by_rank_best[self.arank[a] as usize] = self.best[a];
-                apparent_pairs += (self.best[a] != NONE) as usize;
+        for q in 0..n {
+            let (sq, eq) = (start[q] as usize, start[q + 1] as usize);
+            for &arc in &packed[sq..eq] {
+                mark[(arc >> 32) as usize] = arc as u32;
+            }
+            for a in sq..fwd[q] as usize {
+                let (p, r) = (nbr[a] as usize, arank[a]);
+                let (row, len) = (start[p] as usize, (start[p + 1] - start[p]) as usize);
+                let mut best = NONE;
+                // The steps past the row's end (into the next rows or the padding) are
+                // masked out.
+                for k in 0..WALK_STEPS {
+                    let arc = packed[row + k];
+                    let (rp, rq) = (arc as u32, mark[(arc >> 32) as usize]);
+                    let apex = rp < r && rq < r && k < len;
+                    best = best.min(std::hint::select_unpredictable(apex, rp.max(rq), NONE));
+                }
+                if len <= WALK_STEPS || packed[row + WALK_STEPS - 1] as u32 >= r.min(best) {
+                    by_rank_best[r as usize] = best;
+                    apparent_pairs += (best != NONE) as usize;
+                    continue;
+                }
+                let mut below = r.min(best);
+                for &arc in &packed[row + WALK_STEPS..row + len] {
+                    let rp = arc as u32;
+                    if rp >= below {
+                        break;
+                    }
+                    let rq = mark[(arc >> 32) as usize];
+                    let apex = rq < r;
+                    best = std::hint::select_unpredictable(apex, best.min(rp.max(rq)), best);
+                    below = below.min(best);
+                }
+                by_rank_best[r as usize] = best;
+                apparent_pairs += (best != NONE) as usize;
+            }
+            for &arc in &packed[sq..eq] {
+                mark[(arc >> 32) as usize] = NONE;
             }
         }
         d.stats.apparent_pairs = apparent_pairs;
@@ -1108,7 +1065,7 @@ impl Workspace {
         }
         self.low = low;
         self.prefix_len = prefix_len;
-        d.stats.triangles = triangles;
+        d.stats.triangles = Some(triangles);
         self.record_apparent(d, opt);
     }
 
@@ -1223,7 +1180,7 @@ impl Workspace {
             row_bits[q * W + p / 64] |= 1 << (p % 64);
         }
         self.low_keys = kept;
-        d.stats.triangles = triangles;
+        d.stats.triangles = Some(triangles);
         self.record_apparent(d, opt);
     }
 
@@ -2111,7 +2068,7 @@ fn merge_both_ends(a: &[u64], b: &[u64], out: &mut [MaybeUninit<u64>]) -> usize 
 /// arcs out of v, each as `target << 32 | rank`, in rank order. `fill` is scratch.
 fn scatter_arcs(ends: &[[u32; 2]], n: usize, start: &mut Vec<u32>, fill: &mut Vec<u32>, out: &mut Vec<u64>) {
     row_starts(start, ends, n);
-    make_room(out, 2 * ends.len()).resize(2 * ends.len(), 0);
+    make_room(out, 2 * ends.len() + ROW_PAD).resize(2 * ends.len() + ROW_PAD, 0);
     fill.clear();
     fill.extend_from_slice(&start[..n]);
     // Slices: written through a `&mut Vec`, every step reloads its address.
@@ -2325,6 +2282,20 @@ mod tests {
         crate::generate::random_geometric_graph(n, degree, kind, seed)
     }
 
+    /// Triangles of a graph, by brute force over an edge set.
+    fn triangle_count(g: &crate::generate::GeometricGraph) -> u64 {
+        let mut nbrs = vec![std::collections::BTreeSet::new(); g.nodes];
+        for (&i, &j) in g.i.iter().zip(&g.j) {
+            nbrs[i as usize].insert(j);
+            nbrs[j as usize].insert(i);
+        }
+        let mut count = 0;
+        for (&i, &j) in g.i.iter().zip(&g.j) {
+            count += nbrs[i as usize].intersection(&nbrs[j as usize]).count() as u64;
+        }
+        count / 3
+    }
+
     #[test]
     fn every_vertex_order_and_column_representation_gives_the_same_pairs() {
         use crate::generate::WeightKind;
@@ -2368,7 +2339,12 @@ mod tests {
             // Pruning changes the columns, not the pairs: the same additions, fewer keys.
             let (full, pruned) = (results[0].stats, results[7].stats);
             assert_eq!(full.column_additions, pruned.column_additions);
-            assert_eq!(full.triangles, pruned.triangles);
+            // Only the rank-order passes list the triangles, and count them right.
+            let truth = triangle_count(&g);
+            assert_eq!(
+                (full.triangles, pruned.triangles, results[9].stats.triangles),
+                (None, Some(truth), Some(truth))
+            );
             assert!(pruned.merged_entries < full.merged_entries, "{full:?} {pruned:?}");
             // Coboundaries written out by the bit-row pass (n <= 256): the same additions.
             assert_eq!(results[9].stats.column_additions, full.column_additions);

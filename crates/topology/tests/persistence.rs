@@ -120,7 +120,7 @@ fn periodic_triangular_lattice_is_a_torus() {
         let d = fast(n, &i, &j, &w, &DROP);
         assert_eq!(d.dim(1).filter(|b| b.essential).count(), 2, "seed {seed:?}");
         assert_eq!(d.dim(0).filter(|b| b.essential).count(), 1);
-        assert_eq!(d.stats.triangles, 2 * n as u64);
+        assert_eq!(d.stats.triangles, Some(2 * n as u64));
         if seed.is_none() {
             assert_eq!(d.bars.len(), 3, "equal weights: only the essential bars have length");
         }
