@@ -73,38 +73,40 @@
 //!   edge can join two components: H0 at N = 1,000 0.058 → 0.029 ms smooth, 0.052 → 0.025
 //!   uniform; N = 20,000 1.49 → 0.77 and 1.33 → 0.71; N = 100,000 8.4 → 4.7 and 8.4 → 4.4
 //!   (builds alternated).
-//! * **Apparent pairs by a walk** (graphs of more than 1,024 nodes): an edge with a lower
-//!   triangle (one whose latest edge it is) pairs at zero length with the earliest of
-//!   them, which is both its first cofacet and a triangle whose latest facet it is; these
-//!   pairs are the vast majority of all H1 pairs and need no column at all. For edge {p,
-//!   q} of rank r the partner's apex is the common neighbour, both of whose arcs come
-//!   before r, with the smallest max(rank px, rank qx). q's arcs are marked with their
-//!   ranks (once for all of q's edges to smaller labels, and cleared after), and p's row
-//!   is walked in rank order until its ranks reach r or the best maximum so far: 6.0
-//!   steps on average at N = 20,000 with smooth weights and 5.5 with uniform (a temporary
-//!   counter). The first 8 steps are taken without a branch, a step past the walk's end
-//!   masked out, so that only the longer walks end in a mispredicted exit (N = 20,000
-//!   pass 9.26 → 8.96 ms smooth, 9.13 → 8.54 uniform, builds alternated four times). The
-//!   walk replaced a pass, tuned over several stops, that listed every triangle once (u <
-//!   v < x: the upper neighbours of u marked, the candidates compacted to the triangles
-//!   without a branch, each triangle proposing itself to its latest edge, which kept the
-//!   earliest): pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at N = 20,000 (builds
-//!   alternated six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000 (three times). A
-//!   walk over both ends' rows until their first common neighbour had been tried before
-//!   and was slower than that pass (below): marking one row for all its edges and walking
-//!   the other only as far as the best maximum takes fewer steps. The partners go to a
-//!   4-byte array by rank, from which the 32-byte pivot slots are built in order (written
-//!   straight into the slots, the proposals of the triangle pass were a random write into
-//!   45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms smooth, 160.4 → 142.9
-//!   uniform; N = 20,000 smooth 25.2 → 23.6).
-//! * **Positive triangles left out of the columns** (graphs of at most 1,024 nodes,
-//!   where the bit rows below fit in cache). A triangle that is the latest facet of a
+//! * **Apparent pairs by a walk** (graphs not given the rank-order pass below): an edge
+//!   with a lower triangle (one whose latest edge it is) pairs at zero length with the
+//!   earliest of them, which is both its first cofacet and a triangle whose latest facet
+//!   it is; these pairs are the vast majority of all H1 pairs and need no column at all.
+//!   For edge {p, q} of rank r the partner's apex is the common neighbour, both of whose
+//!   arcs come before r, with the smallest max(rank px, rank qx). q's arcs are marked
+//!   with their ranks (once for all of q's edges to smaller labels, and cleared after),
+//!   and p's row is walked in rank order until its ranks reach r or the best maximum so
+//!   far: 6.0 steps on average at N = 20,000 with smooth weights and 5.5 with uniform (a
+//!   temporary counter). The first 8 steps are taken without a branch, a step past the
+//!   walk's end masked out, so that only the longer walks end in a mispredicted exit (N =
+//!   20,000 pass 9.26 → 8.96 ms smooth, 9.13 → 8.54 uniform, builds alternated four
+//!   times). The walk replaced a pass, tuned over several stops, that listed every
+//!   triangle once (u < v < x: the upper neighbours of u marked, the candidates compacted
+//!   to the triangles without a branch, each triangle proposing itself to its latest
+//!   edge, which kept the earliest): pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at
+//!   N = 20,000 (builds alternated six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000
+//!   (three times). A walk over both ends' rows until their first common neighbour had
+//!   been tried before and was slower than that pass (below): marking one row for all its
+//!   edges and walking the other only as far as the best maximum takes fewer steps. The
+//!   partners go to a 4-byte array by rank, from which the 32-byte pivot slots are built
+//!   in order (written straight into the slots, the proposals of the triangle pass were a
+//!   random write into 45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms
+//!   smooth, 160.4 → 142.9 uniform; N = 20,000 smooth 25.2 → 23.6).
+//! * **Positive triangles left out of the columns** (graphs of at most 512 nodes, and
+//!   those of at most 4,096 whose columns look many: at least 8 % of 256 edges sampled in
+//!   rank order have no lower triangle, as with uniform weights on the benchmark graphs;
+//!   smooth weights there give 1–5 %). A triangle that is the latest facet of a
 //!   tetrahedron whose other three facets came earlier has a boundary that already
 //!   bounds: it kills no H1 class, so it is never a pivot, and since a reduction only
 //!   ever looks at a column's smallest key, its row can be dropped from every column
 //!   without changing any pairing (the reduction does the same additions). A pass over
-//!   the edges in rank order replaces the triangle pass: the *lower triangles* of edge
-//!   h (those whose latest edge it is) are the common neighbours of its ends among the
+//!   the edges in rank order replaces the triangle pass: the *lower triangles* of edge h
+//!   (those whose latest edge it is) are the common neighbours of its ends among the
 //!   edges before h (bit rows AND-ed for at most 256 nodes, rank-ordered row prefixes
 //!   marked and scanned above that); the first of them in filtration order is h's
 //!   apparent partner, and a later one is positive when its apex is joined, by an edge
@@ -113,28 +115,27 @@
 //!   uniform: 545,361 → 155,003, with the same 13,068 additions). Bit-row graphs use a
 //!   stronger form of the test: joined apices make two lower triangles' boundaries differ
 //!   by earlier ones, and so does any path of earlier edges between apices, so only the
-//!   earliest lower triangle of each connected component of the apices (flooded by
-//!   OR-ing bit rows) is kept. That also saves the sort of all lower triangles: only the
-//!   kept ones, one per component, are sorted. N = 120 uniform merges 10,674 keys
-//!   instead of 14,365 (smooth 1,765 instead of 1,794; the same additions), and the two
-//!   builds alternated three times (minima of 300 runs each) gave totals smooth 0.268,
-//!   0.271, 0.278 → 0.234, 0.246, 0.241 ms, uniform 0.501, 0.503, 0.511 → 0.417, 0.425,
-//!   0.427 (the pass 0.158–0.165 → 0.128–0.137 smooth, 0.184–0.188 → 0.147–0.150
-//!   uniform; the reduction 0.249–0.255 → 0.204–0.210 uniform). The rank-order pass of
-//!   larger graphs keeps the one-tetrahedron test (below, under tried and left out), but
-//!   sorts only the triangles it keeps: an apex joined to the partner's (the earliest) is
-//!   dropped on one bit of that apex's row, and only the others are tested against every
-//!   earlier apex (N = 1,000 smooth pass 2.58–2.77 → 1.99–2.01 ms, uniform 3.21–3.63 →
-//!   2.94–3.52, the builds alternated three times, minima of 200 runs; the same keys).
-//!   The prefixes of the two rows before h have their lengths kept per vertex, so both
-//!   loops run over slices instead of searching for the arc of h (pass, in one process,
-//!   smooth 2.19 → 1.81 and 2.12 → 1.73 ms, uniform 3.01 → 2.64 and 3.56 → 3.10), and
-//!   the pass indexes slices rather than the vectors, whose buffer address every write
-//!   made it reload (builds alternated three times: smooth 1.68–1.73 → 1.56–1.63 ms,
-//!   uniform 2.56–2.80 → 2.40–2.50). The scan of the second prefix also tracks the
-//!   earliest lower triangle, the partner, which a loop of its own looked for (its exit
-//!   mispredicted once an edge: builds alternated, smooth 1.50 → 1.38 ms, uniform 2.22 →
-//!   2.18).
+//!   earliest lower triangle of each connected component of the apices (flooded by OR-ing
+//!   bit rows) is kept. That also saves the sort of all lower triangles: only the kept
+//!   ones, one per component, are sorted. N = 120 uniform merges 10,674 keys instead of
+//!   14,365 (smooth 1,765 instead of 1,794; the same additions), and the two builds
+//!   alternated three times (minima of 300 runs each) gave totals smooth 0.268, 0.271,
+//!   0.278 → 0.234, 0.246, 0.241 ms, uniform 0.501, 0.503, 0.511 → 0.417, 0.425, 0.427
+//!   (the pass 0.158–0.165 → 0.128–0.137 smooth, 0.184–0.188 → 0.147–0.150 uniform; the
+//!   reduction 0.249–0.255 → 0.204–0.210 uniform). The rank-order pass of larger graphs
+//!   keeps the one-tetrahedron test (below, under tried and left out), but sorts only the
+//!   triangles it keeps: an apex joined to the partner's (the earliest) is dropped on one
+//!   bit of that apex's row, and only the others are tested against every earlier apex (N
+//!   = 1,000 smooth pass 2.58–2.77 → 1.99–2.01 ms, uniform 3.21–3.63 → 2.94–3.52, the
+//!   builds alternated three times, minima of 200 runs; the same keys). The prefixes of
+//!   the two rows before h have their lengths kept per vertex, so both loops run over
+//!   slices instead of searching for the arc of h (pass, in one process, smooth 2.19 →
+//!   1.81 and 2.12 → 1.73 ms, uniform 3.01 → 2.64 and 3.56 → 3.10), and the pass indexes
+//!   slices rather than the vectors, whose buffer address every write made it reload
+//!   (builds alternated three times: smooth 1.68–1.73 → 1.56–1.63 ms, uniform 2.56–2.80 →
+//!   2.40–2.50). The scan of the second prefix also tracks the earliest lower triangle,
+//!   the partner, which a loop of its own looked for (its exit mispredicted once an edge:
+//!   builds alternated, smooth 1.50 → 1.38 ms, uniform 2.22 → 2.18).
 //! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
 //!   not positive is appended, at its latest edge's step, to the lists of its three
 //!   edges outside the forest (the only columns a reduction builds or adds). The steps
@@ -173,29 +174,29 @@
 //!   numbers in the constant's docs). On the benchmark graphs the heap now takes 15
 //!   columns at N = 20,000 uniform and 81 at N = 100,000 uniform, none elsewhere (a
 //!   temporary counter; the switch counts the keys of both lists, twice a pair not yet
-//!   cancelled, and with one sorted vector it was 11 and 57). In graphs above 1,024 nodes
+//!   cancelled, and with one sorted vector it was 11 and 57). In graphs given the walk
 //!   the coboundary of an apparent edge is enumerated from the adjacency rows (a
 //!   branch-free merge: a key is written at every step and kept where the rows meet; with
 //!   AVX2 an intersection of eight with eight, below) the first time it is added and then
 //!   cached, sorted (at N = 100,000 with uniform weights 685,000 apparent additions touch
 //!   421,000 edges). The reduced columns of the other pivots (1.4 to 9.7 % of the edges
-//!   of the benchmark graphs above 1,024 nodes: 3,918 of 279,899 at N = 20,000 smooth,
-//!   27,129 uniform) are stored sorted, instead of Ripser's reduction-matrix columns, so
-//!   adding one is a copy. A pivot lookup reads one 32-byte slot per latest edge (its
-//!   apparent partner, its first stored pivot, the edge's ends and its cached coboundary,
-//!   so enumerating that coboundary costs no further miss), a hash map only for further
-//!   pivots with the same latest edge. During each merge the slot of the next pivot is
-//!   prefetched; in graphs above 1,024 nodes that pivot is found by a walk of at most 8
-//!   keys over the heads of the working and the added column, since the smaller of their
-//!   second keys, the guess that small graphs keep, is the next pivot in only 24 % of the
-//!   additions with smooth weights at N = 20,000 and 100,000 (63 % with uniform): the
-//!   reduction, in one process, N = 100,000 smooth 212.8 → 199.5 and 201.2 → 187.7 ms,
-//!   uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7, uniform 234 →
-//!   229 and 196 → 191; at N = 1,000 uniform the walk cost more (2.09 → 2.27). The bars
-//!   are made once the reduction is done, the weight, input id and ends of each pivot's
-//!   edges fetched 8 columns ahead rather than read at random as each column finished (N
-//!   = 100,000 smooth reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms, builds
-//!   alternated).
+//!   of the benchmark graphs at N = 20,000 and 100,000: 3,918 of 279,899 at N = 20,000
+//!   smooth, 27,129 uniform) are stored sorted, instead of Ripser's reduction-matrix
+//!   columns, so adding one is a copy. A pivot lookup reads one 32-byte slot per latest
+//!   edge (its apparent partner, its first stored pivot, the edge's ends and its cached
+//!   coboundary, so enumerating that coboundary costs no further miss), a hash map only
+//!   for further pivots with the same latest edge. During each merge the slot of the next
+//!   pivot is prefetched; in graphs given the walk that pivot is found by a walk of at
+//!   most 8 keys over the heads of the working and the added column, since the smaller of
+//!   their second keys, the guess that small graphs keep, is the next pivot in only 24 %
+//!   of the additions with smooth weights at N = 20,000 and 100,000 (63 % with uniform):
+//!   the reduction, in one process, N = 100,000 smooth 212.8 → 199.5 and 201.2 → 187.7
+//!   ms, uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7, uniform
+//!   234 → 229 and 196 → 191; at N = 1,000 uniform the walk cost more (2.09 → 2.27). The
+//!   bars are made once the reduction is done, the weight, input id and ends of each
+//!   pivot's edges fetched 8 columns ahead rather than read at random as each column
+//!   finished (N = 100,000 smooth reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms,
+//!   builds alternated).
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120; since the component test only the kept ones, most often one) and
 //!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up
@@ -209,8 +210,8 @@
 //!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86
 //!   with the keys copied out first).
 //! * **AVX2 coboundary enumeration** (x86-64 processors that have AVX2 and POPCNT,
-//!   detected at run time, so one binary still runs on every x86-64): in graphs above
-//!   1,024 nodes the coboundary of an apparent edge is the intersection of its ends'
+//!   detected at run time, so one binary still runs on every x86-64): in graphs given
+//!   the walk the coboundary of an apparent edge is the intersection of its ends'
 //!   rows, eight neighbours of one row against eight of the other per step (the second
 //!   block in eight lane rotations, which carry the partner arc's rank along), the keys
 //!   of the common neighbours computed eight at a time and compacted through a table, and
@@ -253,24 +254,24 @@
 //! * Dimension-2 columns: H2 is not needed, and H1 deaths come from the edge columns.
 //! * A homology (twist) reduction: on flag complexes the cohomology route with apparent
 //!   pairs leaves far fewer columns (Bauer 2021, §4).
-//! * Positive-triangle pruning above 1,024 nodes: the test needs the edges among the
-//!   lower apices of every edge, and with a bit row per node (n²/8 bytes) or a
-//!   per-vertex matrix of the edges among its neighbours it cost more than the shorter
-//!   columns saved for smooth weights (N = 2,000 smooth: 12 → 18 ms with the bit rows;
-//!   N = 20,000: the per-vertex matrix pass took 250 ms against the triangle pass's 42).
-//!   Uniform weights would gain (N = 2,000: 50 → 37 ms; N = 20,000 reduction 425 → 279
-//!   ms with the slow pass), so a cheaper test is the next step for large graphs. With
-//!   the coboundaries written out the balance is the same (totals, both thresholds
-//!   alternated in one process): N = 1,500 uniform 25.5 → 14.7 ms, 2,000 41.5 → 18.7,
-//!   3,000 45.8 → 28.8, 5,000 77.4 → 54.4, but smooth 8.4 → 9.8, 10.2 → 14.2, 13.2 →
-//!   16.2, 29.7 → 42.7. Testing each lower triangle against the first one's apex only (a
-//!   mark of that apex's earlier neighbours instead of bit rows; at N = 1,000 this keeps
-//!   about half of the uniform saving: 545,361 → 277,710 keys merged, against 155,003 for
-//!   the full test) gave N = 2,000 uniform 31.1 → 22.2, smooth 9.7 → 12.2, and at N =
-//!   20,000 a pass of 121–145 ms against the triangle pass's 31–34 (reduction smooth 42
-//!   → 19, uniform 292 → 178; totals smooth 99 → 168, uniform 354 → 350): rank order
-//!   visits the rows at random, and the appends go to lists with room for 54 MB (6,774,225
-//!   keys at N = 20,000 smooth, counted over the exported graph).
+//! * Positive-triangle pruning above 4,096 nodes, and with few columns above 512: the
+//!   test needs the edges among the lower apices of every edge, and with a bit row per
+//!   node (n²/8 bytes) or a per-vertex matrix of the edges among its neighbours it cost
+//!   more than the shorter columns saved for smooth weights (N = 2,000 smooth: 12 → 18 ms
+//!   with the bit rows; N = 20,000: the per-vertex matrix pass took 250 ms against the
+//!   triangle pass's 42). Uniform weights would gain (N = 2,000: 50 → 37 ms; N = 20,000
+//!   reduction 425 → 279 ms with the slow pass), so a cheaper test is the next step for
+//!   large graphs. With the coboundaries written out the balance is the same (totals,
+//!   both thresholds alternated in one process): N = 1,500 uniform 25.5 → 14.7 ms, 2,000
+//!   41.5 → 18.7, 3,000 45.8 → 28.8, 5,000 77.4 → 54.4, but smooth 8.4 → 9.8, 10.2 →
+//!   14.2, 13.2 → 16.2, 29.7 → 42.7. Testing each lower triangle against the first one's
+//!   apex only (a mark of that apex's earlier neighbours instead of bit rows; at N =
+//!   1,000 this keeps about half of the uniform saving: 545,361 → 277,710 keys merged,
+//!   against 155,003 for the full test) gave N = 2,000 uniform 31.1 → 22.2, smooth 9.7 →
+//!   12.2, and at N = 20,000 a pass of 121–145 ms against the triangle pass's 31–34
+//!   (reduction smooth 42 → 19, uniform 292 → 178; totals smooth 99 → 168, uniform 354 →
+//!   350): rank order visits the rows at random, and the appends go to lists with room
+//!   for 54 MB (6,774,225 keys at N = 20,000 smooth, counted over the exported graph).
 //! * Edge collapses or graph sparsification (Boissonnat–Pritam): they change which edges
 //!   are paired, and the loss needs the actual birth and death edges.
 //! * Approximate or truncated persistence: the crate is exact; ties are broken by a fixed
@@ -308,8 +309,8 @@
 //! = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×;
 //! giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms, within the range
 //! of that stop's two runs). On x86-64 processors without AVX2 the coboundaries are
-//! enumerated by the scalar merge (design note), and the reduction above 1,024 nodes is
-//! slower by what that bullet gives.
+//! enumerated by the scalar merge (design note), and the reduction of the graphs given
+//! the walk is slower by what that bullet gives.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|

@@ -40,7 +40,9 @@
 //!    no triangle is listed. One pass, no reduction; its first eight steps have no
 //!    branch on the data.
 //!
-//!    Graphs of at most 1,024 nodes take another pass instead, over the edges in rank
+//!    Graphs of at most 512 nodes, and those of at most 4,096 whose sampled edges show
+//!    many columns to reduce (uniform weights on the benchmark graphs), take another pass
+//!    instead, over the edges in rank
 //!    order, which also finds *positive triangles*: the lower triangles of edge h (those
 //!    whose latest edge it is, the first of them h's apparent partner) are the common
 //!    neighbours of its ends in the graph of the earlier edges, and the j-th of them is
@@ -149,15 +151,36 @@ const GALLOP_RATIO: usize = 8;
 const BITSET_MAX_NODES: usize = 256;
 
 /// Graphs with at most this many nodes get [`Workspace::rank_pass`] (a bit row per node
-/// for the edges seen so far: 128 KiB at this size), columns without their provably
-/// positive triangles, and their coboundaries written out by the pass; larger ones the
-/// walk of [`Workspace::apparent_pairs`] (the triangle pass when this was set). The pass
-/// costs more than the triangle pass did, and more so as the bit rows outgrow the caches;
-/// with uniform weights the shorter, ready-made columns repay it at every size timed,
-/// with smooth weights only up to about this size (totals, both paths alternated in one
-/// process: N = 1,000 smooth 3.9 -> 3.4 ms, uniform 16.2 -> 7.0; N = 2,000 smooth 10.2 ->
-/// 14.2, uniform 41.5 -> 18.7).
-const PRUNE_MAX_NODES: usize = 1024;
+/// for the edges seen so far: 2 MiB at this size), columns without their provably
+/// positive triangles, and their coboundaries written out by the pass, if they have at
+/// most [`PRUNE_ALWAYS_MAX_NODES`] nodes or if [`Workspace::column_share`] finds that at
+/// least [`PRUNE_SHARE_MIN`] of the edges outside the forest will need a column; the
+/// others get the walk of [`Workspace::apparent_pairs`] and columns enumerated from the
+/// rows. The pass costs more than the walk, and more so as the bit rows outgrow the
+/// caches; the shorter, ready-made columns repay it where many columns need reducing,
+/// as with uniform weights (1 to 5 % of the sampled edges need a column with smooth
+/// weights at N = 300 to 8,000, 14 to 18 % with uniform). Totals, minima, both builds
+/// alternated three times: uniform N = 2,000 15.79 -> 12.19 ms, N = 4,000 30.13 ->
+/// 29.51; at N = 8,000 the two paths were alike (61.6 and 61.9 ms), at 20,000 the pass
+/// was slower (171.6 -> 208.5). With smooth weights the walk did better from about
+/// 1,000 nodes: N = 1,000 1.875 -> 1.801 ms (six times), while uniform weights there
+/// paid 4.354 -> 4.373 for the sampling.
+const PRUNE_MAX_NODES: usize = 4096;
+
+/// Graphs up to this size take the rank-order pass whatever their columns: with smooth
+/// weights the walk was no faster at N = 300 (totals 0.546 -> 0.569 ms) and 500 (0.945
+/// -> 0.955; minima, builds alternated twice), and much slower at 120 (0.188 -> 0.323),
+/// where the bit-row pass runs.
+const PRUNE_ALWAYS_MAX_NODES: usize = 512;
+
+/// The share of columns from which a mid-sized graph takes the rank-order pass: between
+/// the benchmark kinds' (at N = 1,000, 8 of 242 sampled edges with smooth weights, 42 of
+/// 239 with uniform; counted over all edges, 2.4 % and 16.7 %).
+const PRUNE_SHARE_MIN: f64 = 0.08;
+
+/// Edges sampled by [`Workspace::column_share`] (about 25 µs at N = 1,000, where they
+/// lie in the L2 cache).
+const SHARE_SAMPLES: usize = 256;
 
 /// Graphs with at least this many nodes get local labels in depth-first order of the
 /// maximum spanning forest (smaller ones fit in cache whatever their order).
@@ -236,7 +259,8 @@ impl Bar {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Triangles of the flag complex, where the pass lists them: graphs that get the
-    /// rank-order pass (at most 1,024 nodes by default). `None` where each edge's apparent
+    /// rank-order pass (by default those of at most 512 nodes, and of at most 4,096 whose
+    /// sampled edges show many columns to reduce). `None` where each edge's apparent
     /// partner is found without listing the triangles ([`Workspace`]'s larger graphs).
     pub triangles: Option<u64>,
     /// Connected components (essential H0 bars).
@@ -258,8 +282,8 @@ pub struct Stats {
     /// Additions of an apparent edge's coboundary.
     pub apparent_additions: u64,
     /// Apparent edges whose coboundary was computed (on its first addition) and cached;
-    /// 0 for graphs whose coboundaries the rank-order pass writes out (at most 1,024
-    /// nodes by default).
+    /// 0 for graphs whose coboundaries the rank-order pass writes out (see
+    /// [`Stats::triangles`]).
     pub cached_columns: usize,
 }
 
@@ -361,6 +385,7 @@ struct Tuning {
     heap_switch_len: usize,
     bitset_max_nodes: usize,
     prune_max_nodes: usize,
+    prune_share_min: f64,
     /// Whether the AVX2 coboundary enumeration is used where the processor has it.
     simd: bool,
 }
@@ -372,6 +397,7 @@ impl Default for Tuning {
             heap_switch_len: HEAP_SWITCH_LEN,
             bitset_max_nodes: BITSET_MAX_NODES,
             prune_max_nodes: PRUNE_MAX_NODES,
+            prune_share_min: PRUNE_SHARE_MIN,
             simd: true,
         }
     }
@@ -682,7 +708,6 @@ impl Workspace {
         let m = self.lends.len();
         let arcs = 2 * m;
         scatter_arcs(&self.lends, n, &mut self.start, &mut self.fill, &mut self.packed);
-        let prune = n <= self.tuning.prune_max_nodes;
         // Refilled with zeros although every entry is written below (the padding past the
         // rows is read, never used): the scatter into them is then faster, presumably as
         // the fill brings their lines into cache without reading them first (N = 20,000
@@ -748,12 +773,6 @@ impl Workspace {
                     self.rank_at[u * n + x] = self.arank[a] << 8 | (a - s) as u32;
                 }
             }
-        }
-        self.by_rank.clear();
-        if prune && self.words == 0 {
-            // The rows in rank order as (rank, neighbour), for `rank_pass` (its bit-row
-            // variant reads none).
-            self.by_rank.extend(self.packed[..arcs].iter().map(|&p| [p as u32, (p >> 32) as u32]));
         }
         Ok(())
     }
@@ -906,10 +925,54 @@ impl Workspace {
         self.record_apparent(d, opt);
     }
 
-    /// The apparent pairs, and for small graphs the positive triangles.
+    /// An estimate of the share of the edges outside the forest that will need a column
+    /// (those with no lower triangle, so no apparent partner), from every
+    /// (m / [`SHARE_SAMPLES`])-th edge in rank order: the prefix of q's row before the
+    /// edge is marked, and the prefix of p's row looks for a marked neighbour. Leaves
+    /// the marks cleared.
+    fn column_share(&mut self) -> f64 {
+        let (n, m) = (self.start.len() - 1, self.lends.len());
+        let mark = &mut self.mark;
+        mark.clear();
+        mark.resize(n, NONE);
+        let (packed, start) = (&self.packed[..], &self.start[..]);
+        let (mut sampled, mut columns) = (0u32, 0u32);
+        for r in (0..m).step_by((m / SHARE_SAMPLES).max(1)) {
+            if self.forest[r] {
+                continue;
+            }
+            let [p, q] = self.lends[r].map(|x| x as usize);
+            let r = r as u32;
+            let row_q = &packed[start[q] as usize..start[q + 1] as usize];
+            let before = &row_q[..row_q.partition_point(|&arc| (arc as u32) < r)];
+            for &arc in before {
+                mark[(arc >> 32) as usize] = arc as u32;
+            }
+            let mut lower = false;
+            for &arc in &packed[start[p] as usize..start[p + 1] as usize] {
+                if arc as u32 >= r {
+                    break;
+                }
+                lower |= mark[(arc >> 32) as usize] != NONE;
+            }
+            for &arc in before {
+                mark[(arc >> 32) as usize] = NONE;
+            }
+            sampled += 1;
+            columns += !lower as u32;
+        }
+        columns as f64 / sampled.max(1) as f64
+    }
+
+    /// The apparent pairs, and for small graphs, or mid-sized ones whose columns look
+    /// many, the positive triangles (see [`PRUNE_MAX_NODES`]).
     fn pairs_without_columns(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.cob_on = false;
-        if d.nodes <= self.tuning.prune_max_nodes {
+        let n = d.nodes;
+        let t = self.tuning;
+        if n <= t.prune_max_nodes
+            && (self.words > 0 || n <= PRUNE_ALWAYS_MAX_NODES || self.column_share() >= t.prune_share_min)
+        {
             self.rank_pass(d, opt);
         } else {
             self.apparent_pairs(d, opt);
@@ -917,7 +980,7 @@ impl Workspace {
     }
 
     /// The apparent pairs, the positive triangles and the coboundaries, edge by edge in
-    /// filtration order, for graphs of at most 1,024 nodes (instead of
+    /// filtration order, for small graphs and mid-sized ones with many columns (instead of
     /// [`Workspace::apparent_pairs`]).
     ///
     /// The *lower triangles* of edge h = {p, q} are those whose latest edge it is: the
@@ -956,6 +1019,9 @@ impl Workspace {
             }
             return;
         }
+        // The rows in rank order as (rank, neighbour).
+        self.by_rank.clear();
+        self.by_rank.extend(self.packed[..2 * m].iter().map(|&p| [p as u32, (p >> 32) as u32]));
         self.seen.clear();
         self.seen.resize(n, [NONE; 2]);
         let mut low = std::mem::take(&mut self.low);
@@ -2297,6 +2363,26 @@ mod tests {
     }
 
     #[test]
+    fn the_sampled_column_share_is_near_the_counted_one_and_routes_the_benchmark_kinds() {
+        use crate::generate::WeightKind;
+        for (kind, takes_rank_pass) in [(WeightKind::Smooth, false), (WeightKind::Uniform, true)] {
+            let g = geometric(1000, 28.0, kind, 7);
+            // The walk for every graph: its stats count the columns that were needed.
+            let mut ws =
+                Workspace { tuning: Tuning { prune_max_nodes: 0, ..Tuning::default() }, ..Workspace::default() };
+            let s = ws.compute(g.as_ref(), &PersistenceOptions::default()).unwrap().stats;
+            let outside = (g.w.len() - s.forest_edges) as f64;
+            let counted = (outside - s.apparent_pairs as f64) / outside;
+            // The workspace still holds this graph's rows and forest.
+            let sampled = ws.column_share();
+            assert!((sampled - counted).abs() < 0.04, "{kind:?}: sampled {sampled}, counted {counted}");
+            assert_eq!(sampled >= PRUNE_SHARE_MIN, takes_rank_pass, "{kind:?}: {sampled}");
+            let d = Workspace::new().compute(g.as_ref(), &PersistenceOptions::default()).unwrap();
+            assert_eq!(d.stats.triangles.is_some(), takes_rank_pass);
+        }
+    }
+
+    #[test]
     fn every_vertex_order_and_column_representation_gives_the_same_pairs() {
         use crate::generate::WeightKind;
         let keep = PersistenceOptions { keep_zero_length: true };
@@ -2327,7 +2413,16 @@ mod tests {
                 paths.into_iter().enumerate()
             {
                 let simd = k + 1 < paths.len();
-                let tuning = Tuning { relabel_min_nodes, heap_switch_len, bitset_max_nodes, prune_max_nodes, simd };
+                // The rank-order pass wherever the size allows it, whatever the columns.
+                let prune_share_min = if prune_max_nodes == usize::MAX { 0.0 } else { PRUNE_SHARE_MIN };
+                let tuning = Tuning {
+                    relabel_min_nodes,
+                    heap_switch_len,
+                    bitset_max_nodes,
+                    prune_max_nodes,
+                    prune_share_min,
+                    simd,
+                };
                 let mut ws = Workspace { tuning, ..Workspace::default() };
                 let d = ws.compute(g.as_ref(), &keep).unwrap();
                 // The workspace, reused, gives the same again.
