@@ -45,10 +45,13 @@
 //!   checked, the sort's inverse being in cache (N = 1,000 load 0.364 → 0.349 ms; at N =
 //!   100,000 that was slower, 85.4 → 109.9). The adjacency rows come out sorted by
 //!   neighbour from two scatters, no sort: the arcs by source, then each row's arcs
-//!   reversed into their targets' rows in order of source. The second scatter's two
-//!   buffers are zero-filled first although it writes every entry, which made it faster
-//!   (N = 20,000 load 10.43 → 10.01 ms smooth, 10.32 → 10.10 uniform; 1,000 and 100,000
-//!   alike), presumably as the fill brings their lines into cache without reading them.
+//!   reversed into their targets' rows in order of source, which also gives each row's
+//!   first arc to a larger label and shows a duplicate as an arc written right after one
+//!   from the same source (N = 20,000 load 11.12 → 10.70 ms smooth against a pass over
+//!   the rows for them, N = 100,000 92.6 → 88.4). The second scatter's two buffers are
+//!   zero-filled first although it writes every entry, which made it faster (N = 20,000
+//!   load 10.43 → 10.01 ms smooth, 10.32 → 10.10 uniform; 1,000 and 100,000 alike),
+//!   presumably as the fill brings their lines into cache without reading them.
 //! * **Vertex labels in depth-first order of the maximum spanning forest** for graphs of
 //!   at least 4,096 nodes: consecutive labels are joined by a forest edge, so the
 //!   adjacency rows merged together lie close in memory (the benchmark graphs number

@@ -723,23 +723,33 @@ impl Workspace {
         // their source v and writing each arc v -> x reversed into row x, every row
         // receives its neighbours in increasing order (and a duplicate's arcs in rank
         // order, as they lie in v's row).
+        // `fwd[v]`, the first arc of row v to a larger label, is where row v is filled up
+        // to when v's own arcs are reached, and a duplicate is an arc written right after
+        // one from the same source: no pass of its own over the rows for either (builds
+        // alternated: N = 20,000 load 11.12 -> 10.70 ms smooth, 10.89 -> 10.75 uniform; N
+        // = 100,000 smooth 92.6 -> 88.4; the pass over the rows took 0.60 ms at N = 20,000
+        // and 3.2 at 100,000).
         self.fill.clear();
         self.fill.extend_from_slice(&self.start[..n]);
-        let (fill, nbr, arank) = (&mut self.fill[..], &mut self.nbr[..], &mut self.arank[..]);
+        let (fill, nbr, arank, start) = (&mut self.fill[..], &mut self.nbr[..], &mut self.arank[..], &self.start[..]);
+        let mut fwd = std::mem::take(&mut self.fwd);
+        fwd.clear();
+        let mut duplicate = false;
         for v in 0..n {
-            for &p in &self.packed[self.start[v] as usize..self.start[v + 1] as usize] {
+            fwd.push(fill[v]);
+            for &p in &self.packed[start[v] as usize..start[v + 1] as usize] {
                 let x = (p >> 32) as usize;
                 let slot = fill[x] as usize;
                 fill[x] += 1;
+                duplicate |= slot > start[x] as usize && nbr[slot - 1] == v as u32;
                 nbr[slot] = v as u32;
                 arank[slot] = p as u32;
             }
         }
-        // `fwd[v]`: the first arc of row v to a larger label.
-        self.fwd.clear();
-        for v in 0..n {
+        self.fwd = fwd;
+        // The first duplicate in row order, as a scan of the rows finds it.
+        for v in (0..n).filter(|_| duplicate) {
             let (s, e) = (self.start[v] as usize, self.start[v + 1] as usize);
-            self.fwd.push((s + self.nbr[s..e].partition_point(|&x| x <= v as u32)) as u32);
             for a in s + 1..e {
                 if self.nbr[a] == self.nbr[a - 1] {
                     let (x, y) = (self.rank_edge[self.arank[a - 1] as usize], self.rank_edge[self.arank[a] as usize]);
@@ -1104,8 +1114,11 @@ impl Workspace {
                             continue;
                         }
                         let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
-                        let positive =
-                            low[1..].iter().any(|&(m, _, xi)| m < mid && row[xi as usize / 64] >> (xi % 64) & 1 == 1);
+                        let positive = low[1..]
+                            .iter()
+                            .fold(0u64, |acc, &(m, _, xi)| acc | (m < mid) as u64 & row[xi as usize / 64] >> (xi % 64))
+                            & 1
+                            == 1;
                         if !positive {
                             low.swap(kept, j);
                             kept += 1;
