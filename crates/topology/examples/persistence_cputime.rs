@@ -1,8 +1,11 @@
 //! CPU seconds per persistence computation on the benchmark graphs (random geometric
 //! graphs in a periodic box, mean degree 28), one thread. CPU time rather than wall time
 //! so that numbers taken on a shared, loaded machine compare with the reference tools'
-//! `time.process_time()`. Reads this thread's on-CPU nanoseconds from
-//! /proc/thread-self/schedstat (Linux).
+//! `time.process_time()`, which reads the same clock as this: the process's CPU-time
+//! clock, `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)` (Linux). The thread's
+//! /proc/thread-self/schedstat, read before, is brought up to date only at the scheduler's
+//! 4 ms ticks (and by such a clock read), so blocks of one call at N = 20,000 measured
+//! whole ticks: medians of 43.999 and 41.999 ms smooth, 161.990 and 159.971 uniform.
 //!
 //! `cargo run --release -p topology --example persistence_cputime -- [N,N,...] [SEED]`
 
@@ -10,8 +13,11 @@ use topology::generate::{WeightKind, random_geometric_graph};
 use topology::{PersistenceOptions, Workspace};
 
 fn cpu_ns() -> u64 {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").expect("Linux schedstat");
-    s.split_whitespace().next().and_then(|x| x.parse().ok()).expect("on-CPU nanoseconds")
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `t` is a valid timespec for the call to fill.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "the process CPU-time clock: {}", std::io::Error::last_os_error());
+    t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
 }
 
 fn main() {
@@ -28,9 +34,8 @@ fn main() {
             let mut ws = Workspace::new();
             let opts = PersistenceOptions::default();
             let d = ws.compute(g.as_ref(), &opts).expect("valid graph");
-            // Blocks of `calls` computations of at least ~50 ms each (schedstat is only
-            // updated at scheduler events), at least 5 blocks or 2 s.
-            // Calibrate the block size on the wall clock (schedstat may read 0 for one call).
+            // Blocks of `calls` computations of at least ~50 ms each, at least 5 blocks or
+            // 2 s, the block size calibrated on the wall clock.
             let t = std::time::Instant::now();
             std::hint::black_box(ws.compute(g.as_ref(), &opts).expect("valid graph"));
             let once = t.elapsed().as_nanos().max(1) as u64;
