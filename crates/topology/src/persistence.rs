@@ -446,7 +446,6 @@ pub struct Workspace {
     cache: Vec<u64>,
     mark: Vec<u32>,
     low: Vec<(u32, u32, u32)>,
-    by_rank: Vec<[u32; 2]>,
     row_bits: Vec<u64>,
     seen: Vec<[u32; 2]>,
     prefix_len: Vec<u32>,
@@ -1029,9 +1028,6 @@ impl Workspace {
             }
             return;
         }
-        // The rows in rank order as (rank, neighbour).
-        self.by_rank.clear();
-        self.by_rank.extend(self.packed[..2 * m].iter().map(|&p| [p as u32, (p >> 32) as u32]));
         self.seen.clear();
         self.seen.resize(n, [NONE; 2]);
         let mut low = std::mem::take(&mut self.low);
@@ -1040,7 +1036,8 @@ impl Workspace {
         let mut prefix_len = std::mem::take(&mut self.prefix_len);
         prefix_len.clear();
         prefix_len.resize(n, 0);
-        let Self { by_rank, seen, row_bits, slots, lends, forest, start, cob, cob_start, cob_fill, .. } = self;
+        // The rows in rank order, each arc as `neighbour << 32 | rank`.
+        let Self { packed: by_rank, seen, row_bits, slots, lends, forest, start, cob, cob_start, cob_fill, .. } = self;
         // Room for each list: an edge has fewer common neighbours than either end has
         // neighbours.
         let degree = |v: u32| start[v as usize + 1] - start[v as usize];
@@ -1076,8 +1073,8 @@ impl Workspace {
                 // no search for the arc p → q (N = 1,000 pass, in one process: smooth
                 // 2.19 -> 1.81 and 2.12 -> 1.73 ms, uniform 3.01 -> 2.64 and 3.56 -> 3.10).
                 let (sp, sq) = (start[p] as usize, start[q] as usize);
-                for &[rank, x] in &by_rank[sp..sp + prefix_len[p] as usize] {
-                    seen[x as usize] = [h32, rank];
+                for &arc in &by_rank[sp..sp + prefix_len[p] as usize] {
+                    seen[(arc >> 32) as usize] = [h32, arc as u32];
                 }
                 let prefix_q = &by_rank[sq..sq + prefix_len[q] as usize];
                 let low = &mut low[..prefix_q.len()];
@@ -1085,7 +1082,8 @@ impl Workspace {
                 // same loop (a loop of its own cost a mispredicted exit per edge: N = 1,000
                 // pass, builds alternated, smooth 1.50 -> 1.38 ms, uniform 2.22 -> 2.18).
                 let (mut len, mut first, mut first_mid) = (0, 0, NONE);
-                for &[rank, x] in prefix_q {
+                for &arc in prefix_q {
+                    let (rank, x) = (arc as u32, (arc >> 32) as u32);
                     let [stamp, rank_p] = seen[x as usize];
                     let mid = rank.max(rank_p);
                     low[len] = (mid, rank.min(rank_p), x);
