@@ -285,13 +285,15 @@
 //! CPU milliseconds per diagram, one thread, random geometric graphs in a periodic box at
 //! density 1 and mean degree 28 (seed 7; `generate::random_geometric_graph`), smooth
 //! (distance + noise) and uniform weights. Ours: `cargo run --release -p topology
-//! --example persistence_cputime` (release profile, opt-level 3; on-CPU time of the
-//! thread over blocks of repeated calls on a warm workspace, median of the blocks; on-CPU
-//! time here advances in 4 ms steps, hence round medians such as 78.000). The references,
-//! each through its fastest documented input path and timed on repeated calls as well:
-//! giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`) and
-//! ripser.py 0.6.15 (`ripser`, `distance_matrix=True`), both given a scipy sparse matrix
-//! of d = 1 − w, and GUDHI 3.13 (a simplex tree filled by `insert_batch`, then
+//! --example persistence_cputime` (release profile, opt-level 3; the process's CPU time,
+//! `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, the clock that the references'
+//! `time.process_time()` reads, over blocks of repeated calls on a warm workspace, median
+//! of the blocks; before this stop it read the thread's schedstat, which moved in 4 ms
+//! scheduler ticks, hence round medians such as 44.000 in earlier tables). The
+//! references, each through its fastest documented input path and timed on repeated calls
+//! as well: giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`)
+//! and ripser.py 0.6.15 (`ripser`, `distance_matrix=True`), both given a scipy sparse
+//! matrix of d = 1 − w, and GUDHI 3.13 (a simplex tree filled by `insert_batch`, then
 //! `expansion(2)` and `compute_persistence`); `benches/reference/compare.py DIR --repeat
 //! K` on the graph written by `--example export -- N KIND 7 DIR`, `time.process_time()`
 //! around each call, the median of K calls (K = 15 at N = 120, 5 at N = 1,000, 1 above;
@@ -299,70 +301,75 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
-//! 7a29935). Box: 2-core AMD EPYC (Zen 3) VM, shared and noisy (giotto-ph at N = 120
-//! smooth took 2.82 and 2.81 ms in these runs, 2.97 and 2.85 at the previous stop; at N =
-//! 20,000 smooth 383 and 392 ms, against 522 and 478; at N = 100,000 smooth 2.72 and 2.65
-//! s, against 3.02 and 3.55); whether a slow period slows ours and the references alike
-//! cannot be told, so the ratios, taken within one run, are what compare across stops.
-//! The kernel's transparent huge pages are set to `madvise` here: ours asks for them for
-//! its large buffers (design note), the references' compiled code asks for none. Two
-//! stops ago a third run with the setting at `always`, so that every process got huge
-//! pages, left the picture as it was (ratios N = 120 14.33× smooth and 11.49× uniform, N
-//! = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000 9.63× and 9.36×;
-//! giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms, within the range
-//! of that stop's two runs). On x86-64 processors without AVX2 the coboundaries are
-//! enumerated by the scalar merge (design note), and the reduction of the graphs given
-//! the walk is slower by what that bullet gives.
+//! runs, for two runs of the script in a row (runs 5 and 6 of this stop, with the code of
+//! a575f34). Box: 2-core AMD EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and
+//! slower in this stop's runs than in the previous stop's (giotto-ph at N = 120 smooth
+//! 2.88 and 2.79 ms, against 2.82 and 2.81; at N = 20,000 smooth 471 and 437 ms, against
+//! 383 and 392; at N = 100,000 smooth 2.83 and 2.95 s, against 2.72 and 2.65); whether a
+//! slow period slows ours and the references alike cannot be told, so the ratios, taken
+//! within one run, are what compare across stops. The kernel's transparent huge pages are
+//! set to `madvise` here: ours asks for them for its large buffers (design note), the
+//! references' compiled code asks for none. Three stops ago a third run with the setting
+//! at `always`, so that every process got huge pages, left the picture as it was (ratios
+//! N = 120 14.33× smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46×
+//! and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N =
+//! 100,000 smooth 3,427 ms, within the range of that stop's two runs). On x86-64
+//! processors without AVX2 the coboundaries are enumerated by the scalar merge (design
+//! note), and the reduction of the graphs given the walk is slower by what that bullet
+//! gives.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.171 / 0.168 | 2.8 / 2.8 | 4.0 / 4.0 | 3.5 / 3.5 | **16.49× / 16.70×** | 0.322 / 0.318 | 9.3 / 9.4 | 13.0 / 13.1 | 4.0 / 4.0 | **12.43× / 12.58×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 1.92 / 1.92 | 19.2 / 19.2 | 30.0 / 30.4 | 36.1 / 36.2 | 9.98× / **10.00×** | 4.36 / 4.36 | 123 / 123 | 184 / 183 | 42.2 / 42.1 | 9.67× / 9.64× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 44 / 44 | 383 / 392 | 667 / 682 | 1,730 / 1,798 | 8.71× / 8.91× | 156 / 160 | 1,716 / 1,721 | 2,522 / 2,510 | 1,990 / 1,998 | **11.00× / 10.76×** |
-//! | 100,000 | 1,400,711 | 7,665,490 | 282 / 282 | 2,717 / 2,646 | 4,231 / 4,300 | 12,772 / 12,766 | 9.64× / 9.38× | 980 / 999 | 9,846 / 9,948 | 14,225 / 14,440 | 15,102 / 14,987 | **10.05×** / 9.96× |
+//! | 120 | 1,617 | 8,221 | 0.188 / 0.178 | 2.9 / 2.8 | 4.2 / 4.1 | 3.8 / 3.6 | **15.35× / 15.61×** | 0.344 / 0.333 | 10.2 / 9.5 | 13.9 / 13.5 | 4.4 / 4.2 | **12.92× / 12.60×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 1.88 / 1.81 | 19.7 / 20.0 | 32.2 / 30.7 | 39.8 / 38.8 | **10.49× / 11.07×** | 4.70 / 4.59 | 129 / 126 | 194 / 187 | 46.4 / 44.9 | 9.87× / 9.77× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 45.7 / 43.9 | 471 / 437 | 750 / 722 | 2,076 / 2,014 | **10.31×** / 9.94× | 180 / 180 | 2,015 / 1,892 | 2,851 / 2,720 | 2,624 / 2,349 | **11.20× / 10.51×** |
+//! | 100,000 | 1,400,711 | 7,665,490 | 286 / 269 | 2,827 / 2,950 | 4,715 / 4,405 | 14,745 / 13,175 | 9.90× / **10.98×** | 1,020 / 1,038 | 10,940 / 10,810 | 15,948 / 15,099 | 17,235 / 15,227 | **10.73× / 10.41×** |
 //!
-//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 16.49× and
-//! 16.70× of giotto-ph, uniform 12.43× and 12.58× of GUDHI), **at N = 20,000 uniform in
-//! both runs** (11.00× and 10.76×), and in one run of two at N = 1,000 smooth (10.00×,
-//! giotto-ph 19.21 ms against ours 1.920; 9.98× in the other) and N = 100,000 uniform
-//! (10.05×; 9.96×); not at N = 1,000 uniform (9.67× and 9.64× of GUDHI), N = 100,000
-//! smooth (9.64× and 9.38×) and N = 20,000 smooth, still the furthest cell (8.71× and
-//! 8.91×). The study's size takes 0.17–0.32 ms per diagram. Every diagram matched:
-//! GUDHI's exactly (largest difference 0 in every dimension, essential and finite bars
-//! apart, in all 40 comparisons of each run), giotto-ph's and ripser.py's within their
-//! float32 rounding (at most 2.98e-8), and `--example persistence_phases` (a hash of
-//! every bar's creator, destroyer, values and edges, with and without the zero-length
-//! bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after
-//! every change (and the unit test that forces each path checks every tuning against the
-//! others).
+//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 15.35× and
+//! 15.61× of giotto-ph, uniform 12.92× and 12.60× of GUDHI), **at N = 1,000 smooth**
+//! (10.49× and 11.07×), **N = 20,000 uniform** (11.20× and 10.51×) **and N = 100,000
+//! uniform** (10.73× and 10.41×) **in both runs**, and in one run of two at N = 20,000
+//! smooth (10.31×; 9.94× in the other, giotto-ph 437 ms against ours 43.9) and N =
+//! 100,000 smooth (10.98×; 9.90×, giotto-ph 2,827 ms against ours 286); not at N = 1,000
+//! uniform (9.87× and 9.77× of GUDHI). Runs 3 and 4 of this stop (the same clock, with
+//! the code of 50811f2, which differs only in a copy of the rows by rank for graphs of at
+//! most 4,096 nodes) gave N = 120 15.89× / 15.57× smooth and 12.54× / 12.51× uniform, N =
+//! 1,000 10.70× / 11.86× and 10.16× / 10.38×, N = 20,000 9.95× / 10.22× and 11.50× /
+//! 11.27×, N = 100,000 11.02× / 11.53× and 10.88× / 10.09×: every cell at 10× or more in
+//! run 4, all but N = 20,000 smooth (9.95×) in run 3. The three cells that miss in some
+//! run sit within the runs' spread of 10×. The study's size takes 0.17–0.34 ms per
+//! diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
+//! dimension, essential and finite bars apart, in all 40 comparisons of each of the six
+//! runs), giotto-ph's and ripser.py's within their float32 rounding (at most 2.98e-8),
+//! and `--example persistence_phases` (a hash of every bar's creator, destroyer, values
+//! and edges, with and without the zero-length bars) gave the same hashes for N = 120,
+//! 1,000, 20,000 and 100,000, both kinds, after every change (and the unit test that
+//! forces each path checks every tuning against the others).
 //!
-//! Against the previous stop's table (the same script, its runs 3 / 4): N = 120 15.26× /
-//! 14.45× smooth and 12.40× / 12.00× uniform, N = 1,000 9.76× / 9.93× and 9.97× / 9.31×,
-//! N = 20,000 8.70× / 8.86× and 10.05× / 9.71×, N = 100,000 9.09× / 11.23× and 10.16× /
-//! 9.32×. Ours went from 0.195–0.197 to 0.168–0.171 ms at N = 120 smooth and from
-//! 0.355–0.358 to 0.318–0.322 uniform, from 2.10–2.23 to 1.92 at N = 1,000 smooth and
-//! from 5.11–5.16 to 4.36 uniform, from 54–60 to 44 ms at N = 20,000 smooth and from
-//! 210–214 to 156–160 uniform, from 316–332 to 282 at N = 100,000 smooth and from
-//! 1,124–1,204 to 980–999 uniform; the references were faster this stop too (above), our
-//! medians came closer to the phases' minima (44.0 ms against 43.8 at N = 20,000 smooth,
-//! where the previous stop had 54–60 against 47.7), so the ratios moved less than our
-//! times did: the machine, it seems, was quieter. The code's share, from
+//! Against the previous stop's table (the same script, its runs 1 / 2, timed by
+//! schedstat): N = 120 16.49× / 16.70× smooth and 12.43× / 12.58× uniform, N = 1,000
+//! 9.98× / 10.00× and 9.67× / 9.64×, N = 20,000 8.71× / 8.91× and 11.00× / 10.76×, N =
+//! 100,000 9.64× / 9.38× and 10.05× / 9.96×. Runs 1 and 2 of this stop, still timed by
+//! schedstat, with the code of 50811f2: N = 120 16.26× / 17.07× and 12.65× / 12.70×, N =
+//! 1,000 10.99× / 11.24× and 10.73× / 9.71×, N = 20,000 9.41× / 10.11× and 11.66× /
+//! 11.36×, N = 100,000 10.93× / 10.84× and 9.89× / 9.65×. The code's share, from
 //! `persistence_phases` with both builds alternated in one script (the previous stop's
-//! last commit, 3fad2b4, and this stop's 7a29935; minima of rounds of 2,000 runs at N =
-//! 120, 200 at 1,000, 20 at 20,000, 5 at 100,000): totals N = 120 0.186 → 0.174 ms smooth
-//! and 0.344 → 0.316 uniform, N = 1,000 1.931 → 1.835 and 4.539 → 4.222, N = 20,000 46.67
-//! → 42.54 and 165.5 → 155.3, N = 100,000 285.2 → 279.3 and 1,030 → 971. This stop's
-//! changes (design note and commits): the load (the edge sort, the gather into locals or,
-//! below 262,144 edges, the scatter at the check, the forest's edges listed by H0, the
-//! zero-filled rows), 14–16 % of it at N = 120 and N = 1,000 and 12–15 % at N = 20,000,
-//! alike at N = 100,000 (83.96 → 85.08 ms smooth, 84.35 → 86.34 uniform); H0 stopping at
-//! a spanning tree (about half of H0 everywhere); and the two-ended merge without bounds
-//! checks into unfilled capacity (reduction N = 1,000 uniform 2.021 → 1.796 ms, N =
-//! 20,000 smooth 20.92 → 19.57 and uniform 140.2 → 131.7, N = 100,000 120.9 → 116.1 and
-//! 864 → 807).
+//! code, 7a29935, and this stop's a575f34; minima of rounds of 2,000 runs at N = 120, 200
+//! at 1,000, 20 at 20,000, 5 at 100,000): totals N = 120 0.167 → 0.167 ms smooth and
+//! 0.306 → 0.305 uniform, N = 1,000 1.833 → 1.723 and 4.220 → 4.328, N = 20,000 44.89 →
+//! 39.75 and 160.8 → 163.7, N = 100,000 295.8 → 279.6 and 1,034 → 967; the pass at N =
+//! 20,000 12.93 → 8.54 ms smooth and 13.02 → 8.40 uniform, at N = 100,000 73.9 → 52.1 and
+//! 75.5 → 43.3, while the reductions, their code unchanged, moved by −4 % to +5 % (N =
+//! 20,000 uniform 136.5 → 143.7). This stop's changes (design note and commits): the walk
+//! for the apparent pairs instead of the triangle pass; the rank-order pass for mid-sized
+//! graphs only where a sample of the edges shows many columns (N = 1,000 smooth now takes
+//! the walk); the row bounds and the duplicate check folded into the second scatter; the
+//! rank-order pass reading the rows by rank in place. At N = 1,000 uniform the rank-order
+//! pass became slower, 2.07 → 2.17 ms: 0.02 of it is the sampling, and in alternations
+//! 0.05 came with the folded scatter (whose gain in the load shows only on larger graphs)
+//! and the rest with the commit of the sampled choice, for reasons not found.
 //!
-//! Seven stops ago the references were timed on one call each run (a first call) and
+//! Eight stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -371,17 +378,18 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 2 of the table): N = 120
-//! smooth load 0.042 ms, H0 0.003, the rank-order pass 0.099, the reduction 0.025, total
-//! 0.169 (uniform: pass 0.117, reduction 0.147, total 0.309); N = 1,000 smooth load 0.32,
-//! pass 1.30, reduction 0.18, total 1.84 (uniform: pass 2.07, reduction 1.80, total
-//! 4.21); N = 20,000 smooth load 10.3, triangle pass 12.7, reduction 20.0, total 43.8
-//! (uniform pass 12.8, reduction 134, total 158); N = 100,000 smooth load 88, pass 72,
-//! reduction 119, total 284 (uniform reduction 832, total 1,002). The rank-order pass is
-//! the largest step at N = 1,000 (71 % of the total smooth, 49 % uniform) and N = 120
-//! smooth, the reduction at N = 120 uniform and above 1,024 nodes (46 % of the total at N
-//! = 20,000 smooth); at N = 100,000 the load (sort, gather, vertex order and rows) is
-//! almost a third of the smooth total.
+//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 6 of the table): N = 120
+//! smooth load 0.045 ms, H0 0.003, the rank-order pass 0.100, the reduction 0.025, total
+//! 0.174 (uniform: pass 0.115, reduction 0.146, total 0.308); N = 1,000 smooth load 0.32,
+//! the walk 0.42, reduction 0.95, total 1.73 (uniform: the rank-order pass 2.18,
+//! reduction 1.81, total 4.35); N = 20,000 smooth load 10.3, H0 0.87, the walk 8.56,
+//! reduction 20.1, total 39.8 (uniform walk 8.3, reduction 135, total 154); N = 100,000
+//! smooth load 93, walk 48, reduction 122, total 268 (uniform reduction 875, total
+//! 1,022). The reduction is the largest step wherever the walk runs (55 % of the total at
+//! N = 1,000 smooth, 50 % at N = 20,000 smooth, where the load is 26 % and the walk 21 %)
+//! and at N = 120 uniform, the rank-order pass at N = 120 smooth and N = 1,000 uniform
+//! (50 %); at N = 100,000 the load (sort, gather, vertex order and rows) is 35 % of the
+//! smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -397,11 +405,11 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up four stops ago after timing them again on
+//! rank from the mark (−2 %), both taken up five stops ago after timing them again on
 //! both kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
 //! candidates, above); merges into uncleared spare capacity (alike then; taken up this
 //! stop, above); prefetching the weights gathered into rank order (−5 % of the load at N
-//! = 100,000 only; taken up four stops ago, with all three columns and then packed
+//! = 100,000 only; taken up five stops ago, with all three columns and then packed
 //! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
 //! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
 //! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
@@ -416,18 +424,18 @@
 //! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
 //! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
 //! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). Six stops ago, with the 256-key heap switch: a mark array in the coboundary
+//! 1.21). Seven stops ago, with the 256-key heap switch: a mark array in the coboundary
 //! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
 //! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
-//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since four stops ago, and replaced
-//! three stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
+//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since five stops ago, and replaced
+//! four stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
 //! 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys (uniform 0.271 →
 //! 0.277); the bit-row pass on slices instead of vectors (totals 0.511 → 0.498, 0.490 →
 //! 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied buckets instead of a
 //! scan for the first one (N = 20,000 uniform reduction 283–301 → 296–328 ms in five
 //! alternations of two variants); with the 4,096-key switch, galloping from a ratio of 4
 //! or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and
-//! 2.63 ms). Five stops ago, the component test of the bit-row pass in the rank-order
+//! 2.63 ms). Six stops ago, the component test of the bit-row pass in the rank-order
 //! pass of larger graphs, on the sorted lower triangles (apices joined when the bit row
 //! of the edges before h says so): at N = 1,000 it merges fewer keys (uniform 155,003 →
 //! 112,365, smooth 8,815 → 8,636), but with every pair of apices tested the pass cost
@@ -455,9 +463,9 @@
 //! 0.305). From earlier sessions: a heap switch at 1,024 keys (slower then; with the
 //! current merges 1,024 and 4,096 both beat 256, above); heap-finished columns stored
 //! unsorted; prefetching the next columns' rows; draining the heap by repeated pops; a
-//! branch-free latest-edge select in the triangle pass (taken up three stops ago, with
+//! branch-free latest-edge select in the triangle pass (taken up four stops ago, with
 //! the candidates compacted first, above); merges only, no heap (all slower or no gain).
-//! Four stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
+//! Five stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
 //! while the rows are built, so that the slots could read the proposals in rank order (N
 //! = 100,000 pass 141.7, 131.9, 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159,
 //! 134, 145 → 174, 178, 170: the position array is a random write of its own; the array
@@ -474,7 +482,7 @@
 //! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
 //! pivot moved out) may gain about half that.
 //!
-//! Three stops ago (builds alternated, or code paths switched in one process, minima):
+//! Four stops ago (builds alternated, or code paths switched in one process, minima):
 //! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
 //! a bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
 //! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
@@ -501,7 +509,7 @@
 //! ms); in the rank-order pass, moving the apices not joined to the partner's to the
 //! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
 //!
-//! Two stops ago (the same methods): in the coboundary enumeration, the merge of the
+//! Three stops ago (the same methods): in the coboundary enumeration, the merge of the
 //! two rows from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 →
 //! 29.2 ms, uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26
 //! → 28.23, 170.07 → 170.10). A second call of the enumeration at each first addition,
@@ -532,7 +540,7 @@
 //! within 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
 //! such binaries no longer run on every x86-64.
 //!
-//! The previous stop (the same methods): the AVX2 intersection in the triangle pass too,
+//! Two stops ago (the same methods): the AVX2 intersection in the triangle pass too,
 //! each arc's two upper rows intersected eight by eight and the latest edge and middle
 //! rank picked eight at a time (N = 20,000 pass, in one process, smooth 15.0 → 17.7 and
 //! 15.8 → 17.4 ms, uniform 14.6 → 17.7 and 15.9 → 18.4: short rows, many calls, and an
@@ -552,7 +560,7 @@
 //! of compares, 2.89 (shorter lists of 4–20 keys: 2.33, 2.82, 3.16; 30–300 keys: 1.82,
 //! 2.41, 2.74); galloping with inline copies instead of library calls, at ratios of 8–20,
 //! cost the same as the committed galloping (2.12 and 2.13 ns a key), where copying both
-//! lists whole costs 0.4. Of the same kind as the slices taken up at the previous stop
+//! lists whole costs 0.4. Of the same kind as the slices taken up two stops ago
 //! (above), and no faster: H0's union-find on slices (N = 20,000 H0 1.716 → 1.728 ms
 //! smooth, 1.607 → 1.517 uniform, builds alternated four times), the galloping merge
 //! writing into a slice sized up front (slower: N = 20,000 uniform reduction 152.5 →
@@ -560,26 +568,26 @@
 //! 8-byte word instead of two 4-byte ones (N = 1,000 pass 1.303 → 1.320 ms smooth, 2.096
 //! → 2.091 uniform).
 //!
-//! This stop (builds alternated, minima of the phase times): in the triangle pass, the
-//! two arc offsets packed into the mark so that a candidate costs two stores instead of
-//! three (N = 20,000 pass 12.72 → 13.57 ms smooth, 12.74 → 13.64 uniform), a bit row of
-//! u's upper neighbours tested per candidate instead of the 8-byte mark, the mark read
-//! only for the triangles (12.79 → 13.29, 12.80 → 13.23), the proposals of the two halves
-//! of a node's triangles interleaved, two chains of minimum updates instead of one (12.56
-//! → 13.28, 12.61 → 13.37), and the candidate loop without bounds checks (12.56 → 12.43
-//! smooth, 12.70 → 12.69 uniform: not worth `unsafe`); the vertex order read off H0's
-//! unions, each component a list and the two lists joined at each union (a single-linkage
-//! order, no depth-first search: N = 20,000 smooth total 44.80 → 44.21 ms, its load 10.34
-//! → 9.75, but uniform 163.8 → 168.9, the pass 12.98 → 13.41 and the reduction 139.8 →
-//! 144.4, and N = 100,000 uniform 1,045 → 1,070, the pass 73.8 → 82.9); an apparent
-//! coboundary cached only on its second addition (N = 20,000 reduction 21.11 → 20.99 ms
-//! smooth, 142.2 → 143.7 uniform); the long edge sort split first by the top byte (256
-//! buckets) and each bucket sorted in cache by 8-bit passes (N = 20,000 load 10.06 →
-//! 11.06 ms smooth, 9.96 → 10.86 uniform; N = 100,000 88.2 → 85.8 and 87.2 → 88.0); the
-//! buffers written in full before they are read kept from graph to graph instead of
-//! refilled (slower, above); local vectors instead of the workspace's fields in the
-//! depth-first search, the row bounds and the row starts (N = 20,000 load 10.58 → 10.53
-//! ms smooth, 10.42 → 10.55 uniform); huge-page advice from 2 MiB instead of 4 (the
+//! The previous stop (builds alternated, minima of the phase times): in the triangle
+//! pass, the two arc offsets packed into the mark so that a candidate costs two stores
+//! instead of three (N = 20,000 pass 12.72 → 13.57 ms smooth, 12.74 → 13.64 uniform), a
+//! bit row of u's upper neighbours tested per candidate instead of the 8-byte mark, the
+//! mark read only for the triangles (12.79 → 13.29, 12.80 → 13.23), the proposals of the
+//! two halves of a node's triangles interleaved, two chains of minimum updates instead of
+//! one (12.56 → 13.28, 12.61 → 13.37), and the candidate loop without bounds checks
+//! (12.56 → 12.43 smooth, 12.70 → 12.69 uniform: not worth `unsafe`); the vertex order
+//! read off H0's unions, each component a list and the two lists joined at each union (a
+//! single-linkage order, no depth-first search: N = 20,000 smooth total 44.80 → 44.21 ms,
+//! its load 10.34 → 9.75, but uniform 163.8 → 168.9, the pass 12.98 → 13.41 and the
+//! reduction 139.8 → 144.4, and N = 100,000 uniform 1,045 → 1,070, the pass 73.8 → 82.9);
+//! an apparent coboundary cached only on its second addition (N = 20,000 reduction 21.11
+//! → 20.99 ms smooth, 142.2 → 143.7 uniform); the long edge sort split first by the top
+//! byte (256 buckets) and each bucket sorted in cache by 8-bit passes (N = 20,000 load
+//! 10.06 → 11.06 ms smooth, 9.96 → 10.86 uniform; N = 100,000 88.2 → 85.8 and 87.2 →
+//! 88.0); the buffers written in full before they are read kept from graph to graph
+//! instead of refilled (slower, above); local vectors instead of the workspace's fields
+//! in the depth-first search, the row bounds and the row starts (N = 20,000 load 10.58 →
+//! 10.53 ms smooth, 10.42 → 10.55 uniform); huge-page advice from 2 MiB instead of 4 (the
 //! process held the same 10 MiB of huge pages, `AnonHugePages` in /proc, and the times
 //! were alike); an apparent coboundary enumerated straight into the cache instead of
 //! copied there from scratch (N = 20,000 reduction 19.64 → 19.59 ms smooth, 131.0 → 129.9
@@ -601,26 +609,61 @@
 //! columns apart: 212,459 additions, 8.56 million added keys, 8.12 million recent, 19.2
 //! million in 101,440 rebuilds, 4.48 million in finishes).
 //!
-//! Next steps, not done: at N = 20,000 smooth, the furthest cell, the reduction is now
-//! 20.0 of 43.8 ms, the triangle pass 12.7 (its enumeration 11.3, the slots 1.6) and the
-//! load 10.3; 10× there needs ours near 39 ms at this stop's giotto-ph times. In the
-//! reduction the AVX2 enumeration mostly waits for the rows; in the reduction loop's own
-//! samples (N = 20,000 uniform) a third wait at the first read of the added column, which
-//! lies at random in the cache or the stored columns, and a sixth for the pivot's slot,
-//! prefetched one merge ahead, so the next pivot and its column would have to be known
-//! earlier. The merges move some 4.1 million keys per diagram at N = 20,000 smooth for
-//! 0.77 million added (above) at about 2 ns a key, so a cheaper addition has to move
-//! fewer keys: the recent list is rebuilt at every addition, and Ripser's representation
-//! of reduced columns (the added columns, not their sum) would avoid storing and
-//! re-merging long ones. Dropping positive triangles from the enumerated coboundaries cut
-//! the keys merged by half or more but cost more in the enumeration than the merges saved
-//! (above), so such a test would have to come almost free with the triangle pass. In the
-//! load the two scatters that build the rows (1.9 and 1.3 ms at N = 20,000) and the
-//! sort's two passes (1.4) are bound by memory, and the other layouts of the sort tried
-//! (8-bit digits, the ends carried as a payload, a split by the top byte) were slower.
-//! For graphs of at most 1,024 nodes the rank-order pass is the largest step (1.30 of
-//! 1.84 ms at N = 1,000 smooth, 2.07 of 4.21 uniform, where 10× of GUDHI needs 4.21 ms in
-//! this stop's runs).
+//! This stop (builds alternated, minima of the phase times, unless said otherwise): a
+//! walk over both ends' rank-ordered rows at once, the marks set from whichever row has
+//! the smaller next rank, until the first common neighbour (3.07 million steps at N =
+//! 20,000 smooth, 11 per edge, against 1.7 million for the walk kept; pass 13.75 → 17.73
+//! ms in one run); the row offsets and lengths of an edge's ends in its pivot slot
+//! instead of the ends (N = 20,000 reduction 20.75 → 20.08 ms smooth in one round of
+//! builds and 20.01 → 20.41 in another, N = 100,000 smooth 122.2 → 119.7 but the pass,
+//! which builds the slots, 72.6 → 74.5); 16-byte slots without the ends, a cached
+//! column's length stored before its keys and the ends prefetched with the slot (pass
+//! 8.55 → 8.18 ms, but reduction 20.2 → 21.7 smooth and 136.2 → 144.0 uniform at N =
+//! 20,000, 843.5 → 900.2 at N = 100,000 uniform); the range of a coboundary written by
+//! the rank-order pass kept in the slot (N = 1,000 uniform reduction 1.784 → 1.839); the
+//! coboundary enumerated with marks on one row instead of the AVX2 merge (cycles of the
+//! enumeration, a temporary counter: N = 20,000 14.1 → 13.7 million, N = 100,000 97.0 →
+//! 104.9 million); prefetching the rows of the predicted next pivot's edge, through its
+//! ends, before the merge (reduction N = 20,000 smooth 21.2 → 23.6 ms, uniform 134.5 →
+//! 150.6); prefetching the rows of the next column to reduce, a column ahead (N = 20,000
+//! smooth 20.16 → 20.58, uniform 137.0 → 135.7, N = 100,000 smooth 123.6 → 120.5: within
+//! the noise); the recent list merged into the bulk at ratios 2, 3, 6 or 8 instead of 4
+//! (N = 1,000 uniform reduction 1.815, 1.818, 1.858, 1.898 against 1.817; N = 20,000
+//! smooth 2, 6, 8: 21.38, 20.79, 21.25 against 21.12); the merge inlined (N = 1,000
+//! uniform 1.830 → 1.815, N = 20,000 smooth 21.46 → 21.59), its short tails copied by
+//! loops instead of library calls (alike); in the rank-order pass, the test of an apex
+//! against the earlier ones as an AND of its bit row with a bit set of the apices (N =
+//! 1,000 uniform pass 2.11 → 3.83 ms) or without a branch (2.097 → 2.157); in the walk, a
+//! prefetch of the next edge's row (8.56 → 8.58) and, for rows of at least 8 arcs, the
+//! first steps without the test for the row's end (8.46 → 8.57); the arcs scattered by
+//! source through blocks of vertices in two passes of 12-byte records (N = 20,000 load
+//! 10.9 → 13.0 ms, N = 100,000 87–94 → 97). Temporary timers and counters: at N = 20,000
+//! smooth the reduction loop spends 11 % on the columns' first enumerations, 41 % on the
+//! added columns (42,341 enumerations of 14.4 keys on average, about 350 cycles each in
+//! the AVX2 intersection and 115 in the sort) and 43 % on the additions (recent merges
+//! 9.5 million cycles, rebuilds of the bulk 8.2 million); the load splits into the row
+//! starts 0.44 ms, the relabelling 0.62, the depth-first search 0.46, the forest's
+//! scatter 0.17, the arcs by source (row starts included) 1.90 and the rows by neighbour
+//! 1.40 (N = 100,000: 3.2, 3.5, 3.5, 1.2, 27.7 and 11.6), and the slots take 0.83 ms
+//! (3.7). At N = 1,000 uniform the additions are 74 % of the reduction loop, and the
+//! rank-order pass spends 40 % marking and scanning the rows' prefixes and 42 % on the
+//! positive-triangle tests (65,229 tests against the partner's apex, 26,113 scans over
+//! 294,544 earlier apices); the exact component test of the bit-row pass would keep
+//! 14,334 lower triangles there instead of 18,660 (smooth 12,865 instead of 13,007).
+//!
+//! Next steps, not done: the cells short in some run (N = 1,000 uniform, N = 20,000 and
+//! 100,000 smooth) sit within about 3 % of 10× in this stop's runs. At N = 20,000 smooth
+//! the reduction is 20.1 of 39.8 ms: its additions and its first enumerations of apparent
+//! coboundaries (above) cost about the same, the merges moving some 4.1 million keys for
+//! 0.77 million added, so a cheaper addition has to move fewer keys (Ripser's
+//! representation of reduced columns, the added columns rather than their sum, would
+//! avoid re-merging long ones), and the enumeration mostly waits for rows whose edge is
+//! known only when the pivot's slot arrives. At N = 100,000 the scatter of the arcs by
+//! source (27.7 ms) is the load's largest step, bound by random writes. At N = 1,000
+//! uniform the rank-order pass would not need the rows by neighbour at all, so graphs
+//! that take it could skip the second scatter (and with it the 0.05 ms that the folded
+//! scatter cost that pass); its positive-triangle tests are the other half of its time,
+//! and the exact component test would cut a further 23 % of the lower triangles kept.
 //!
 //! # Crates
 //!
