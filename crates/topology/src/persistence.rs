@@ -1112,11 +1112,8 @@ impl Workspace {
                             continue;
                         }
                         let row = &row_bits[xj as usize * words..(xj as usize + 1) * words];
-                        let positive = low[1..]
-                            .iter()
-                            .fold(0u64, |acc, &(m, _, xi)| acc | (m < mid) as u64 & row[xi as usize / 64] >> (xi % 64))
-                            & 1
-                            == 1;
+                        let positive =
+                            low[1..].iter().any(|&(m, _, xi)| m < mid && row[xi as usize / 64] >> (xi % 64) & 1 == 1);
                         if !positive {
                             low.swap(kept, j);
                             kept += 1;
