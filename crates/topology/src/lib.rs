@@ -301,11 +301,11 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 5 and 6 of this stop, with the code of
-//! a575f34). Box: 2-core AMD EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and
+//! runs, for two runs of the script in a row (runs 7 and 8 of this stop, with the code of
+//! 514ae62). Box: 2-core AMD EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and
 //! slower in this stop's runs than in the previous stop's (giotto-ph at N = 120 smooth
-//! 2.88 and 2.79 ms, against 2.82 and 2.81; at N = 20,000 smooth 471 and 437 ms, against
-//! 383 and 392; at N = 100,000 smooth 2.83 and 2.95 s, against 2.72 and 2.65); whether a
+//! 3.14 and 3.45 ms, against 2.82 and 2.81; at N = 20,000 smooth 505 and 526 ms, against
+//! 383 and 392; at N = 100,000 smooth 3.40 and 2.98 s, against 2.72 and 2.65); whether a
 //! slow period slows ours and the references alike cannot be told, so the ratios, taken
 //! within one run, are what compare across stops. The kernel's transparent huge pages are
 //! set to `madvise` here: ours asks for them for its large buffers (design note), the
@@ -320,26 +320,30 @@
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.188 / 0.178 | 2.9 / 2.8 | 4.2 / 4.1 | 3.8 / 3.6 | **15.35× / 15.61×** | 0.344 / 0.333 | 10.2 / 9.5 | 13.9 / 13.5 | 4.4 / 4.2 | **12.92× / 12.60×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 1.88 / 1.81 | 19.7 / 20.0 | 32.2 / 30.7 | 39.8 / 38.8 | **10.49× / 11.07×** | 4.70 / 4.59 | 129 / 126 | 194 / 187 | 46.4 / 44.9 | 9.87× / 9.77× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 45.7 / 43.9 | 471 / 437 | 750 / 722 | 2,076 / 2,014 | **10.31×** / 9.94× | 180 / 180 | 2,015 / 1,892 | 2,851 / 2,720 | 2,624 / 2,349 | **11.20× / 10.51×** |
-//! | 100,000 | 1,400,711 | 7,665,490 | 286 / 269 | 2,827 / 2,950 | 4,715 / 4,405 | 14,745 / 13,175 | 9.90× / **10.98×** | 1,020 / 1,038 | 10,940 / 10,810 | 15,948 / 15,099 | 17,235 / 15,227 | **10.73× / 10.41×** |
+//! | 120 | 1,617 | 8,221 | 0.182 / 0.185 | 3.1 / 3.5 | 4.2 / 4.5 | 3.9 / 3.9 | **17.27× / 18.59×** | 0.333 / 0.339 | 10.1 / 10.3 | 13.9 / 14.0 | 4.4 / 4.3 | **13.18× / 12.66×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 1.92 / 1.88 | 21.3 / 22.2 | 32.7 / 32.6 | 43.5 / 42.7 | **11.07× / 11.81×** | 4.91 / 4.69 | 131 / 130 | 198 / 194 | 49.9 / 48.0 | **10.16× / 10.24×** (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 48.0 / 50.6 | 505 / 526 | 819 / 867 | 2,334 / 2,390 | **10.52× / 10.39×** | 184 / 194 | 2,053 / 2,165 | 3,111 / 2,985 | 2,656 / 2,835 | **11.14× / 11.18×** |
+//! | 100,000 | 1,400,711 | 7,665,490 | 317 / 299 | 3,395 / 2,982 | 5,534 / 4,533 | 16,844 / 14,795 | **10.71×** / 9.97× | 1,190 / 1,104 | 11,573 / 11,733 | 16,474 / 16,427 | 18,326 / 19,712 | 9.72× / **10.63×** |
 //!
-//! **The 10× target is met at N = 120, both kinds, in both runs** (smooth 15.35× and
-//! 15.61× of giotto-ph, uniform 12.92× and 12.60× of GUDHI), **at N = 1,000 smooth**
-//! (10.49× and 11.07×), **N = 20,000 uniform** (11.20× and 10.51×) **and N = 100,000
-//! uniform** (10.73× and 10.41×) **in both runs**, and in one run of two at N = 20,000
-//! smooth (10.31×; 9.94× in the other, giotto-ph 437 ms against ours 43.9) and N =
-//! 100,000 smooth (10.98×; 9.90×, giotto-ph 2,827 ms against ours 286); not at N = 1,000
-//! uniform (9.87× and 9.77× of GUDHI). Runs 3 and 4 of this stop (the same clock, with
-//! the code of 50811f2, which differs only in a copy of the rows by rank for graphs of at
-//! most 4,096 nodes) gave N = 120 15.89× / 15.57× smooth and 12.54× / 12.51× uniform, N =
-//! 1,000 10.70× / 11.86× and 10.16× / 10.38×, N = 20,000 9.95× / 10.22× and 11.50× /
-//! 11.27×, N = 100,000 11.02× / 11.53× and 10.88× / 10.09×: every cell at 10× or more in
-//! run 4, all but N = 20,000 smooth (9.95×) in run 3. The three cells that miss in some
-//! run sit within the runs' spread of 10×. The study's size takes 0.17–0.34 ms per
-//! diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
-//! dimension, essential and finite bars apart, in all 40 comparisons of each of the six
+//! **The 10× target is met at N = 120, 1,000 and 20,000, both kinds, in both runs** (N =
+//! 120 17.27× and 18.59× of giotto-ph smooth, 13.18× and 12.66× of GUDHI uniform; N =
+//! 1,000 11.07× and 11.81×, 10.16× and 10.24× of GUDHI; N = 20,000 10.52× and 10.39×,
+//! 11.14× and 11.18×), and at N = 100,000 in one run of two for each kind (smooth 10.71×,
+//! 9.97× in the other, giotto-ph 2,982 ms against ours 299; uniform 10.63×, 9.72×,
+//! giotto-ph 11,573 ms against ours 1,190). The earlier runs of this stop, with the same
+//! clock: runs 5 and 6 (the code of a575f34, which differs only in a slower test in the
+//! rank-order pass, so only at N = 1,000 uniform) N = 120 15.35× / 15.61× smooth and
+//! 12.92× / 12.60× uniform, N = 1,000 10.49× / 11.07× and 9.87× / 9.77×, N = 20,000
+//! 10.31× / 9.94× and 11.20× / 10.51×, N = 100,000 9.90× / 10.98× and 10.73× / 10.41×;
+//! runs 3 and 4 (the library code of 50811f2, the same as a575f34 but for a copy of the
+//! rows by rank) N = 120 15.89× / 15.57× and 12.54× / 12.51×, N = 1,000 10.70× / 11.86×
+//! and 10.16× / 10.38×, N = 20,000 9.95× / 10.22× and 11.50× / 11.27×, N = 100,000 11.02×
+//! / 11.53× and 10.88× / 10.09×. So every cell has reached 10× in some run, and the cells
+//! that miss in a run (N = 100,000 in runs 5, 7 and 8; N = 20,000 smooth in runs 3 and 6,
+//! with the same code for that size; N = 1,000 uniform in runs 5 and 6, with the slower
+//! test) miss by at most 3 %, within the runs' spread. The study's size takes 0.18–0.34
+//! ms per diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
+//! dimension, essential and finite bars apart, in all 40 comparisons of each of the eight
 //! runs), giotto-ph's and ripser.py's within their float32 rounding (at most 2.98e-8),
 //! and `--example persistence_phases` (a hash of every bar's creator, destroyer, values
 //! and edges, with and without the zero-length bars) gave the same hashes for N = 120,
@@ -354,20 +358,23 @@
 //! 1,000 10.99× / 11.24× and 10.73× / 9.71×, N = 20,000 9.41× / 10.11× and 11.66× /
 //! 11.36×, N = 100,000 10.93× / 10.84× and 9.89× / 9.65×. The code's share, from
 //! `persistence_phases` with both builds alternated in one script (the previous stop's
-//! code, 7a29935, and this stop's a575f34; minima of rounds of 2,000 runs at N = 120, 200
-//! at 1,000, 20 at 20,000, 5 at 100,000): totals N = 120 0.167 → 0.167 ms smooth and
-//! 0.306 → 0.305 uniform, N = 1,000 1.833 → 1.723 and 4.220 → 4.328, N = 20,000 44.89 →
-//! 39.75 and 160.8 → 163.7, N = 100,000 295.8 → 279.6 and 1,034 → 967; the pass at N =
-//! 20,000 12.93 → 8.54 ms smooth and 13.02 → 8.40 uniform, at N = 100,000 73.9 → 52.1 and
-//! 75.5 → 43.3, while the reductions, their code unchanged, moved by −4 % to +5 % (N =
-//! 20,000 uniform 136.5 → 143.7). This stop's changes (design note and commits): the walk
-//! for the apparent pairs instead of the triangle pass; the rank-order pass for mid-sized
-//! graphs only where a sample of the edges shows many columns (N = 1,000 smooth now takes
-//! the walk); the row bounds and the duplicate check folded into the second scatter; the
-//! rank-order pass reading the rows by rank in place. At N = 1,000 uniform the rank-order
-//! pass became slower, 2.07 → 2.17 ms: 0.02 of it is the sampling, and in alternations
-//! 0.05 came with the folded scatter (whose gain in the load shows only on larger graphs)
-//! and the rest with the commit of the sampled choice, for reasons not found.
+//! code, 7a29935, and this stop's a575f34, which differs from 514ae62 only at N = 1,000
+//! uniform; minima of rounds of 2,000 runs at N = 120, 200 at 1,000, 20 at 20,000, 5 at
+//! 100,000): totals N = 120 0.167 → 0.167 ms smooth and 0.306 → 0.305 uniform, N = 1,000
+//! 1.833 → 1.723 and 4.220 → 4.328 (with 514ae62 4.203 → 4.307 and, in another round,
+//! 4.195 → 4.259), N = 20,000 44.89 → 39.75 and 160.8 → 163.7, N = 100,000 295.8 → 279.6
+//! and 1,034 → 967; the pass at N = 20,000 12.93 → 8.54 ms smooth and 13.02 → 8.40
+//! uniform, at N = 100,000 73.9 → 52.1 and 75.5 → 43.3, while the reductions, their code
+//! unchanged, moved by −4 % to +5 % (N = 20,000 uniform 136.5 → 143.7). This stop's
+//! changes (design note and commits): the walk for the apparent pairs instead of the
+//! triangle pass; the rank-order pass for mid-sized graphs only where a sample of the
+//! edges shows many columns (N = 1,000 smooth now takes the walk); the row bounds and the
+//! duplicate check folded into the second scatter; the rank-order pass reading the rows
+//! by rank in place. At N = 1,000 uniform the rank-order pass became slower, 2.07 →
+//! 2.11–2.14 ms with 514ae62 (2.17 with a575f34, whose slower test went in by mistake
+//! with the folded scatter): 0.02 of it is the sampling, the rest came with the commit of
+//! the sampled choice, for reasons not found (a fresh copy of the rows by rank, as
+//! before, was alike: 2.105 → 2.093).
 //!
 //! Eight stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
@@ -378,18 +385,19 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 6 of the table): N = 120
-//! smooth load 0.045 ms, H0 0.003, the rank-order pass 0.100, the reduction 0.025, total
-//! 0.174 (uniform: pass 0.115, reduction 0.146, total 0.308); N = 1,000 smooth load 0.32,
-//! the walk 0.42, reduction 0.95, total 1.73 (uniform: the rank-order pass 2.18,
-//! reduction 1.81, total 4.35); N = 20,000 smooth load 10.3, H0 0.87, the walk 8.56,
-//! reduction 20.1, total 39.8 (uniform walk 8.3, reduction 135, total 154); N = 100,000
-//! smooth load 93, walk 48, reduction 122, total 268 (uniform reduction 875, total
-//! 1,022). The reduction is the largest step wherever the walk runs (55 % of the total at
-//! N = 1,000 smooth, 50 % at N = 20,000 smooth, where the load is 26 % and the walk 21 %)
-//! and at N = 120 uniform, the rank-order pass at N = 120 smooth and N = 1,000 uniform
-//! (50 %); at N = 100,000 the load (sort, gather, vertex order and rows) is 35 % of the
-//! smooth total.
+//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 8 of the table): N = 120
+//! smooth load 0.044 ms, H0 0.004, the rank-order pass 0.106, the reduction 0.027, total
+//! 0.181 (uniform: pass 0.123, reduction 0.158, total 0.329); N = 1,000 smooth load 0.33,
+//! the walk 0.44, reduction 1.03, total 1.84 (uniform: the rank-order pass 2.20,
+//! reduction 1.85, total 4.43); N = 20,000 smooth load 10.6, H0 0.90, the walk 8.85,
+//! reduction 20.9, total 41.3 (uniform walk 8.3, reduction 136, total 155); N = 100,000
+//! smooth load 95, walk 49, reduction 123, total 272 (uniform reduction 1,002, total
+//! 1,164). Right after run 6, on a quieter machine, N = 20,000 smooth took 39.8 ms (load
+//! 10.3, walk 8.56, reduction 20.1) and N = 100,000 smooth 268. The reduction is the
+//! largest step wherever the walk runs (56 % of the total at N = 1,000 smooth, 51 % at N
+//! = 20,000 smooth, where the load is 26 % and the walk 21 %) and at N = 120 uniform, the
+//! rank-order pass at N = 120 smooth and N = 1,000 uniform (50 %); at N = 100,000 the
+//! load (sort, gather, vertex order and rows) is 35 % of the smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -651,9 +659,9 @@
 //! 294,544 earlier apices); the exact component test of the bit-row pass would keep
 //! 14,334 lower triangles there instead of 18,660 (smooth 12,865 instead of 13,007).
 //!
-//! Next steps, not done: the cells short in some run (N = 1,000 uniform, N = 20,000 and
-//! 100,000 smooth) sit within about 3 % of 10× in this stop's runs. At N = 20,000 smooth
-//! the reduction is 20.1 of 39.8 ms: its additions and its first enumerations of apparent
+//! Next steps, not done: the cells short in some run (above) sit within 3 % of 10×, so
+//! the margin, not the mean, is what is missing. At N = 20,000 smooth the reduction is
+//! 20.1 of 39.8 ms (after run 6): its additions and its first enumerations of apparent
 //! coboundaries (above) cost about the same, the merges moving some 4.1 million keys for
 //! 0.77 million added, so a cheaper addition has to move fewer keys (Ripser's
 //! representation of reduced columns, the added columns rather than their sum, would
@@ -661,9 +669,9 @@
 //! known only when the pivot's slot arrives. At N = 100,000 the scatter of the arcs by
 //! source (27.7 ms) is the load's largest step, bound by random writes. At N = 1,000
 //! uniform the rank-order pass would not need the rows by neighbour at all, so graphs
-//! that take it could skip the second scatter (and with it the 0.05 ms that the folded
-//! scatter cost that pass); its positive-triangle tests are the other half of its time,
-//! and the exact component test would cut a further 23 % of the lower triangles kept.
+//! that take it could skip the second scatter; its positive-triangle tests are the other
+//! half of its time, and the exact component test would cut a further 23 % of the lower
+//! triangles kept.
 //!
 //! # Crates
 //!
