@@ -101,44 +101,45 @@
 //!   random write into 45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms
 //!   smooth, 160.4 → 142.9 uniform; N = 20,000 smooth 25.2 → 23.6).
 //! * **Positive triangles left out of the columns** (graphs of at most 512 nodes, and
-//!   those of at most 4,096 whose columns look many: at least 8 % of 256 edges sampled in
-//!   rank order have no lower triangle, as with uniform weights on the benchmark graphs;
-//!   smooth weights there give 1–5 %). A triangle that is the latest facet of a
-//!   tetrahedron whose other three facets came earlier has a boundary that already
-//!   bounds: it kills no H1 class, so it is never a pivot, and since a reduction only
-//!   ever looks at a column's smallest key, its row can be dropped from every column
-//!   without changing any pairing (the reduction does the same additions). A pass over
-//!   the edges in rank order replaces the triangle pass: the *lower triangles* of edge h
-//!   (those whose latest edge it is) are the common neighbours of its ends among the
-//!   edges before h (bit rows AND-ed for at most 256 nodes, rank-ordered row prefixes
-//!   marked and scanned above that); the first of them in filtration order is h's
-//!   apparent partner, and a later one is positive when its apex is joined, by an edge
-//!   before h, to the apex of an earlier one (a bit row per node holds the edges before
-//!   h). On the benchmark graphs this removes 69–80 % of the keys merged (N = 1,000
-//!   uniform: 545,361 → 155,003, with the same 13,068 additions). Bit-row graphs use a
-//!   stronger form of the test: joined apices make two lower triangles' boundaries differ
-//!   by earlier ones, and so does any path of earlier edges between apices, so only the
-//!   earliest lower triangle of each connected component of the apices (flooded by OR-ing
-//!   bit rows) is kept. That also saves the sort of all lower triangles: only the kept
-//!   ones, one per component, are sorted. N = 120 uniform merges 10,674 keys instead of
-//!   14,365 (smooth 1,765 instead of 1,794; the same additions), and the two builds
-//!   alternated three times (minima of 300 runs each) gave totals smooth 0.268, 0.271,
-//!   0.278 → 0.234, 0.246, 0.241 ms, uniform 0.501, 0.503, 0.511 → 0.417, 0.425, 0.427
-//!   (the pass 0.158–0.165 → 0.128–0.137 smooth, 0.184–0.188 → 0.147–0.150 uniform; the
-//!   reduction 0.249–0.255 → 0.204–0.210 uniform). The rank-order pass of larger graphs
-//!   keeps the one-tetrahedron test (below, under tried and left out), but sorts only the
-//!   triangles it keeps: an apex joined to the partner's (the earliest) is dropped on one
-//!   bit of that apex's row, and only the others are tested against every earlier apex (N
-//!   = 1,000 smooth pass 2.58–2.77 → 1.99–2.01 ms, uniform 3.21–3.63 → 2.94–3.52, the
-//!   builds alternated three times, minima of 200 runs; the same keys). The prefixes of
-//!   the two rows before h have their lengths kept per vertex, so both loops run over
-//!   slices instead of searching for the arc of h (pass, in one process, smooth 2.19 →
-//!   1.81 and 2.12 → 1.73 ms, uniform 3.01 → 2.64 and 3.56 → 3.10), and the pass indexes
-//!   slices rather than the vectors, whose buffer address every write made it reload
-//!   (builds alternated three times: smooth 1.68–1.73 → 1.56–1.63 ms, uniform 2.56–2.80 →
-//!   2.40–2.50). The scan of the second prefix also tracks the earliest lower triangle,
-//!   the partner, which a loop of its own looked for (its exit mispredicted once an edge:
-//!   builds alternated, smooth 1.50 → 1.38 ms, uniform 2.22 → 2.18).
+//!   those of at most 4,096 whose columns look many: at least 8 % of the edges outside
+//!   the forest among every (m / 256)-th in rank order have no lower triangle, as with
+//!   uniform weights on the benchmark graphs; smooth weights there give 1–5 %). A
+//!   triangle that is the latest facet of a tetrahedron whose other three facets came
+//!   earlier has a boundary that already bounds: it kills no H1 class, so it is never a
+//!   pivot, and since a reduction only ever looks at a column's smallest key, its row can
+//!   be dropped from every column without changing any pairing (the reduction does the
+//!   same additions). A pass over the edges in rank order replaces the triangle pass: the
+//!   *lower triangles* of edge h (those whose latest edge it is) are the common
+//!   neighbours of its ends among the edges before h (bit rows AND-ed for at most 256
+//!   nodes, rank-ordered row prefixes marked and scanned above that); the first of them
+//!   in filtration order is h's apparent partner, and a later one is positive when its
+//!   apex is joined, by an edge before h, to the apex of an earlier one (a bit row per
+//!   node holds the edges before h). On the benchmark graphs this removes 69–80 % of the
+//!   keys merged (N = 1,000 uniform: 545,361 → 155,003, with the same 13,068 additions).
+//!   Bit-row graphs use a stronger form of the test: joined apices make two lower
+//!   triangles' boundaries differ by earlier ones, and so does any path of earlier edges
+//!   between apices, so only the earliest lower triangle of each connected component of
+//!   the apices (flooded by OR-ing bit rows) is kept. That also saves the sort of all
+//!   lower triangles: only the kept ones, one per component, are sorted. N = 120 uniform
+//!   merges 10,674 keys instead of 14,365 (smooth 1,765 instead of 1,794; the same
+//!   additions), and the two builds alternated three times (minima of 300 runs each) gave
+//!   totals smooth 0.268, 0.271, 0.278 → 0.234, 0.246, 0.241 ms, uniform 0.501, 0.503,
+//!   0.511 → 0.417, 0.425, 0.427 (the pass 0.158–0.165 → 0.128–0.137 smooth, 0.184–0.188
+//!   → 0.147–0.150 uniform; the reduction 0.249–0.255 → 0.204–0.210 uniform). The
+//!   rank-order pass of larger graphs keeps the one-tetrahedron test (below, under tried
+//!   and left out), but sorts only the triangles it keeps: an apex joined to the
+//!   partner's (the earliest) is dropped on one bit of that apex's row, and only the
+//!   others are tested against every earlier apex (N = 1,000 smooth pass 2.58–2.77 →
+//!   1.99–2.01 ms, uniform 3.21–3.63 → 2.94–3.52, the builds alternated three times,
+//!   minima of 200 runs; the same keys). The prefixes of the two rows before h have their
+//!   lengths kept per vertex, so both loops run over slices instead of searching for the
+//!   arc of h (pass, in one process, smooth 2.19 → 1.81 and 2.12 → 1.73 ms, uniform 3.01
+//!   → 2.64 and 3.56 → 3.10), and the pass indexes slices rather than the vectors, whose
+//!   buffer address every write made it reload (builds alternated three times: smooth
+//!   1.68–1.73 → 1.56–1.63 ms, uniform 2.56–2.80 → 2.40–2.50). The scan of the second
+//!   prefix also tracks the earliest lower triangle, the partner, which a loop of its own
+//!   looked for (its exit mispredicted once an edge: builds alternated, smooth 1.50 →
+//!   1.38 ms, uniform 2.22 → 2.18).
 //! * **Coboundaries written out by that pass** (the same graphs): each triangle that is
 //!   not positive is appended, at its latest edge's step, to the lists of its three
 //!   edges outside the forest (the only columns a reduction builds or adds). The steps
