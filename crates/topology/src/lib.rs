@@ -91,15 +91,16 @@
 //!   times). The walk replaced a pass, tuned over several stops, that listed every
 //!   triangle once (u < v < x: the upper neighbours of u marked, the candidates compacted
 //!   to the triangles without a branch, each triangle proposing itself to its latest
-//!   edge, which kept the earliest): pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at
-//!   N = 20,000 (builds alternated six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000
-//!   (three times). A walk over both ends' rows until their first common neighbour had
-//!   been tried before and was slower than that pass (below): marking one row for all its
-//!   edges and walking the other only as far as the best maximum takes fewer steps. The
-//!   partners go to a 4-byte array by rank, from which the 32-byte pivot slots are built
-//!   in order (written straight into the slots, the proposals of the triangle pass were a
-//!   random write into 45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms
-//!   smooth, 160.4 → 142.9 uniform; N = 20,000 smooth 25.2 → 23.6).
+//!   edge, which kept the earliest): the walk, before its branch-free steps, took the
+//!   pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at N = 20,000 (builds alternated
+//!   six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000 (three times). A walk over
+//!   both ends' rows until their first common neighbour had been tried before and was
+//!   slower than that pass (below): marking one row for all its edges and walking the
+//!   other only as far as the best maximum takes fewer steps. The partners go to a 4-byte
+//!   array by rank, from which the 32-byte pivot slots are built in order (written
+//!   straight into the slots, the proposals of the triangle pass were a random write into
+//!   45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms smooth, 160.4 → 142.9
+//!   uniform; N = 20,000 smooth 25.2 → 23.6).
 //! * **Positive triangles left out of the columns** (graphs of at most 512 nodes, and
 //!   those of at most 4,096 whose columns look many: at least 8 % of the edges outside
 //!   the forest among every (m / 256)-th in rank order have no lower triangle, as with

@@ -857,21 +857,21 @@ impl Workspace {
 
     /// Each edge's apparent partner, its lower triangle of smallest middle rank, found
     /// without listing the triangles. For edge {p, q} of rank r the partner's apex x
-    /// minimises max(rank px, rank qx) over the common neighbours x whose two arcs both
-    /// come before r. With q's arcs marked by rank, p's row is walked in rank order, and
-    /// the walk stops at the first arc not before both r and the best maximum so far (every
-    /// later apex has a larger one). Each edge is taken at its end of larger label q, whose
-    /// row is marked once for all its edges to smaller labels (and unmarked after). At N =
-    /// 20,000 a walk takes 6.0 steps on average with smooth weights and 5.5 with uniform
-    /// (a temporary counter), where the triangle pass this replaces listed all 1.53
-    /// million triangles, 5.5 per edge, each proposing itself to its latest edge, which
-    /// kept the earliest (builds alternated six times: pass 12.85 -> 8.80 ms smooth, 12.89
-    /// -> 8.74 uniform; N = 100,000, three times: 73.2 -> 47.4 and 73.3 -> 47.5). Marks of
-    /// u32 cleared after each row beat marks of u64 stamped with the row's node (N =
-    /// 20,000 pass 9.46 -> 9.02 ms smooth, 9.27 -> 8.92 uniform). The first [`WALK_STEPS`]
-    /// steps are taken without a branch (a step past the walk's end is masked out), so
-    /// only the longer walks, about 24 % of them with smooth weights and 17 % with uniform,
-    /// end in a mispredicted exit.
+    /// minimises max(rank px, rank qx) over the common neighbours x whose two arcs both come
+    /// before r. With q's arcs marked by rank, p's row is walked in rank order, and the walk
+    /// stops at the first arc not before both r and the best maximum so far (every later apex
+    /// has a larger one). Each edge is taken at its end of larger label q, whose row is
+    /// marked once for all its edges to smaller labels (and unmarked after). At N = 20,000 a
+    /// walk takes 6.0 steps on average with smooth weights and 5.5 with uniform (a temporary
+    /// counter), where the triangle pass this replaces listed all 1.53 million triangles, 5.5
+    /// per edge, each proposing itself to its latest edge, which kept the earliest (the walk
+    /// still without its branch-free steps, builds alternated six times: pass 12.85 -> 8.80
+    /// ms smooth, 12.89 -> 8.74 uniform; N = 100,000, three times: 73.2 -> 47.4 and 73.3 ->
+    /// 47.5). Marks of u32 cleared after each row beat marks of u64 stamped with the row's
+    /// node (N = 20,000 pass 9.46 -> 9.02 ms smooth, 9.27 -> 8.92 uniform). The first
+    /// [`WALK_STEPS`] steps are taken without a branch (a step past the walk's end is masked
+    /// out), so only the longer walks, about 24 % of them with smooth weights and 17 % with
+    /// uniform, end in a mispredicted exit.
     fn apparent_pairs(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
         make_room(&mut self.by_rank_best, m).resize(m, NONE);
