@@ -68,7 +68,7 @@
 //!   names input ids, so the diagram is unchanged (a unit test runs both orders).
 //! * **Bit rows for small graphs** (at most 256 nodes, the training loop's size): the
 //!   adjacency also as bit rows (at most four words each, which the rank-order pass below
-//!   takes as fixed-size arrays) and an n × n table of each arc's rank and row position,
+//!   takes as fixed-size arrays) and an n × n table of each arc's rank,
 //!   so common neighbours come from a word-wise AND instead of a merge of two rows.
 //! * **Union-find for H0** on the maximum spanning forest (Kruskal in weight order). The
 //!   forest edges are *cleared*: their dimension-1 columns are known to be zero. Kruskal

@@ -142,7 +142,7 @@ const _: () = assert!(WALK_STEPS <= ROW_PAD);
 const GALLOP_RATIO: usize = 8;
 
 /// Graphs with at most this many nodes also get their adjacency as bit rows and a dense
-/// node-pair table of each arc's rank and row position (n² entries, 256 KiB at this
+/// node-pair table of each arc's rank (n² entries, 256 KiB at this
 /// size), so that common neighbours are found by a word-wise AND instead of a merge of
 /// two rows. Also the most a tuning may set: rows of at most four words, which
 /// [`Workspace::rank_pass_bits`] takes as fixed-size arrays. (Popcount positions instead
@@ -746,40 +746,38 @@ impl Workspace {
             }
         }
         self.fwd = fwd;
-        // The first duplicate in row order, as a scan of the rows finds it.
-        for v in (0..n).filter(|_| duplicate) {
-            let (s, e) = (self.start[v] as usize, self.start[v + 1] as usize);
-            for a in s + 1..e {
-                if self.nbr[a] == self.nbr[a - 1] {
-                    let (x, y) = (self.rank_edge[self.arank[a - 1] as usize], self.rank_edge[self.arank[a] as usize]);
-                    let (lo, hi) = (self.vertex[v], self.vertex[self.nbr[a] as usize]);
-                    return Err(Error::DuplicateEdge {
-                        edge: x.max(y) as usize,
-                        first: x.min(y) as usize,
-                        i: lo.min(hi),
-                        j: lo.max(hi),
-                    });
-                }
-            }
+        if duplicate {
+            // The first duplicate in row order, as a scan of the rows finds it.
+            let (start, nbr) = (&self.start, &self.nbr);
+            let (v, a) = (0..n)
+                .flat_map(|v| (start[v] as usize + 1..start[v + 1] as usize).map(move |a| (v, a)))
+                .find(|&(_, a)| nbr[a] == nbr[a - 1])
+                .expect("a flagged duplicate lies in a row");
+            let (x, y) = (self.rank_edge[self.arank[a - 1] as usize], self.rank_edge[self.arank[a] as usize]);
+            let (lo, hi) = (self.vertex[v], self.vertex[nbr[a] as usize]);
+            return Err(Error::DuplicateEdge {
+                edge: x.max(y) as usize,
+                first: x.min(y) as usize,
+                i: lo.min(hi),
+                j: lo.max(hi),
+            });
         }
         self.words = 0;
         self.bits.clear();
         self.rank_at.clear();
         self.max_degree = (0..n).map(|v| self.start[v + 1] - self.start[v]).max().unwrap_or(0) as usize;
-        let max_degree = self.max_degree;
-        // (The packed table needs ranks below 2^24 and positions below 256: always so
-        // for the default size limit.)
-        if n <= self.tuning.bitset_max_nodes.min(BITSET_MAX_NODES) && m < 1 << 24 && max_degree < 256 {
+        // (The bit-row pass packs a rank below 2^24 with an apex below 256 into a key:
+        // always so at this size.)
+        if n <= self.tuning.bitset_max_nodes.min(BITSET_MAX_NODES) && m < 1 << 24 {
             let words = n.div_ceil(64);
             self.words = words;
             self.bits.resize(n * words, 0);
             self.rank_at.resize(n * n, NONE);
             for u in 0..n {
-                let s = self.start[u] as usize;
-                for a in s..self.start[u + 1] as usize {
+                for a in self.start[u] as usize..self.start[u + 1] as usize {
                     let x = self.nbr[a] as usize;
                     self.bits[u * words + x / 64] |= 1 << (x % 64);
-                    self.rank_at[u * n + x] = self.arank[a] << 8 | (a - s) as u32;
+                    self.rank_at[u * n + x] = self.arank[a];
                 }
             }
         }
@@ -1228,7 +1226,7 @@ impl Workspace {
                         while c != 0 {
                             let x = w * 64 + c.trailing_zeros() as usize;
                             c &= c - 1;
-                            let (a, b) = (rank_at[p * n + x] >> 8, rank_at[q * n + x] >> 8);
+                            let (a, b) = (rank_at[p * n + x], rank_at[q * n + x]);
                             first = first.min((a.max(b) as u64) << 32 | (a.min(b) as u64) << 8 | x as u64);
                         }
                     }
@@ -1306,7 +1304,7 @@ impl Workspace {
                 while common != 0 {
                     let x = w * 64 + common.trailing_zeros() as usize;
                     common &= common - 1;
-                    out.push(triangle(self.rank_at[u * n + x] >> 8, self.rank_at[v * n + x] >> 8));
+                    out.push(triangle(self.rank_at[u * n + x], self.rank_at[v * n + x]));
                 }
             }
             return;
