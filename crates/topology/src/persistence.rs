@@ -338,7 +338,7 @@ impl Hasher for KeyHasher {
     }
 }
 
-type PivotMap = HashMap<u64, u32, BuildHasherDefault<KeyHasher>>;
+type PivotMap = HashMap<u64, Column, BuildHasherDefault<KeyHasher>>;
 
 /// A stored reduced column: a range of `r_data` (sorted triangle keys, pivot first).
 #[derive(Debug, Clone, Copy)]
@@ -350,22 +350,27 @@ struct Column {
 /// What the reduction needs to know about one rank, in one cache line: the edge's ends
 /// (local labels, to enumerate its cofacets), the middle rank of its apparent pair, the
 /// first stored column with a pivot whose latest edge is this one (its middle rank and
-/// index; further ones, rare, are in the hash map), and where the sorted coboundary of the
-/// apparent edge is cached once it has been added (`cached.len == 0`: not yet).
+/// its range of `r_data`; further ones, rare, are in the hash map), and where the sorted
+/// coboundary of the apparent edge is cached once it has been added (`cached.len == 0`:
+/// not yet). The range in the slot, instead of an index into a list of ranges, saves a
+/// dependent cache miss per stored column added (builds alternated four times, reduction:
+/// N = 100,000 uniform 871.3 -> 820.9 ms, smooth 124.6 -> 122.8; N = 20,000 uniform
+/// 144.0 -> 139.0, smooth 21.5 -> 21.1).
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
 struct PivotSlot {
     ends: [u32; 2],
     apparent: u32,
     stored_mid: u32,
-    stored_col: u32,
+    stored: Column,
     cached: Column,
 }
 
 impl PivotSlot {
     /// The slot of the edge with these ends, nothing claimed yet.
     fn empty(ends: [u32; 2]) -> Self {
-        Self { ends, apparent: NONE, stored_mid: NONE, stored_col: NONE, cached: Column { start: 0, len: 0 } }
+        let none = Column { start: 0, len: 0 };
+        Self { ends, apparent: NONE, stored_mid: NONE, stored: none, cached: none }
     }
 }
 
@@ -441,7 +446,6 @@ pub struct Workspace {
     work: WorkColumn,
     heap: RadixHeap,
     pivots: PivotMap,
-    cols: Vec<Column>,
     r_data: Vec<u64>,
     cache: Vec<u64>,
     mark: Vec<u32>,
@@ -1354,21 +1358,21 @@ impl Workspace {
             return Some(Owner::Apparent(hi));
         }
         if slot.stored_mid == mid {
-            return Some(Owner::Stored(self.cols[slot.stored_col as usize]));
+            return Some(Owner::Stored(slot.stored));
         }
         if slot.stored_mid == NONE {
             return None;
         }
-        self.pivots.get(&t).map(|&c| Owner::Stored(self.cols[c as usize]))
+        self.pivots.get(&t).map(|&c| Owner::Stored(c))
     }
 
     /// Records that stored column `c` has pivot `t`.
-    fn set_pivot(&mut self, t: u64, c: u32) {
+    fn set_pivot(&mut self, t: u64, c: Column) {
         let (hi, mid) = ((t >> 32) as usize, t as u32);
         let slot = &mut self.slots[hi];
         if slot.stored_mid == NONE {
             slot.stored_mid = mid;
-            slot.stored_col = c;
+            slot.stored = c;
         } else {
             self.pivots.insert(t, c);
         }
@@ -1382,7 +1386,6 @@ impl Workspace {
     /// kept, sorted.
     fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.pivots.clear();
-        self.cols.clear();
         self.r_data.clear();
         self.cache.clear();
         let first_h1 = d.bars.len();
@@ -1449,8 +1452,7 @@ impl Workspace {
                 let start = self.r_data.len() as u32;
                 grow_advised(&mut self.r_data, work_keys.len());
                 self.r_data.extend_from_slice(work_keys);
-                self.set_pivot(t, self.cols.len() as u32);
-                self.cols.push(Column { start, len: work_keys.len() as u32 });
+                self.set_pivot(t, Column { start, len: work_keys.len() as u32 });
             }
             self.finished.push((r, pivot));
         }
