@@ -290,7 +290,7 @@
 //! --example persistence_cputime` (release profile, opt-level 3; the process's CPU time,
 //! `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, the clock that the references'
 //! `time.process_time()` reads, over blocks of repeated calls on a warm workspace, median
-//! of the blocks; before this stop it read the thread's schedstat, which moved in 4 ms
+//! of the blocks; before the previous stop it read the thread's schedstat, which moved in 4 ms
 //! scheduler ticks, hence round medians such as 44.000 in earlier tables). The
 //! references, each through its fastest documented input path and timed on repeated calls
 //! as well: giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`)
@@ -303,15 +303,16 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 7 and 8 of this stop, with the code of
-//! 514ae62). Box: 2-core AMD EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and
-//! slower in this stop's runs than in the previous stop's (giotto-ph at N = 120 smooth
-//! 3.14 and 3.45 ms, against 2.82 and 2.81; at N = 20,000 smooth 505 and 526 ms, against
-//! 383 and 392; at N = 100,000 smooth 3.40 and 2.98 s, against 2.72 and 2.65); whether a
-//! slow period slows ours and the references alike cannot be told, so the ratios, taken
-//! within one run, are what compare across stops. The kernel's transparent huge pages are
+//! runs, for two runs of the script (runs 1 and 2 of this stop, half an hour apart, with
+//! the code of 313ed73; later commits change comments and docs only). Box: 2-core AMD
+//! EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and quieter in this stop's
+//! runs than in the previous stop's last two (giotto-ph at N = 120 smooth 2.79 and 2.81
+//! ms, against 3.14 and 3.45; at N = 20,000 smooth 406 and 396 ms, against 505 and 526;
+//! at N = 100,000 smooth 2.66 and 2.83 s, against 3.40 and 2.98); whether a slow period
+//! slows ours and the references alike cannot be told, so the ratios, taken within one
+//! run, are what compare across stops. The kernel's transparent huge pages are
 //! set to `madvise` here: ours asks for them for its large buffers (design note), the
-//! references' compiled code asks for none. Three stops ago a third run with the setting
+//! references' compiled code asks for none. Four stops ago a third run with the setting
 //! at `always`, so that every process got huge pages, left the picture as it was (ratios
 //! N = 120 14.33× smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46×
 //! and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N =
@@ -322,63 +323,51 @@
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.182 / 0.185 | 3.1 / 3.5 | 4.2 / 4.5 | 3.9 / 3.9 | **17.27× / 18.59×** | 0.333 / 0.339 | 10.1 / 10.3 | 13.9 / 14.0 | 4.4 / 4.3 | **13.18× / 12.66×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 1.92 / 1.88 | 21.3 / 22.2 | 32.7 / 32.6 | 43.5 / 42.7 | **11.07× / 11.81×** | 4.91 / 4.69 | 131 / 130 | 198 / 194 | 49.9 / 48.0 | **10.16× / 10.24×** (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 48.0 / 50.6 | 505 / 526 | 819 / 867 | 2,334 / 2,390 | **10.52× / 10.39×** | 184 / 194 | 2,053 / 2,165 | 3,111 / 2,985 | 2,656 / 2,835 | **11.14× / 11.18×** |
-//! | 100,000 | 1,400,711 | 7,665,490 | 317 / 299 | 3,395 / 2,982 | 5,534 / 4,533 | 16,844 / 14,795 | **10.71×** / 9.97× | 1,190 / 1,104 | 11,573 / 11,733 | 16,474 / 16,427 | 18,326 / 19,712 | 9.72× / **10.63×** |
+//! | 120 | 1,617 | 8,221 | 0.172 / 0.176 | 2.8 / 2.8 | 4.0 / 4.0 | 3.5 / 3.5 | **16.18× / 16.00×** | 0.316 / 0.317 | 9.2 / 9.1 | 13.0 / 13.0 | 4.0 / 4.0 | **12.75× / 12.66×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 1.77 / 1.78 | 18.5 / 19.2 | 30.1 / 30.1 | 36.2 / 36.5 | **10.44× / 10.78×** | 4.42 / 4.40 | 123 / 124 | 184 / 185 | 42.6 / 42.5 | 9.64× / 9.67× (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 41.5 / 42.0 | 406 / 396 | 675 / 687 | 1,769 / 1,848 | 9.79× / 9.43× | 153 / 155 | 1,776 / 1,839 | 2,567 / 2,573 | 2,054 / 2,232 | **11.60× / 11.83×** |
+//! | 100,000 | 1,400,711 | 7,665,490 | 250 / 259 | 2,660 / 2,830 | 4,239 / 4,304 | 12,369 / 13,132 | **10.65× / 10.93×** | 913 / 939 | 10,367 / 10,088 | 14,904 / 14,224 | 14,573 / 14,982 | **11.35× / 10.74×** |
 //!
-//! **The 10× target is met at N = 120, 1,000 and 20,000, both kinds, in both runs** (N =
-//! 120 17.27× and 18.59× of giotto-ph smooth, 13.18× and 12.66× of GUDHI uniform; N =
-//! 1,000 11.07× and 11.81×, 10.16× and 10.24× of GUDHI; N = 20,000 10.52× and 10.39×,
-//! 11.14× and 11.18×), and at N = 100,000 in one run of two for each kind (smooth 10.71×,
-//! 9.97× in the other, giotto-ph 2,982 ms against ours 299; uniform 10.63×, 9.72×,
-//! giotto-ph 11,573 ms against ours 1,190). The earlier runs of this stop, with the same
-//! clock: runs 5 and 6 (the code of a575f34, which differs only in a slower test in the
-//! rank-order pass, so only at N = 1,000 uniform) N = 120 15.35× / 15.61× smooth and
-//! 12.92× / 12.60× uniform, N = 1,000 10.49× / 11.07× and 9.87× / 9.77×, N = 20,000
-//! 10.31× / 9.94× and 11.20× / 10.51×, N = 100,000 9.90× / 10.98× and 10.73× / 10.41×;
-//! runs 3 and 4 (the library code of 50811f2, the same as a575f34 but for a copy of the
-//! rows by rank) N = 120 15.89× / 15.57× and 12.54× / 12.51×, N = 1,000 10.70× / 11.86×
-//! and 10.16× / 10.38×, N = 20,000 9.95× / 10.22× and 11.50× / 11.27×, N = 100,000 11.02×
-//! / 11.53× and 10.88× / 10.09×. So every cell has reached 10× in some run, and the cells
-//! that miss in a run (N = 100,000 in runs 5, 7 and 8; N = 20,000 smooth in runs 3 and 6,
-//! with the same code for that size; N = 1,000 uniform in runs 5 and 6, with the slower
-//! test) miss by at most 3 %, within the runs' spread. The study's size takes 0.18–0.34
-//! ms per diagram. Every diagram matched: GUDHI's exactly (largest difference 0 in every
-//! dimension, essential and finite bars apart, in all 40 comparisons of each of the eight
-//! runs), giotto-ph's and ripser.py's within their float32 rounding (at most 2.98e-8),
-//! and `--example persistence_phases` (a hash of every bar's creator, destroyer, values
-//! and edges, with and without the zero-length bars) gave the same hashes for N = 120,
-//! 1,000, 20,000 and 100,000, both kinds, after every change (and the unit test that
-//! forces each path checks every tuning against the others).
+//! **The 10× target is met at N = 120 and 100,000, both kinds, in both runs, and at N =
+//! 1,000 smooth and N = 20,000 uniform; it is missed in both runs at N = 1,000 uniform
+//! (9.64× and 9.67× of GUDHI) and N = 20,000 smooth (9.79× and 9.43× of giotto-ph).** N
+//! = 120: 16.18× and 16.00× of giotto-ph smooth, 12.75× and 12.66× of GUDHI uniform; N =
+//! 1,000 smooth 10.44× and 10.78×; N = 20,000 uniform 11.60× and 11.83×; N = 100,000
+//! 10.65× and 10.93× smooth, 11.35× and 10.74× uniform. The two cells that miss did so on
+//! a machine quieter than in the previous stop's last runs, where they made 10.16× /
+//! 10.24× and 10.52× / 10.39×: since then the references have become faster there by
+//! more than ours (GUDHI at N = 1,000 uniform 49.9 and 48.0 ms then, 42.6 and 42.5 now,
+//! ours 4.91 and 4.69 then, 4.42 and 4.40 now; giotto-ph at N = 20,000 smooth 505 and 526
+//! ms then, 406 and 396 now, ours 48.0 and 50.6 then, 41.5 and 42.0 now), while this
+//! stop's changes left ours there alike (below). Ours also moves within a run: at N =
+//! 20,000 smooth its four timings in run 2, before and between the references' runs, were
+//! 39.6, 44.2, 43.2 and 40.8 ms. The study's size takes 0.17–0.32 ms per diagram. Every
+//! diagram matched: GUDHI's exactly (largest difference 0 in every dimension, essential
+//! and finite bars apart, in all 40 comparisons of each run), giotto-ph's and ripser.py's
+//! within their float32 rounding (at most 2.98e-8), and `--example persistence_phases` (a
+//! hash of every bar's creator, destroyer, values and edges, with and without the
+//! zero-length bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both
+//! kinds, after every change (and the unit test that forces each path checks every tuning
+//! against the others).
 //!
-//! Against the previous stop's table (the same script, its runs 1 / 2, timed by
-//! schedstat): N = 120 16.49× / 16.70× smooth and 12.43× / 12.58× uniform, N = 1,000
-//! 9.98× / 10.00× and 9.67× / 9.64×, N = 20,000 8.71× / 8.91× and 11.00× / 10.76×, N =
-//! 100,000 9.64× / 9.38× and 10.05× / 9.96×. Runs 1 and 2 of this stop, still timed by
-//! schedstat, with the code of 50811f2: N = 120 16.26× / 17.07× and 12.65× / 12.70×, N =
-//! 1,000 10.99× / 11.24× and 10.73× / 9.71×, N = 20,000 9.41× / 10.11× and 11.66× /
-//! 11.36×, N = 100,000 10.93× / 10.84× and 9.89× / 9.65×. The code's share, from
-//! `persistence_phases` with both builds alternated in one script (the previous stop's
-//! code, 7a29935, and this stop's a575f34, which differs from 514ae62 only at N = 1,000
-//! uniform; minima of rounds of 2,000 runs at N = 120, 200 at 1,000, 20 at 20,000, 5 at
-//! 100,000): totals N = 120 0.167 → 0.167 ms smooth and 0.306 → 0.305 uniform, N = 1,000
-//! 1.833 → 1.723 and 4.220 → 4.328 (with 514ae62 4.203 → 4.307 and, in another round,
-//! 4.195 → 4.259), N = 20,000 44.89 → 39.75 and 160.8 → 163.7, N = 100,000 295.8 → 279.6
-//! and 1,034 → 967; the pass at N = 20,000 12.93 → 8.54 ms smooth and 13.02 → 8.40
-//! uniform, at N = 100,000 73.9 → 52.1 and 75.5 → 43.3, while the reductions, their code
-//! unchanged, moved by −4 % to +5 % (N = 20,000 uniform 136.5 → 143.7). This stop's
-//! changes (design note and commits): the walk for the apparent pairs instead of the
-//! triangle pass; the rank-order pass for mid-sized graphs only where a sample of the
-//! edges shows many columns (N = 1,000 smooth now takes the walk); the row bounds and the
-//! duplicate check folded into the second scatter; the rank-order pass reading the rows
-//! by rank in place. At N = 1,000 uniform the rank-order pass became slower, 2.07 →
-//! 2.11–2.14 ms with 514ae62 (2.17 with a575f34, whose slower test went in by mistake
-//! with the folded scatter): 0.02 of it is the sampling, the rest came with the commit of
-//! the sampled choice, for reasons not found (a fresh copy of the rows by rank, as
-//! before, was alike: 2.105 → 2.093).
+//! Against the previous stop's table (the same script, its runs 7 / 8, with the code of
+//! 514ae62): N = 120 17.27× / 18.59× smooth and 13.18× / 12.66× uniform, N = 1,000
+//! 11.07× / 11.81× and 10.16× / 10.24×, N = 20,000 10.52× / 10.39× and 11.14× / 11.18×,
+//! N = 100,000 10.71× / 9.97× and 9.72× / 10.63× (its earlier runs are in its closing
+//! note). The code's share, from `persistence_phases` with both builds alternated in one
+//! script (the previous stop's last code, 5703fde, and this stop's 313ed73; minima of
+//! rounds of 2,000 runs at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000): totals N =
+//! 120 0.166 → 0.167 ms smooth and 0.306 → 0.304 uniform, N = 1,000 1.745 → 1.723 and
+//! 4.316 → 4.277, N = 20,000 39.35 → 39.07 and 149.7 → 146.3, N = 100,000 251.5 → 247.1
+//! and 951.6 → 889.7; the reductions N = 20,000 20.13 → 19.75 ms smooth and 130.9 →
+//! 127.3 uniform, N = 100,000 117.3 → 114.7 and 818.1 → 756.2. This stop's changes
+//! (design note and commits): a pivot slot holds the range of its stored column's keys
+//! in `r_data`, where it held an index into a list of those ranges, so that adding a
+//! stored column waits for one cache miss fewer; the room for every H0 bar reserved
+//! before Kruskal pushes them, which counts only in a process's first calls (its comment
+//! has the numbers).
 //!
-//! Eight stops ago the references were timed on one call each run (a first call) and
+//! Nine stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -415,11 +404,11 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up five stops ago after timing them again on
+//! rank from the mark (−2 %), both taken up six stops ago after timing them again on
 //! both kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
-//! candidates, above); merges into uncleared spare capacity (alike then; taken up this
-//! stop, above); prefetching the weights gathered into rank order (−5 % of the load at N
-//! = 100,000 only; taken up five stops ago, with all three columns and then packed
+//! candidates, above); merges into uncleared spare capacity (alike then; taken up two stops
+//! ago, above); prefetching the weights gathered into rank order (−5 % of the load at N
+//! = 100,000 only; taken up six stops ago, with all three columns and then packed
 //! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
 //! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
 //! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
@@ -434,18 +423,18 @@
 //! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
 //! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
 //! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). Seven stops ago, with the 256-key heap switch: a mark array in the coboundary
+//! 1.21). Eight stops ago, with the 256-key heap switch: a mark array in the coboundary
 //! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
 //! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
-//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since five stops ago, and replaced
-//! four stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
+//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since six stops ago, and replaced
+//! five stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
 //! 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys (uniform 0.271 →
 //! 0.277); the bit-row pass on slices instead of vectors (totals 0.511 → 0.498, 0.490 →
 //! 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied buckets instead of a
 //! scan for the first one (N = 20,000 uniform reduction 283–301 → 296–328 ms in five
 //! alternations of two variants); with the 4,096-key switch, galloping from a ratio of 4
 //! or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and
-//! 2.63 ms). Six stops ago, the component test of the bit-row pass in the rank-order
+//! 2.63 ms). Seven stops ago, the component test of the bit-row pass in the rank-order
 //! pass of larger graphs, on the sorted lower triangles (apices joined when the bit row
 //! of the edges before h says so): at N = 1,000 it merges fewer keys (uniform 155,003 →
 //! 112,365, smooth 8,815 → 8,636), but with every pair of apices tested the pass cost
@@ -473,9 +462,9 @@
 //! 0.305). From earlier sessions: a heap switch at 1,024 keys (slower then; with the
 //! current merges 1,024 and 4,096 both beat 256, above); heap-finished columns stored
 //! unsorted; prefetching the next columns' rows; draining the heap by repeated pops; a
-//! branch-free latest-edge select in the triangle pass (taken up four stops ago, with
+//! branch-free latest-edge select in the triangle pass (taken up five stops ago, with
 //! the candidates compacted first, above); merges only, no heap (all slower or no gain).
-//! Five stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
+//! Six stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
 //! while the rows are built, so that the slots could read the proposals in rank order (N
 //! = 100,000 pass 141.7, 131.9, 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159,
 //! 134, 145 → 174, 178, 170: the position array is a random write of its own; the array
@@ -492,7 +481,7 @@
 //! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
 //! pivot moved out) may gain about half that.
 //!
-//! Four stops ago (builds alternated, or code paths switched in one process, minima):
+//! Five stops ago (builds alternated, or code paths switched in one process, minima):
 //! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
 //! a bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
 //! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
@@ -519,7 +508,7 @@
 //! ms); in the rank-order pass, moving the apices not joined to the partner's to the
 //! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
 //!
-//! Three stops ago (the same methods): in the coboundary enumeration, the merge of the
+//! Four stops ago (the same methods): in the coboundary enumeration, the merge of the
 //! two rows from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 →
 //! 29.2 ms, uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26
 //! → 28.23, 170.07 → 170.10). A second call of the enumeration at each first addition,
@@ -550,7 +539,7 @@
 //! within 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
 //! such binaries no longer run on every x86-64.
 //!
-//! Two stops ago (the same methods): the AVX2 intersection in the triangle pass too,
+//! Three stops ago (the same methods): the AVX2 intersection in the triangle pass too,
 //! each arc's two upper rows intersected eight by eight and the latest edge and middle
 //! rank picked eight at a time (N = 20,000 pass, in one process, smooth 15.0 → 17.7 and
 //! 15.8 → 17.4 ms, uniform 14.6 → 17.7 and 15.9 → 18.4: short rows, many calls, and an
@@ -570,7 +559,7 @@
 //! of compares, 2.89 (shorter lists of 4–20 keys: 2.33, 2.82, 3.16; 30–300 keys: 1.82,
 //! 2.41, 2.74); galloping with inline copies instead of library calls, at ratios of 8–20,
 //! cost the same as the committed galloping (2.12 and 2.13 ns a key), where copying both
-//! lists whole costs 0.4. Of the same kind as the slices taken up two stops ago
+//! lists whole costs 0.4. Of the same kind as the slices taken up three stops ago
 //! (above), and no faster: H0's union-find on slices (N = 20,000 H0 1.716 → 1.728 ms
 //! smooth, 1.607 → 1.517 uniform, builds alternated four times), the galloping merge
 //! writing into a slice sized up front (slower: N = 20,000 uniform reduction 152.5 →
@@ -578,7 +567,7 @@
 //! 8-byte word instead of two 4-byte ones (N = 1,000 pass 1.303 → 1.320 ms smooth, 2.096
 //! → 2.091 uniform).
 //!
-//! The previous stop (builds alternated, minima of the phase times): in the triangle
+//! Two stops ago (builds alternated, minima of the phase times): in the triangle
 //! pass, the two arc offsets packed into the mark so that a candidate costs two stores
 //! instead of three (N = 20,000 pass 12.72 → 13.57 ms smooth, 12.74 → 13.64 uniform), a
 //! bit row of u's upper neighbours tested per candidate instead of the 8-byte mark, the
@@ -619,17 +608,17 @@
 //! columns apart: 212,459 additions, 8.56 million added keys, 8.12 million recent, 19.2
 //! million in 101,440 rebuilds, 4.48 million in finishes).
 //!
-//! This stop (builds alternated, minima of the phase times, unless said otherwise): a
-//! walk over both ends' rank-ordered rows at once, the marks set from whichever row has
-//! the smaller next rank, until the first common neighbour (3.07 million steps at N =
-//! 20,000 smooth, 11 per edge, against 1.7 million for the walk kept; pass 13.75 → 17.73
-//! ms in one run); the row offsets and lengths of an edge's ends in its pivot slot
-//! instead of the ends (N = 20,000 reduction 20.75 → 20.08 ms smooth in one round of
-//! builds and 20.01 → 20.41 in another, N = 100,000 smooth 122.2 → 119.7 but the pass,
-//! which builds the slots, 72.6 → 74.5); 16-byte slots without the ends, a cached
-//! column's length stored before its keys and the ends prefetched with the slot (pass
-//! 8.55 → 8.18 ms, but reduction 20.2 → 21.7 smooth and 136.2 → 144.0 uniform at N =
-//! 20,000, 843.5 → 900.2 at N = 100,000 uniform); the range of a coboundary written by
+//! The previous stop (builds alternated, minima of the phase times, unless said
+//! otherwise): a walk over both ends' rank-ordered rows at once, the marks set from
+//! whichever row has the smaller next rank, until the first common neighbour (3.07
+//! million steps at N = 20,000 smooth, 11 per edge, against 1.7 million for the walk
+//! kept; pass 13.75 → 17.73 ms in one run); the row offsets and lengths of an edge's ends
+//! in its pivot slot instead of the ends (N = 20,000 reduction 20.75 → 20.08 ms smooth in
+//! one round of builds and 20.01 → 20.41 in another, N = 100,000 smooth 122.2 → 119.7 but
+//! the pass, which builds the slots, 72.6 → 74.5); 16-byte slots without the ends, a
+//! cached column's length stored before its keys and the ends prefetched with the slot
+//! (pass 8.55 → 8.18 ms, but reduction 20.2 → 21.7 smooth and 136.2 → 144.0 uniform at N
+//! = 20,000, 843.5 → 900.2 at N = 100,000 uniform); the range of a coboundary written by
 //! the rank-order pass kept in the slot (N = 1,000 uniform reduction 1.784 → 1.839); the
 //! coboundary enumerated with marks on one row instead of the AVX2 merge (cycles of the
 //! enumeration, a temporary counter: N = 20,000 14.1 → 13.7 million, N = 100,000 97.0 →
@@ -661,19 +650,45 @@
 //! 294,544 earlier apices); the exact component test of the bit-row pass would keep
 //! 14,334 lower triangles there instead of 18,660 (smooth 12,865 instead of 13,007).
 //!
-//! Next steps, not done: the cells short in some run (above) sit within 3 % of 10×, so
-//! the margin, not the mean, is what is missing. At N = 20,000 smooth the reduction is
-//! 20.1 of 39.8 ms (after run 6): its additions and its first enumerations of apparent
-//! coboundaries (above) cost about the same, the merges moving some 4.1 million keys for
-//! 0.77 million added, so a cheaper addition has to move fewer keys (Ripser's
-//! representation of reduced columns, the added columns rather than their sum, would
-//! avoid re-merging long ones), and the enumeration mostly waits for rows whose edge is
-//! known only when the pivot's slot arrives. At N = 100,000 the scatter of the arcs by
-//! source (27.7 ms) is the load's largest step, bound by random writes. At N = 1,000
-//! uniform the rank-order pass would not need the rows by neighbour at all, so graphs
-//! that take it could skip the second scatter; its positive-triangle tests are the other
-//! half of its time, and the exact component test would cut a further 23 % of the lower
-//! triangles kept.
+//! This stop (builds alternated, minima of the phase times): the apparent coboundary
+//! enumerated straight into the cache, timed again (N = 20,000 smooth reduction 20.35 →
+//! 19.99, 20.73 → 21.00 and 19.86 → 19.73 ms in three rounds, uniform 133.7 → 131.5; N =
+//! 100,000 117.9 against 119.7 smooth, 776.1 against 774.0 uniform: alike, as two stops
+//! ago); the edge sort of mid-sized graphs on two 11-bit digits instead of two of 12 bits
+//! (N = 20,000 load 10.20 → 10.36 ms smooth, 10.17 → 10.47 uniform); the edges written
+//! to their ranks as they are checked up to 2^19 edges instead of 2^18, which takes in N
+//! = 20,000 (load 10.07 → 10.01 ms smooth, 10.11 → 9.91 uniform, in one round: not clear
+//! of the noise). Temporary timers (minima of 9 runs) split the load at N = 100,000
+//! smooth into the sort 22.1 ms (making and counting the items 5.3, its three passes about 6.0,
+//! 6.0 and 3.4, the runs 1.1), the check 4.8, the gather 14.8, the vertex order 7.5, the
+//! arcs by source 23.3 and the rows by neighbour 12.4; at N = 20,000 smooth (minima of
+//! 20) into the sort 2.66, the check 0.97, the gather 1.50, the vertex order 1.16, the
+//! arcs by source 1.87 and the rows by neighbour with the row bounds and the duplicate
+//! flag 1.91. A profile (`perf record`, N = 100,000 uniform, before the slot change) put
+//! 42 % of the reduction loop's own samples on the first read of an added column, 17 % on
+//! the read of its pivot's slot and 14 % on the read of its range, which the slot now
+//! holds; the AVX2 enumeration spends 42 % of its samples on the first loads of its two
+//! rows. At N = 1,000 uniform, library copies are 8.4 % of the samples, 4.1 points of
+//! them in the merge's tails and 3.3 in copies of whole columns (a column's first keys,
+//! a reduced column stored).
+//!
+//! Next steps, not done: N = 1,000 uniform and N = 20,000 smooth, which missed in both
+//! of this stop's runs, need some 5 % more, and a further 5 % to stay clear of the
+//! machine's swings. At N = 20,000 smooth the reduction is 19.8 of 39.1 ms (the
+//! alternated builds above): its additions and its first enumerations of apparent
+//! coboundaries cost about the same, the merges moving some 4.1 million keys for 0.77
+//! million added, so a cheaper addition has to move fewer keys (Ripser's representation
+//! of reduced columns, the added columns rather than their sum, would avoid re-merging
+//! long ones). At N = 100,000 the reduction waits on memory: each addition reads its
+//! pivot's slot and then the added column, two dependent misses, the next pivot known
+//! only once the column is read. Reducing several columns at once, each one's misses
+//! behind the others' steps, was tried seven stops ago (above: no gain at N = 20,000
+//! uniform, slower where columns are short) but not timed at N = 100,000, where the
+//! misses weigh most; only there would it be worth timing again. The scatter of the arcs by source (23.3 ms there) is the load's largest
+//! step, bound by random writes. At N = 1,000 uniform the rank-order pass would not need
+//! the rows by neighbour at all, so graphs that take it could skip the second scatter;
+//! its positive-triangle tests are the other half of its time, and the exact component
+//! test would cut a further 23 % of the lower triangles kept.
 //!
 //! # Crates
 //!
