@@ -151,7 +151,30 @@
 //!   columns and the apparent edges' coboundaries instead of enumerating and sorting
 //!   them: at N = 120 its time fell to a third (smooth, 0.108 → 0.036 ms) and to 59 %
 //!   (uniform, 0.413 → 0.244), at N = 1,000 uniform 6.5 → 3.5 ms.
-//! * **Cohomology with emergent pairs and clearing** for the remaining columns, latest
+//! * **Those graphs' reduction over triangle ids**: the pass numbers the triangles it
+//!   keeps as it writes them, which is filtration order (the steps come in rank order,
+//!   each step's triangles sorted), and the lists hold these 4-byte ids. The working
+//!   column is then a bit set over the ids (2.3 KiB at N = 1,000 uniform, whose pass
+//!   keeps 18,660 triangles), an addition flips one bit per key of the added column
+//!   instead of merging two sorted lists, and the pivot, the lowest bit set, is found by
+//!   a scan that only moves forward, as every key added lies at or after the pivot it
+//!   cancels. A second level, one bit per word that a flip has touched (cleared when the
+//!   scan finds the word zero), lets the scan and the read-off of a reduced column skip
+//!   the untouched words: without it, scanning every word up to the last one touched, the
+//!   reduction at N = 1,000 uniform took 1.81 ms, with it 1.20 (builds alternated three
+//!   times); gathering the second level's bits in a register while the sorted ids stay in
+//!   one of its words, a branch, took 1.42, and flags per 8-word block, stored without a
+//!   read, 1.95. Pivots are owned through an array by id, not the slots and hash map of
+//!   the merging reduction below, which the other graphs keep; the columns, their order
+//!   and their additions are the same (the unit test that forces every path compares
+//!   them). The reduction against the merging one, builds alternated four times: N = 120
+//!   uniform 0.144 → 0.083 ms, smooth 0.024 → 0.019; N = 1,000 uniform 1.788 → 1.202.
+//!   Writing the ids first cost the pass 0.05 ms at N = 1,000 uniform (2.173 → 2.226);
+//!   reserved up front and filled by plain pushes they cost nothing measurable (2.173 →
+//!   2.143 ms, three rounds; N = 120 uniform 0.115 → 0.116).
+//! * **Cohomology with emergent pairs and clearing** for the remaining columns (of the
+//!   graphs given the walk, which have no triangle ids; the figures below at N = 120 and
+//!   N = 1,000 uniform were taken before those graphs' reduction moved to ids), latest
 //!   edge first: a column whose first cofacet is unclaimed is paired at once; otherwise
 //!   it is reduced. An addition is one merge mod 2 of sorted vectors (galloping through
 //!   the longer column when it is at least 8 times the other, else branch-free from both
@@ -188,20 +211,20 @@
 //!   of the benchmark graphs at N = 20,000 and 100,000: 3,918 of 279,899 at N = 20,000
 //!   smooth, 27,129 uniform) are stored sorted, instead of Ripser's reduction-matrix
 //!   columns, so adding one is a copy. A pivot lookup reads one 32-byte slot per latest
-//!   edge (its apparent partner, its first stored pivot, the edge's ends and its cached
-//!   coboundary, so enumerating that coboundary costs no further miss), a hash map only
-//!   for further pivots with the same latest edge. During each merge the slot of the next
-//!   pivot is prefetched; in graphs given the walk that pivot is found by a walk of at
-//!   most 8 keys over the heads of the working and the added column, since the smaller of
-//!   their second keys, the guess that small graphs keep, is the next pivot in only 24 %
-//!   of the additions with smooth weights at N = 20,000 and 100,000 (63 % with uniform):
-//!   the reduction, in one process, N = 100,000 smooth 212.8 → 199.5 and 201.2 → 187.7
-//!   ms, uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7, uniform
-//!   234 → 229 and 196 → 191; at N = 1,000 uniform the walk cost more (2.09 → 2.27). The
-//!   bars are made once the reduction is done, the weight, input id and ends of each
-//!   pivot's edges fetched 8 columns ahead rather than read at random as each column
-//!   finished (N = 100,000 smooth reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms,
-//!   builds alternated).
+//!   edge (its apparent partner, its first stored pivot with that column's range, the
+//!   edge's ends and its cached coboundary, so enumerating that coboundary or reading
+//!   that column costs no further miss), a hash map only for further pivots with the same
+//!   latest edge. During each merge the slot of the next pivot is prefetched; that pivot
+//!   is found by a walk of at most 8 keys over the heads of the working and the added
+//!   column, since the smaller of their second keys, a guess, is the next pivot in only
+//!   24 % of the additions with smooth weights at N = 20,000 and 100,000 (63 % with
+//!   uniform): the reduction, in one process, N = 100,000 smooth 212.8 → 199.5 and 201.2
+//!   → 187.7 ms, uniform 1,336 → 1,283; N = 20,000 smooth 27.0 → 27.6 and 32.2 → 30.7,
+//!   uniform 234 → 229 and 196 → 191 (at N = 1,000 uniform, before that graph's reduction
+//!   went over triangle ids, the walk cost more: 2.09 → 2.27). The bars are made once the
+//!   reduction is done, the weight, input id and ends of each pivot's edges fetched 8
+//!   columns ahead rather than read at random as each column finished (N = 100,000 smooth
+//!   reduction 209.9, 219.0, 212.9 → 205.2, 206.9, 201.1 ms, builds alternated).
 //! * **Short sorts by rank**: the lower triangles of an edge in the bit-row pass (5 on
 //!   average at N = 120; since the component test only the kept ones, most often one) and
 //!   each coboundary enumerated from the rows (16 keys on average) hold distinct keys; up

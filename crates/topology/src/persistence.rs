@@ -98,6 +98,10 @@ const HUGE_PAGE_MIN_BYTES: usize = 4 << 20;
 /// "No value" in the per-rank arrays.
 const NONE: u32 = u32::MAX;
 
+/// The flag of a stored column's index in [`Workspace::reduce_h1_dense`]'s pivot owners
+/// (the others are edge ranks, below 2^31 in the graphs of the rank-order pass).
+const STORED: u32 = 1 << 31;
+
 /// A working column longer than this is finished with a radix heap rather than by merges
 /// (a merge costs the working column's length, a heap addition about the added column's,
 /// but pushes every key and sorts what is left at the end). Set by timing the benchmark
@@ -454,7 +458,19 @@ pub struct Workspace {
     seen: Vec<[u32; 2]>,
     prefix_len: Vec<u32>,
     low_keys: Vec<u64>,
-    cob: Vec<u64>,
+    cob: Vec<u32>,
+    /// The triangles kept by the rank-order pass, by id (ids in filtration order): their
+    /// keys, and who owns each as a pivot (`NONE`, an apparent edge's rank, or
+    /// `STORED | column`).
+    tri_key: Vec<u64>,
+    tri_owner: Vec<u32>,
+    /// The working column of the dense reduction, one bit per kept triangle, and one bit
+    /// per word of it that may be nonzero.
+    col_bits: Vec<u64>,
+    col_touched: Vec<u64>,
+    /// The reduced columns of the dense reduction, as triangle ids, and their ranges.
+    r_ids: Vec<u32>,
+    dense_cols: Vec<Column>,
     cob_start: Vec<u32>,
     cob_fill: Vec<u32>,
     cob_on: bool,
@@ -513,7 +529,7 @@ impl Workspace {
         self.reduce_h0(&mut diagram, options);
         self.lay_out(graph.nodes)?;
         self.pairs_without_columns(&mut diagram, options);
-        self.reduce_h1(&mut diagram, options);
+        self.reduce(&mut diagram, options);
         Ok(diagram)
     }
 
@@ -531,7 +547,7 @@ impl Workspace {
         let t2 = clock.elapsed().as_secs_f64();
         self.pairs_without_columns(&mut diagram, options);
         let t3 = clock.elapsed().as_secs_f64();
-        self.reduce_h1(&mut diagram, options);
+        self.reduce(&mut diagram, options);
         let t4 = clock.elapsed().as_secs_f64();
         Ok((diagram, [t0 + (t2 - t1), t1 - t0, t3 - t2, t4 - t3]))
     }
@@ -1014,12 +1030,13 @@ impl Workspace {
     /// others are tested against every earlier apex, and only the triangles kept are
     /// sorted (N = 1,000 smooth: pass 2.58–2.77 → 1.99–2.01 ms against sorting all of
     /// them first, the builds alternated three times; uniform 3.21–3.63 → 2.94–3.52).
-    /// Every other lower triangle is appended to the coboundary lists of its three edges (those
-    /// outside the forest, the only columns the reduction can build or add): the steps
-    /// come in rank order, h's own triangles in filtration order, and an earlier edge gets
-    /// at most one key per step (the apex is fixed by the edge and h), so every list comes
-    /// out sorted and the reduction reads its columns instead of enumerating and sorting
-    /// them. Leaving the positive rows out changes no pairing: a reduction only ever looks
+    /// Every other lower triangle is numbered and its id appended to the coboundary lists
+    /// of its three edges (those outside the forest, the only columns the reduction can
+    /// build or add): the steps come in rank order, h's own triangles in filtration order,
+    /// so the ids follow the filtration, and an earlier edge gets at most one id per step
+    /// (the apex is fixed by the edge and h), so every list comes out sorted and the
+    /// reduction ([`Workspace::reduce_h1_dense`]) reads its columns instead of enumerating
+    /// and sorting them. Leaving the positive rows out changes no pairing: a reduction only ever looks
     /// at a column's smallest key, and a key that is nobody's pivot is never that key
     /// while the column is being reduced (it would otherwise become the column's pivot).
     fn rank_pass(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
@@ -1029,6 +1046,8 @@ impl Workspace {
         self.row_bits.clear();
         self.row_bits.resize(n * words, 0);
         self.cob_on = true;
+        self.tri_key.clear();
+        self.tri_owner.clear();
         if self.words > 0 {
             match self.words {
                 1 => self.rank_pass_bits::<1>(d, opt),
@@ -1047,11 +1066,29 @@ impl Workspace {
         prefix_len.clear();
         prefix_len.resize(n, 0);
         // The rows in rank order, each arc as `neighbour << 32 | rank`.
-        let Self { packed: by_rank, seen, row_bits, slots, lends, forest, start, cob, cob_start, cob_fill, .. } = self;
+        let Self {
+            packed: by_rank,
+            seen,
+            row_bits,
+            slots,
+            lends,
+            forest,
+            start,
+            cob,
+            cob_start,
+            cob_fill,
+            tri_key,
+            tri_owner,
+            ..
+        } = self;
         // Room for each list: an edge has fewer common neighbours than either end has
         // neighbours.
         let degree = |v: u32| start[v as usize + 1] - start[v as usize];
         lay_out_lists(lends, forest, |p, q| degree(p).min(degree(q)) - 1, cob, cob_start, cob_fill);
+        // Every kept triangle goes to its latest edge's list, so the lists' room bounds
+        // their number.
+        tri_key.reserve(cob.len());
+        tri_owner.reserve(cob.len());
         // Slices, not the vectors: writes through a `&mut Vec` made every access reload
         // the buffer's address (N = 1,000 pass, builds alternated three times: smooth
         // 1.68-1.73 -> 1.56-1.63 ms, uniform 2.56-2.80 -> 2.40-2.50).
@@ -1131,11 +1168,15 @@ impl Workspace {
                     }
                     let kept = &mut low[..kept];
                     kept[1..].sort_unstable_by_key(|t| t.0);
-                    for &(mid, other, _) in kept.iter() {
-                        let t = key(h32, mid);
+                    // The partner, owned by h, and the others get the next ids: h's
+                    // triangles in filtration order, after those of every earlier edge.
+                    for (j, &(mid, other, _)) in kept.iter().enumerate() {
+                        let id = tri_key.len() as u32;
+                        tri_key.push(key(h32, mid));
+                        tri_owner.push(if j == 0 { h32 } else { NONE });
                         for e in [h, mid as usize, other as usize] {
                             if !forest[e] {
-                                cob[cob_fill[e] as usize] = t;
+                                cob[cob_fill[e] as usize] = id;
                                 cob_fill[e] += 1;
                             }
                         }
@@ -1176,12 +1217,16 @@ impl Workspace {
         let (n, m) = (d.nodes, self.ends.len());
         debug_assert_eq!(self.words, W);
         let mut kept = std::mem::take(&mut self.low_keys);
-        let Self { row_bits, bits, slots, lends, forest, rank_at, cob, cob_start, cob_fill, .. } = self;
+        let Self {
+            row_bits, bits, slots, lends, forest, rank_at, cob, cob_start, cob_fill, tri_key, tri_owner, ..
+        } = self;
         let common = |p: u32, q: u32| {
             let (rp, rq) = (words_at::<W>(bits, p as usize), words_at::<W>(bits, q as usize));
             (0..W).map(|w| (rp[w] & rq[w]).count_ones()).sum::<u32>()
         };
         lay_out_lists(lends, forest, common, cob, cob_start, cob_fill);
+        tri_key.reserve(cob.len());
+        tri_owner.reserve(cob.len());
         let mut triangles = 0u64;
         for h in 0..m {
             let [p, q] = lends[h];
@@ -1249,12 +1294,15 @@ impl Workspace {
                     slots[h].apparent = (kept[0] >> 32) as u32;
                     d.stats.apparent_pairs += 1;
                 }
-                for &t in kept.iter() {
+                // Ids in filtration order, as in `rank_pass`; the partner owned by h.
+                for (j, &t) in kept.iter().enumerate() {
                     let (mid, other) = ((t >> 32) as usize, (t as u32 >> 8) as usize);
-                    let k = key(h as u32, mid as u32);
+                    let id = tri_key.len() as u32;
+                    tri_key.push(key(h as u32, mid as u32));
+                    tri_owner.push(if j == 0 { h as u32 } else { NONE });
                     for e in [h, mid, other] {
                         if !forest[e] {
-                            cob[cob_fill[e] as usize] = k;
+                            cob[cob_fill[e] as usize] = id;
                             cob_fill[e] += 1;
                         }
                     }
@@ -1386,86 +1434,133 @@ impl Workspace {
         }
     }
 
-    /// The cohomology reduction of the columns left after clearing and apparent pairs,
-    /// latest edge first. The working column is a [`WorkColumn`] of triangle keys; adding
-    /// a column is one merge that drops the keys present in both (mod 2). The coboundary
-    /// of an apparent edge is enumerated from the adjacency rows (and sorted) the first
-    /// time it is added, then cached; the reduced columns of the few other pivots are
-    /// kept, sorted.
-    fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
-        self.pivots.clear();
-        self.r_data.clear();
-        self.cache.clear();
-        let first_h1 = d.bars.len();
+    /// The H1 reduction: over the triangle ids of the rank-order pass where it ran, else
+    /// over triangle keys.
+    fn reduce(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        if self.cob_on {
+            self.reduce_h1_dense(d, opt);
+        } else {
+            self.reduce_h1(d, opt);
+        }
+    }
+
+    /// The cohomology reduction of graphs whose coboundaries the rank-order pass wrote
+    /// out: the same columns in the same order, the same additions, as
+    /// [`Workspace::reduce_h1`], but over the kept triangles' ids, which follow the
+    /// filtration order. The working column is a bit set of the ids, so an addition flips
+    /// one bit per key of the added column instead of merging the two, and the pivot is
+    /// the lowest bit set, found by a scan that only moves forward (every key added lies
+    /// at or after the pivot it cancels). Pivots are owned through an array by id.
+    fn reduce_h1_dense(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.finished.clear();
-        let mut work = std::mem::take(&mut self.work);
-        let mut scratch = std::mem::take(&mut self.cof);
-        let mut heap = std::mem::take(&mut self.heap);
-        let walk = !self.cob_on;
-        self.avx2 = self.tuning.simd && simd_available();
-        let mut order = std::mem::take(&mut self.order);
-        for r in (0..self.ends.len() as u32).rev() {
-            if self.forest[r as usize] || self.slots[r as usize].apparent != NONE {
+        self.dense_cols.clear();
+        let k = self.tri_key.len();
+        // The working column: a bit per id, and a bit per word of those that may be
+        // nonzero (set when the word is flipped, cleared when it is found zero), so that
+        // the scans skip the words no key has touched.
+        let (mut bits, mut touched, mut r_ids) = (
+            std::mem::take(&mut self.col_bits),
+            std::mem::take(&mut self.col_touched),
+            std::mem::take(&mut self.r_ids),
+        );
+        bits.clear();
+        bits.resize(k.div_ceil(64), 0);
+        touched.clear();
+        touched.resize(k.div_ceil(64 * 64), 0);
+        r_ids.clear();
+        let Self { forest, slots, cob, cob_start, cob_fill, tri_owner, tri_key, dense_cols, finished, .. } = self;
+        let list = |e: usize| &cob[cob_start[e] as usize..cob_fill[e] as usize];
+        let flip = |bits: &mut [u64], touched: &mut [u64], ids: &[u32]| {
+            for &id in ids {
+                bits[id as usize / 64] ^= 1 << (id % 64);
+                touched[id as usize / 4096] |= 1 << (id / 64 % 64);
+            }
+        };
+        for r in (0..forest.len()).rev() {
+            if forest[r] || slots[r].apparent != NONE {
                 continue;
             }
-            let bulk = work.start();
-            if self.cob_on {
-                let (s, e) = (self.cob_start[r as usize] as usize, self.cob_fill[r as usize] as usize);
-                bulk.extend_from_slice(&self.cob[s..e]);
-            } else {
-                self.sorted_cofacets(r, bulk, &mut order);
-            }
+            let keys = list(r);
             let mut additions = 0u64;
-            let pivot = loop {
-                let Some(t) = work.first() else { break None };
-                let Some(owner) = self.owner(t) else { break Some(t) };
-                if work.len() > self.tuning.heap_switch_len {
-                    let bulk = work.finish();
-                    break self.reduce_with_heap(
-                        bulk,
-                        &mut heap,
-                        &mut scratch,
-                        &mut order,
-                        &mut additions,
-                        &mut d.stats,
-                    );
+            let mut pivot = None;
+            if let Some(&first) = keys.first() {
+                flip(&mut bits, &mut touched, keys);
+                // Every bit set lies in a touched word at or after word `from`.
+                let mut from = first as usize / 64;
+                'column: loop {
+                    // The lowest bit set: the first touched word found nonzero.
+                    let mut s = from / 64;
+                    let mut mask = u64::MAX << (from % 64);
+                    let p = loop {
+                        let Some(&t) = touched.get(s) else { break 'column };
+                        let mut x = t & mask;
+                        while x != 0 {
+                            let w = s * 64 + x.trailing_zeros() as usize;
+                            if bits[w] != 0 {
+                                from = w;
+                                break;
+                            }
+                            touched[s] &= !(1 << (w % 64));
+                            x &= x - 1;
+                        }
+                        if x != 0 {
+                            break from * 64 + bits[from].trailing_zeros() as usize;
+                        }
+                        (s, mask) = (s + 1, u64::MAX);
+                    };
+                    let owner = tri_owner[p];
+                    if owner == NONE {
+                        pivot = Some(p);
+                        break;
+                    }
+                    additions += 1;
+                    let added = if owner & STORED == 0 {
+                        d.stats.apparent_additions += 1;
+                        list(owner as usize)
+                    } else {
+                        let c = dense_cols[(owner & !STORED) as usize];
+                        &r_ids[c.start as usize..(c.start + c.len) as usize]
+                    };
+                    d.stats.merged_entries += added.len() as u64;
+                    flip(&mut bits, &mut touched, added);
                 }
-                additions += 1;
-                let slots = self.slots.as_ptr();
-                let added = self.added_column(owner, &mut scratch, &mut order, &mut d.stats);
-                // Start fetching the next pivot's slot while the merge runs. In large graphs
-                // (slots far out of cache) it is found by a short walk over the heads of
-                // the column and the added one; the smaller of the second keys, the guess
-                // otherwise, is right in only a quarter of the additions with smooth
-                // weights at N = 20,000 and 100,000 (in two thirds with uniform). Small
-                // graphs keep the guess, the walk costing more than it saves there (in one
-                // process: N = 100,000 smooth reduction 212.8 -> 199.5 and 201.2 -> 187.7
-                // ms, uniform 1,336 -> 1,283; N = 20,000 smooth 27.0 -> 27.6 and 32.2 ->
-                // 30.7, uniform 234 -> 229 and 196 -> 191; N = 1,000 uniform 2.09 -> 2.27).
-                if walk {
-                    prefetch(slots.wrapping_add((work.next_pivot(added) >> 32) as usize));
-                } else if let Some(&x) = added.get(1) {
-                    prefetch(slots.wrapping_add((x.min(work.second(t)) >> 32) as usize));
+                if let Some(p) = pivot {
+                    // The reduced column, read off (and cleared from) the touched words.
+                    let start = r_ids.len() as u32;
+                    for s in from / 64..touched.len() {
+                        let mut t = std::mem::take(&mut touched[s]);
+                        while t != 0 {
+                            let w = s * 64 + t.trailing_zeros() as usize;
+                            t &= t - 1;
+                            let mut x = std::mem::take(&mut bits[w]);
+                            while x != 0 {
+                                r_ids.push((w * 64) as u32 + x.trailing_zeros());
+                                x &= x - 1;
+                            }
+                        }
+                    }
+                    tri_owner[p] = STORED | dense_cols.len() as u32;
+                    dense_cols.push(Column { start, len: r_ids.len() as u32 - start });
                 }
-                work.add(added);
-            };
-            let work_keys = work.finish();
+            }
             d.stats.column_additions += additions;
             if additions > 0 {
                 d.stats.reduced_columns += 1;
             } else if pivot.is_some() {
                 d.stats.emergent_pairs += 1;
             }
-            if let Some(t) = pivot {
-                let start = self.r_data.len() as u32;
-                grow_advised(&mut self.r_data, work_keys.len());
-                self.r_data.extend_from_slice(work_keys);
-                self.set_pivot(t, Column { start, len: work_keys.len() as u32 });
-            }
-            self.finished.push((r, pivot));
+            finished.push((r as u32, pivot.map(|p| tri_key[p])));
         }
-        // The bars, once the reduction is done: each reads the weights, ids and ends of
-        // its pivot's edges, at random, so these are fetched a few columns ahead.
+        (self.col_bits, self.col_touched, self.r_ids) = (bits, touched, r_ids);
+        self.h1_bars(d, opt);
+    }
+
+    /// The H1 bars of the reduced columns in `finished` (latest edge first, as reduced),
+    /// appended in rank order.
+    fn h1_bars(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        let first_h1 = d.bars.len();
+        // Each bar reads the weights, ids and ends of its pivot's edges, at random, so
+        // these are fetched a few columns ahead.
         let finished = std::mem::take(&mut self.finished);
         for (k, &(r, pivot)) in finished.iter().enumerate() {
             if let Some(&(_, Some(t))) = finished.get(k + 8) {
@@ -1511,6 +1606,74 @@ impl Workspace {
         }
         d.bars[first_h1..].reverse();
         self.finished = finished;
+    }
+
+    /// The cohomology reduction of the columns left after clearing and apparent pairs, in
+    /// the graphs given the walk, latest edge first. The working column is a [`WorkColumn`] of triangle keys; adding
+    /// a column is one merge that drops the keys present in both (mod 2). The coboundary
+    /// of an apparent edge is enumerated from the adjacency rows (and sorted) the first
+    /// time it is added, then cached; the reduced columns of the few other pivots are
+    /// kept, sorted.
+    fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
+        self.pivots.clear();
+        self.r_data.clear();
+        self.cache.clear();
+        self.finished.clear();
+        let mut work = std::mem::take(&mut self.work);
+        let mut scratch = std::mem::take(&mut self.cof);
+        let mut heap = std::mem::take(&mut self.heap);
+        self.avx2 = self.tuning.simd && simd_available();
+        let mut order = std::mem::take(&mut self.order);
+        for r in (0..self.ends.len() as u32).rev() {
+            if self.forest[r as usize] || self.slots[r as usize].apparent != NONE {
+                continue;
+            }
+            let bulk = work.start();
+            self.sorted_cofacets(r, bulk, &mut order);
+            let mut additions = 0u64;
+            let pivot = loop {
+                let Some(t) = work.first() else { break None };
+                let Some(owner) = self.owner(t) else { break Some(t) };
+                if work.len() > self.tuning.heap_switch_len {
+                    let bulk = work.finish();
+                    break self.reduce_with_heap(
+                        bulk,
+                        &mut heap,
+                        &mut scratch,
+                        &mut order,
+                        &mut additions,
+                        &mut d.stats,
+                    );
+                }
+                additions += 1;
+                let slots = self.slots.as_ptr();
+                let added = self.added_column(owner, &mut scratch, &mut order, &mut d.stats);
+                // Start fetching the next pivot's slot while the merge runs. It is found by a
+                // short walk over the heads of the column and the added one; the smaller of
+                // their second keys, a guess, is right in only a quarter of the additions
+                // with smooth weights at N = 20,000 and 100,000 (in two thirds with uniform;
+                // the walk against the guess, in one process: N = 100,000 smooth reduction
+                // 212.8 -> 199.5 and 201.2 -> 187.7 ms, uniform 1,336 -> 1,283; N = 20,000
+                // smooth 27.0 -> 27.6 and 32.2 -> 30.7, uniform 234 -> 229 and 196 -> 191).
+                prefetch(slots.wrapping_add((work.next_pivot(added) >> 32) as usize));
+                work.add(added);
+            };
+            let work_keys = work.finish();
+            d.stats.column_additions += additions;
+            if additions > 0 {
+                d.stats.reduced_columns += 1;
+            } else if pivot.is_some() {
+                d.stats.emergent_pairs += 1;
+            }
+            if let Some(t) = pivot {
+                let start = self.r_data.len() as u32;
+                grow_advised(&mut self.r_data, work_keys.len());
+                self.r_data.extend_from_slice(work_keys);
+                self.set_pivot(t, Column { start, len: work_keys.len() as u32 });
+            }
+            self.finished.push((r, pivot));
+        }
+        self.h1_bars(d, opt);
         self.work = work;
         self.cof = scratch;
         self.heap = heap;
@@ -1528,10 +1691,6 @@ impl Workspace {
         stats: &mut Stats,
     ) -> &'s [u64] {
         let added = match owner {
-            Owner::Apparent(hi) if self.cob_on => {
-                stats.apparent_additions += 1;
-                &self.cob[self.cob_start[hi as usize] as usize..self.cob_fill[hi as usize] as usize]
-            }
             Owner::Apparent(hi) => {
                 stats.apparent_additions += 1;
                 let mut c = self.slots[hi as usize].cached;
@@ -1784,7 +1943,7 @@ fn lay_out_lists(
     lends: &[[u32; 2]],
     forest: &[bool],
     room: impl Fn(u32, u32) -> u32,
-    cob: &mut Vec<u64>,
+    cob: &mut Vec<u32>,
     starts: &mut Vec<u32>,
     fill: &mut Vec<u32>,
 ) {
@@ -1907,17 +2066,6 @@ impl WorkColumn {
                 (None, Some(&y)) => return Some(y),
                 (None, None) => return None,
             }
-        }
-    }
-
-    /// The key after the first one `t` in whichever list holds it, or the other list's
-    /// head if smaller (the likely next pivot, for a prefetch; cancellations ignored).
-    fn second(&self, t: u64) -> u64 {
-        let at = |v: &[u64], i: usize| v.get(i).copied().unwrap_or(u64::MAX);
-        if at(&self.bulk, self.head) == t {
-            at(&self.bulk, self.head + 1).min(at(&self.recent, self.recent_head))
-        } else {
-            at(&self.bulk, self.head).min(at(&self.recent, self.recent_head + 1))
         }
     }
 
