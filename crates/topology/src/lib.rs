@@ -326,12 +326,12 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script (runs 1 and 2 of this stop, half an hour apart, with
-//! the code of 313ed73; later commits change comments and docs only). Box: 2-core AMD
+//! runs, for two runs of the script in a row (runs 3 and 4 of this stop, with the code of
+//! 4a70808; later commits change comments and docs only). Box: 2-core AMD
 //! EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and quieter in this stop's
-//! runs than in the previous stop's last two (giotto-ph at N = 120 smooth 2.79 and 2.81
-//! ms, against 3.14 and 3.45; at N = 20,000 smooth 406 and 396 ms, against 505 and 526;
-//! at N = 100,000 smooth 2.66 and 2.83 s, against 3.40 and 2.98); whether a slow period
+//! runs than in the previous stop's last two (giotto-ph at N = 120 smooth 2.71 and 2.68
+//! ms, against 3.14 and 3.45; at N = 20,000 smooth 428 and 394 ms, against 505 and 526;
+//! at N = 100,000 smooth 2.50 and 2.68 s, against 3.40 and 2.98); whether a slow period
 //! slows ours and the references alike cannot be told, so the ratios, taken within one
 //! run, are what compare across stops. The kernel's transparent huge pages are
 //! set to `madvise` here: ours asks for them for its large buffers (design note), the
@@ -346,49 +346,58 @@
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.172 / 0.176 | 2.8 / 2.8 | 4.0 / 4.0 | 3.5 / 3.5 | **16.18× / 16.00×** | 0.316 / 0.317 | 9.2 / 9.1 | 13.0 / 13.0 | 4.0 / 4.0 | **12.75× / 12.66×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 1.77 / 1.78 | 18.5 / 19.2 | 30.1 / 30.1 | 36.2 / 36.5 | **10.44× / 10.78×** | 4.42 / 4.40 | 123 / 124 | 184 / 185 | 42.6 / 42.5 | 9.64× / 9.67× (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 41.5 / 42.0 | 406 / 396 | 675 / 687 | 1,769 / 1,848 | 9.79× / 9.43× | 153 / 155 | 1,776 / 1,839 | 2,567 / 2,573 | 2,054 / 2,232 | **11.60× / 11.83×** |
-//! | 100,000 | 1,400,711 | 7,665,490 | 250 / 259 | 2,660 / 2,830 | 4,239 / 4,304 | 12,369 / 13,132 | **10.65× / 10.93×** | 913 / 939 | 10,367 / 10,088 | 14,904 / 14,224 | 14,573 / 14,982 | **11.35× / 10.74×** |
+//! | 120 | 1,617 | 8,221 | 0.167 / 0.167 | 2.7 / 2.7 | 4.0 / 4.0 | 3.6 / 3.5 | **16.22× / 16.11×** | 0.251 / 0.251 | 9.1 / 9.1 | 13.0 / 13.0 | 4.1 / 4.0 | **16.26× / 16.06×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 1.80 / 1.80 | 18.6 / 19.1 | 30.6 / 30.0 | 36.4 / 36.5 | **10.38× / 10.65×** | 3.76 / 3.74 | 122 / 123 | 187 / 184 | 45.4 / 42.7 | **12.09× / 11.42×** (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 42.4 / 40.5 | 428 / 394 | 758 / 674 | 1,779 / 1,798 | **10.09×** / 9.73× | 159 / 151 | 1,745 / 1,736 | 2,539 / 2,512 | 1,962 / 2,002 | **10.95× / 11.47×** |
+//! | 100,000 | 1,400,711 | 7,665,490 | 253 / 256 | 2,503 / 2,678 | 4,198 / 4,342 | 11,886 / 12,743 | 9.89× / **10.48×** | 908 / 923 | 9,839 / 9,981 | 14,199 / 14,296 | 14,536 / 15,123 | **10.83× / 10.82×** |
 //!
-//! **The 10× target is met at N = 120 and 100,000, both kinds, in both runs, and at N =
-//! 1,000 smooth and N = 20,000 uniform; it is missed in both runs at N = 1,000 uniform
-//! (9.64× and 9.67× of GUDHI) and N = 20,000 smooth (9.79× and 9.43× of giotto-ph).** N
-//! = 120: 16.18× and 16.00× of giotto-ph smooth, 12.75× and 12.66× of GUDHI uniform; N =
-//! 1,000 smooth 10.44× and 10.78×; N = 20,000 uniform 11.60× and 11.83×; N = 100,000
-//! 10.65× and 10.93× smooth, 11.35× and 10.74× uniform. The two cells that miss did so on
-//! a machine quieter than in the previous stop's last runs, where they made 10.16× /
-//! 10.24× and 10.52× / 10.39×: since then the references have become faster there by
-//! more than ours (GUDHI at N = 1,000 uniform 49.9 and 48.0 ms then, 42.6 and 42.5 now,
-//! ours 4.91 and 4.69 then, 4.42 and 4.40 now; giotto-ph at N = 20,000 smooth 505 and 526
-//! ms then, 406 and 396 now, ours 48.0 and 50.6 then, 41.5 and 42.0 now), while this
-//! stop's changes left ours there alike (below). Ours also moves within a run: at N =
-//! 20,000 smooth its four timings in run 2, before and between the references' runs, were
-//! 39.6, 44.2, 43.2 and 40.8 ms. The study's size takes 0.17–0.32 ms per diagram. Every
-//! diagram matched: GUDHI's exactly (largest difference 0 in every dimension, essential
-//! and finite bars apart, in all 40 comparisons of each run), giotto-ph's and ripser.py's
-//! within their float32 rounding (at most 2.98e-8), and `--example persistence_phases` (a
-//! hash of every bar's creator, destroyer, values and edges, with and without the
-//! zero-length bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both
-//! kinds, after every change (and the unit test that forces each path checks every tuning
-//! against the others).
+//! **The 10× target is met in both runs at N = 120 and 1,000, both kinds, and at N =
+//! 20,000 and 100,000 uniform; at N = 20,000 and 100,000 smooth in one run of the two**
+//! (N = 20,000 smooth 10.09× and 9.73× of giotto-ph, N = 100,000 smooth 9.89× and
+//! 10.48×). N = 120: 16.22× and 16.11× of giotto-ph smooth, 16.26× and 16.06× of GUDHI
+//! uniform; N = 1,000 smooth 10.38× and 10.65×, uniform 12.09× and 11.42× of GUDHI; N =
+//! 20,000 uniform 10.95× and 11.47×; N = 100,000 uniform 10.83× and 10.82×. Two more
+//! runs right after, with the same binaries (runs 5 / 6): N = 120 16.88× / 16.75× and
+//! 15.97× / 16.05×, N = 1,000 10.58× / 10.76× and 11.41× / 11.67×, N = 20,000 9.56× /
+//! 9.42× and 11.14× / 11.63×, N = 100,000 11.82× / 9.75× and 12.17× / 10.71×. So N =
+//! 20,000 smooth is the one cell short in most runs (three of four, by at most 6 %: ours
+//! 40.5–42.4 ms against giotto-ph's 394–428), N = 100,000 smooth misses in two of four
+//! (by at most 2.5 %), and every other cell is at 10× or more in all four. Ours also
+//! moves within a run: at N = 20,000 smooth its four timings in run 6, before and
+//! between the references' runs, were 43.8, 43.2, 40.3 and 40.6 ms. The study's size
+//! takes 0.17–0.25 ms per diagram. Every diagram matched: GUDHI's exactly (largest
+//! difference 0 in every dimension, essential and finite bars apart, in all 40
+//! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
+//! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
+//! destroyer, values and edges, with and without the zero-length bars) gave the same
+//! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
+//! unit test that forces each path checks every tuning against the others).
 //!
 //! Against the previous stop's table (the same script, its runs 7 / 8, with the code of
 //! 514ae62): N = 120 17.27× / 18.59× smooth and 13.18× / 12.66× uniform, N = 1,000
 //! 11.07× / 11.81× and 10.16× / 10.24×, N = 20,000 10.52× / 10.39× and 11.14× / 11.18×,
 //! N = 100,000 10.71× / 9.97× and 9.72× / 10.63× (its earlier runs are in its closing
-//! note). The code's share, from `persistence_phases` with both builds alternated in one
-//! script (the previous stop's last code, 5703fde, and this stop's 313ed73; minima of
-//! rounds of 2,000 runs at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000): totals N =
-//! 120 0.166 → 0.167 ms smooth and 0.306 → 0.304 uniform, N = 1,000 1.745 → 1.723 and
-//! 4.316 → 4.277, N = 20,000 39.35 → 39.07 and 149.7 → 146.3, N = 100,000 251.5 → 247.1
-//! and 951.6 → 889.7; the reductions N = 20,000 20.13 → 19.75 ms smooth and 130.9 →
-//! 127.3 uniform, N = 100,000 117.3 → 114.7 and 818.1 → 756.2. This stop's changes
-//! (design note and commits): a pivot slot holds the range of its stored column's keys
-//! in `r_data`, where it held an index into a list of those ranges, so that adding a
-//! stored column waits for one cache miss fewer; the room for every H0 bar reserved
-//! before Kruskal pushes them, which counts only in a process's first calls (its comment
-//! has the numbers).
+//! note), on a slower machine: giotto-ph and GUDHI have since become faster there by more
+//! than ours where our code did not change (giotto-ph at N = 20,000 smooth 505 and 526
+//! ms then, 394–428 now, ours 48.0 and 50.6 then, 40.5–42.4 now). Runs 1 and 2 of this
+//! stop, with 313ed73 (before the reduction over triangle ids), gave N = 120 16.18× /
+//! 16.00× and 12.75× / 12.66×, N = 1,000 10.44× / 10.78× and 9.64× / 9.67×, N = 20,000
+//! 9.79× / 9.43× and 11.60× / 11.83×, N = 100,000 10.65× / 10.93× and 11.35× / 10.74×.
+//! The code's share, from `persistence_phases` with both builds alternated in one script
+//! (the previous stop's last code, 5703fde, and this stop's 4a70808; minima of rounds of
+//! 2,000 runs at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000): totals N = 120 0.167
+//! → 0.163 ms smooth and 0.305 → 0.245 uniform, N = 1,000 1.748 → 1.745 and 4.317 →
+//! 3.695, N = 20,000 39.84 → 39.63 and 152.5 → 147.3, N = 100,000 260.8 → 259.1 and
+//! 979.5 → 927.2; the reductions N = 120 0.025 → 0.019 ms smooth and 0.145 → 0.083
+//! uniform, N = 1,000 uniform 1.802 → 1.200, N = 20,000 uniform 133.3 → 128.1, N =
+//! 100,000 uniform 840.1 → 791.1, and with smooth weights at N = 20,000 and 100,000
+//! alike (20.16 → 20.20, 120.2 → 120.4). This stop's changes (design note and commits):
+//! the graphs given the rank-order pass reduced over triangle ids, a bit set for the
+//! working column; a pivot slot holds the range of its stored column's keys in `r_data`,
+//! where it held an index into a list of those ranges, so that adding a stored column
+//! waits for one cache miss fewer; the room for every H0 bar reserved before Kruskal
+//! pushes them, which counts only in a process's first calls (its comment has the
+//! numbers).
 //!
 //! Nine stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
@@ -678,40 +687,49 @@
 //! 19.99, 20.73 → 21.00 and 19.86 → 19.73 ms in three rounds, uniform 133.7 → 131.5; N =
 //! 100,000 117.9 against 119.7 smooth, 776.1 against 774.0 uniform: alike, as two stops
 //! ago); the edge sort of mid-sized graphs on two 11-bit digits instead of two of 12 bits
-//! (N = 20,000 load 10.20 → 10.36 ms smooth, 10.17 → 10.47 uniform); the edges written
-//! to their ranks as they are checked up to 2^19 edges instead of 2^18, which takes in N
-//! = 20,000 (load 10.07 → 10.01 ms smooth, 10.11 → 9.91 uniform, in one round: not clear
-//! of the noise). Temporary timers (minima of 9 runs) split the load at N = 100,000
-//! smooth into the sort 22.1 ms (making and counting the items 5.3, its three passes about 6.0,
-//! 6.0 and 3.4, the runs 1.1), the check 4.8, the gather 14.8, the vertex order 7.5, the
-//! arcs by source 23.3 and the rows by neighbour 12.4; at N = 20,000 smooth (minima of
-//! 20) into the sort 2.66, the check 0.97, the gather 1.50, the vertex order 1.16, the
-//! arcs by source 1.87 and the rows by neighbour with the row bounds and the duplicate
-//! flag 1.91. A profile (`perf record`, N = 100,000 uniform, before the slot change) put
-//! 42 % of the reduction loop's own samples on the first read of an added column, 17 % on
-//! the read of its pivot's slot and 14 % on the read of its range, which the slot now
-//! holds; the AVX2 enumeration spends 42 % of its samples on the first loads of its two
-//! rows. At N = 1,000 uniform, library copies are 8.4 % of the samples, 4.1 points of
-//! them in the merge's tails and 3.3 in copies of whole columns (a column's first keys,
-//! a reduced column stored).
+//! (N = 20,000 load 10.20 → 10.36 ms smooth, 10.17 → 10.47 uniform); the edges written to
+//! their ranks as they are checked up to 2^19 edges instead of 2^18, which takes in N =
+//! 20,000 (load 10.07 → 10.01 ms smooth, 10.11 → 9.91 uniform, in one round: not clear of
+//! the noise); with the reduction over triangle ids, the rank-order pass without its
+//! scans over the earlier apices, every triangle not joined to the partner's apex kept (N
+//! = 1,000 uniform pass 2.225 → 2.221 ms, but reduction 1.194 → 1.775), and that pass for
+//! every graph of 513–4,096 nodes, the sampled share ignored (N = 1,000 smooth total
+//! 1.746 → 1.894 ms, the pass 0.426 → 1.382 against the walk, the reduction 0.972 →
+//! 0.158); in the walk, a prefetch of the row and the result slot of the edge four arcs
+//! ahead (N = 100,000 smooth pass 44.29 → 44.20 ms, N = 20,000 8.43 → 8.44). Temporary
+//! timers (minima of 9 runs) split the load at N = 100,000 smooth into the sort 22.1 ms
+//! (making and counting the items 5.3, its three passes about 6.0, 6.0 and 3.4, the runs
+//! 1.1), the check 4.8, the gather 14.8, the vertex order 7.5, the arcs by source 23.3
+//! and the rows by neighbour 12.4; at N = 20,000 smooth (minima of 20) into the sort
+//! 2.66, the check 0.97, the gather 1.50, the vertex order 1.16, the arcs by source 1.87
+//! and the rows by neighbour with the row bounds and the duplicate flag 1.91. A profile
+//! (`perf record`, N = 100,000 uniform, before the slot change) put 42 % of the reduction
+//! loop's own samples on the first read of an added column, 17 % on the read of its
+//! pivot's slot and 14 % on the read of its range, which the slot now holds; the AVX2
+//! enumeration spends 42 % of its samples on the first loads of its two rows. At N =
+//! 1,000 uniform, before its reduction went over ids, library copies were 8.4 % of the
+//! samples, 4.1 points of them in the merge's tails and 3.3 in copies of whole columns (a
+//! column's first keys, a reduced column stored).
 //!
-//! Next steps, not done: N = 1,000 uniform and N = 20,000 smooth, which missed in both
-//! of this stop's runs, need some 5 % more, and a further 5 % to stay clear of the
-//! machine's swings. At N = 20,000 smooth the reduction is 19.8 of 39.1 ms (the
-//! alternated builds above): its additions and its first enumerations of apparent
-//! coboundaries cost about the same, the merges moving some 4.1 million keys for 0.77
-//! million added, so a cheaper addition has to move fewer keys (Ripser's representation
-//! of reduced columns, the added columns rather than their sum, would avoid re-merging
-//! long ones). At N = 100,000 the reduction waits on memory: each addition reads its
-//! pivot's slot and then the added column, two dependent misses, the next pivot known
-//! only once the column is read. Reducing several columns at once, each one's misses
-//! behind the others' steps, was tried seven stops ago (above: no gain at N = 20,000
-//! uniform, slower where columns are short) but not timed at N = 100,000, where the
-//! misses weigh most; only there would it be worth timing again. The scatter of the arcs by source (23.3 ms there) is the load's largest
-//! step, bound by random writes. At N = 1,000 uniform the rank-order pass would not need
-//! the rows by neighbour at all, so graphs that take it could skip the second scatter;
-//! its positive-triangle tests are the other half of its time, and the exact component
-//! test would cut a further 23 % of the lower triangles kept.
+//! Next steps, not done: N = 20,000 smooth needs some 6 % more to reach 10× in every run
+//! seen, and a further few to stay clear of the machine's swings; N = 100,000 smooth some
+//! 3 %. At N = 20,000 smooth the reduction is 20.2 of 39.6 ms and the load 10.0 (the
+//! alternated builds above): the reduction's additions and its first enumerations of
+//! apparent coboundaries cost about the same, the merges moving some 4.1 million keys
+//! for 0.77 million added, so a cheaper addition has to move fewer keys (Ripser's
+//! representation of reduced columns, the added columns rather than their sum, would
+//! avoid re-merging long ones), and the sort of each enumerated coboundary (about 115
+//! cycles of 465 for 14 keys, a count of the keys below each) could be a sorting network.
+//! At N = 100,000 the reduction waits on memory: each addition reads its pivot's slot
+//! and then the added column, two dependent misses, the next pivot known only once the
+//! column is read. Reducing several columns at once, each one's misses behind the
+//! others' steps, was tried seven stops ago (above: no gain at N = 20,000 uniform, slower
+//! where columns are short) but not timed at N = 100,000, where the misses weigh most.
+//! The scatter of the arcs by source (23.3 ms there) is the load's largest step, bound by
+//! random writes. The graphs of the rank-order pass, now reduced over ids, spend most of
+//! their time in the pass (N = 1,000 uniform 2.14 of 3.70 ms); its positive-triangle
+//! tests are about half of it, and the exact component test would cut a further 23 % of
+//! the lower triangles kept.
 //!
 //! # Crates
 //!

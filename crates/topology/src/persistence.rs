@@ -281,7 +281,8 @@ pub struct Stats {
     pub column_additions: u64,
     /// Essential H1 classes.
     pub essential_h1: usize,
-    /// Triangle keys pushed by those additions.
+    /// Triangles added by those additions: the added columns' lengths, summed (keys
+    /// merged, or ids flipped in the graphs of the rank-order pass).
     pub merged_entries: u64,
     /// Additions of an apparent edge's coboundary.
     pub apparent_additions: u64,
@@ -1027,18 +1028,19 @@ impl Workspace {
     /// node holds the edges before h); its boundary then bounds already, so it is positive
     /// (it creates a 2-cycle and kills no H1 class) and is never a pivot. Most apices are
     /// joined to the partner's, the earliest, which its bit row tells at once; only the
-    /// others are tested against every earlier apex, and only the triangles kept are
-    /// sorted (N = 1,000 smooth: pass 2.58–2.77 → 1.99–2.01 ms against sorting all of
-    /// them first, the builds alternated three times; uniform 3.21–3.63 → 2.94–3.52).
-    /// Every other lower triangle is numbered and its id appended to the coboundary lists
-    /// of its three edges (those outside the forest, the only columns the reduction can
-    /// build or add): the steps come in rank order, h's own triangles in filtration order,
-    /// so the ids follow the filtration, and an earlier edge gets at most one id per step
-    /// (the apex is fixed by the edge and h), so every list comes out sorted and the
-    /// reduction ([`Workspace::reduce_h1_dense`]) reads its columns instead of enumerating
-    /// and sorting them. Leaving the positive rows out changes no pairing: a reduction only ever looks
-    /// at a column's smallest key, and a key that is nobody's pivot is never that key
-    /// while the column is being reduced (it would otherwise become the column's pivot).
+    /// others are tested against every earlier apex, and only the triangles kept are sorted
+    /// (N = 1,000 smooth: pass 2.58–2.77 → 1.99–2.01 ms against sorting all of them first,
+    /// the builds alternated three times; uniform 3.21–3.63 → 2.94–3.52). Every other lower
+    /// triangle is numbered and its id appended to the coboundary lists of its three edges
+    /// (those outside the forest, the only columns the reduction can build or add): the
+    /// steps come in rank order, h's own triangles in filtration order, so the ids follow
+    /// the filtration, and an earlier edge gets at most one id per step (the apex is fixed
+    /// by the edge and h), so every list comes out sorted and the reduction
+    /// ([`Workspace::reduce_h1_dense`]) reads its columns instead of enumerating and
+    /// sorting them. Leaving the positive rows out changes no pairing: a reduction only
+    /// ever looks at a column's smallest key, and a key that is nobody's pivot is never
+    /// that key while the column is being reduced (it would otherwise become the column's
+    /// pivot).
     fn rank_pass(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         let (n, m) = (d.nodes, self.ends.len());
         let words = n.div_ceil(64);
@@ -1609,11 +1611,11 @@ impl Workspace {
     }
 
     /// The cohomology reduction of the columns left after clearing and apparent pairs, in
-    /// the graphs given the walk, latest edge first. The working column is a [`WorkColumn`] of triangle keys; adding
-    /// a column is one merge that drops the keys present in both (mod 2). The coboundary
-    /// of an apparent edge is enumerated from the adjacency rows (and sorted) the first
-    /// time it is added, then cached; the reduced columns of the few other pivots are
-    /// kept, sorted.
+    /// the graphs given the walk, latest edge first. The working column is a [`WorkColumn`]
+    /// of triangle keys; adding a column is one merge that drops the keys present in both
+    /// (mod 2). The coboundary of an apparent edge is enumerated from the adjacency rows
+    /// (and sorted) the first time it is added, then cached; the reduced columns of the few
+    /// other pivots are kept, sorted.
     fn reduce_h1(&mut self, d: &mut Diagram, opt: &PersistenceOptions) {
         self.pivots.clear();
         self.r_data.clear();
