@@ -818,12 +818,12 @@ impl Workspace {
         // ms at N = 20,000).
         let order = n >= self.tuning.relabel_min_nodes;
         // Room for every H0 bar at once, rather than by doubling as they come. It counts
-        // in a process's first calls (presumably while the allocator still maps fresh,
-        // zeroed pages for buffers of this size; builds alternated four times, minima of
-        // 2 calls per process, H0: N = 100,000 smooth 7.64 -> 5.31 ms, uniform 5.10 ->
-        // 4.89; N = 20,000 0.875 -> 0.815 and 0.927 -> 0.838), not once warm (minima of 5
-        // calls: N = 100,000 smooth 5.51 -> 5.50). Reserving the H1 bars too, before the
-        // reduction pushes them, made no difference.
+        // in a process's first calls (builds alternated four times, minima of 2 calls per
+        // process, H0: N = 100,000 smooth 7.64 -> 5.31 ms, uniform 5.10 -> 4.89; N =
+        // 20,000 0.875 -> 0.815 and 0.927 -> 0.838), not once warm (minima of 5 calls: N
+        // = 100,000 smooth 5.51 -> 5.50); why, I did not find (a count of page faults
+        // found none in the second call at N = 100,000 smooth). Reserving the H1 bars
+        // too, before the reduction pushes them, made no difference.
         d.bars.reserve(n);
         let mut tree = std::mem::take(&mut self.tree);
         tree.clear();
