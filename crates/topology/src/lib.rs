@@ -313,8 +313,8 @@
 //! --example persistence_cputime` (release profile, opt-level 3; the process's CPU time,
 //! `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, the clock that the references'
 //! `time.process_time()` reads, over blocks of repeated calls on a warm workspace, median
-//! of the blocks; before the previous stop it read the thread's schedstat, which moved in 4 ms
-//! scheduler ticks, hence round medians such as 44.000 in earlier tables). The
+//! of the blocks; before the previous stop it read the thread's schedstat, which moved in
+//! 4 ms scheduler ticks, hence round medians such as 44.000 in earlier tables). The
 //! references, each through its fastest documented input path and timed on repeated calls
 //! as well: giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`)
 //! and ripser.py 0.6.15 (`ripser`, `distance_matrix=True`), both given a scipy sparse
@@ -327,22 +327,21 @@
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
 //! runs, for two runs of the script in a row (runs 3 and 4 of this stop, with the code of
-//! 4a70808; later commits change comments and docs only). Box: 2-core AMD
-//! EPYC (Zen 2: family 23, model 49) VM, shared and noisy, and quieter in this stop's
-//! runs than in the previous stop's last two (giotto-ph at N = 120 smooth 2.71 and 2.68
-//! ms, against 3.14 and 3.45; at N = 20,000 smooth 428 and 394 ms, against 505 and 526;
-//! at N = 100,000 smooth 2.50 and 2.68 s, against 3.40 and 2.98); whether a slow period
-//! slows ours and the references alike cannot be told, so the ratios, taken within one
-//! run, are what compare across stops. The kernel's transparent huge pages are
-//! set to `madvise` here: ours asks for them for its large buffers (design note), the
-//! references' compiled code asks for none. Four stops ago a third run with the setting
-//! at `always`, so that every process got huge pages, left the picture as it was (ratios
-//! N = 120 14.33× smooth and 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46×
-//! and 9.26×, N = 100,000 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N =
-//! 100,000 smooth 3,427 ms, within the range of that stop's two runs). On x86-64
-//! processors without AVX2 the coboundaries are enumerated by the scalar merge (design
-//! note), and the reduction of the graphs given the walk is slower by what that bullet
-//! gives.
+//! 4a70808; later commits change comments and docs only). Box: 2-core AMD EPYC (Zen 2:
+//! family 23, model 49) VM, shared and noisy, and quieter in this stop's runs than in the
+//! previous stop's last two (giotto-ph at N = 120 smooth 2.71 and 2.68 ms, against 3.14
+//! and 3.45; at N = 20,000 smooth 428 and 394 ms, against 505 and 526; at N = 100,000
+//! smooth 2.50 and 2.68 s, against 3.40 and 2.98); whether a slow period slows ours and
+//! the references alike cannot be told, so the ratios, taken within one run, are what
+//! compare across stops. The kernel's transparent huge pages are set to `madvise` here:
+//! ours asks for them for its large buffers (design note), the references' compiled code
+//! asks for none. Four stops ago a third run with the setting at `always`, so that every
+//! process got huge pages, left the picture as it was (ratios N = 120 14.33× smooth and
+//! 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000
+//! 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms,
+//! within the range of that stop's two runs). On x86-64 processors without AVX2 the
+//! coboundaries are enumerated by the scalar merge (design note), and the reduction of
+//! the graphs given the walk is slower by what that bullet gives.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
