@@ -292,6 +292,19 @@ pub struct Stats {
     pub cached_columns: usize,
 }
 
+impl Stats {
+    /// Counts one reduced column of either reduction: its additions, and whether it
+    /// needed any (else, if it found a pivot, it is an emergent pair).
+    fn count_column(&mut self, additions: u64, paired: bool) {
+        self.column_additions += additions;
+        if additions > 0 {
+            self.reduced_columns += 1;
+        } else if paired {
+            self.emergent_pairs += 1;
+        }
+    }
+}
+
 /// The persistence diagram of one graph, dimensions 0 and 1.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Diagram {
@@ -1048,6 +1061,7 @@ impl Workspace {
         self.row_bits.clear();
         self.row_bits.resize(n * words, 0);
         self.cob_on = true;
+        debug_assert!(m < STORED as usize, "an edge rank must not carry the stored-column flag");
         self.tri_key.clear();
         self.tri_owner.clear();
         if self.words > 0 {
@@ -1545,12 +1559,7 @@ impl Workspace {
                     dense_cols.push(Column { start, len: r_ids.len() as u32 - start });
                 }
             }
-            d.stats.column_additions += additions;
-            if additions > 0 {
-                d.stats.reduced_columns += 1;
-            } else if pivot.is_some() {
-                d.stats.emergent_pairs += 1;
-            }
+            d.stats.count_column(additions, pivot.is_some());
             finished.push((r as u32, pivot.map(|p| tri_key[p])));
         }
         (self.col_bits, self.col_touched, self.r_ids) = (bits, touched, r_ids);
@@ -1661,12 +1670,7 @@ impl Workspace {
                 work.add(added);
             };
             let work_keys = work.finish();
-            d.stats.column_additions += additions;
-            if additions > 0 {
-                d.stats.reduced_columns += 1;
-            } else if pivot.is_some() {
-                d.stats.emergent_pairs += 1;
-            }
+            d.stats.count_column(additions, pivot.is_some());
             if let Some(t) = pivot {
                 let start = self.r_data.len() as u32;
                 grow_advised(&mut self.r_data, work_keys.len());
