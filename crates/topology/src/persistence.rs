@@ -137,7 +137,8 @@ const RECENT_RATIO: usize = 4;
 /// Steps of [`Workspace::apparent_pairs`]'s walk taken without a branch: where the
 /// walks' lengths spread from 0 to about 15 (mean 6.0 at N = 20,000 smooth, 5.5 uniform),
 /// 8 did best (builds alternated four times, N = 20,000 pass: smooth 9.26 ms without,
-/// 9.05 with 6, 8.96 with 8, 9.30 with 12; uniform 9.13, 9.06, 8.54, 9.09).
+/// 9.05 with 6, 8.96 with 8, 9.30 with 12; uniform 9.13, 9.06, 8.54, 9.09). With AVX2
+/// every step is in such a block, the eight taken in one vector step (`avx2::apparent_walk`).
 const WALK_STEPS: usize = 8;
 const _: () = assert!(WALK_STEPS <= ROW_PAD);
 
@@ -922,47 +923,56 @@ impl Workspace {
         let (packed, start, nbr, arank, fwd) =
             (&self.packed[..], &self.start[..], &self.nbr[..], &self.arank[..], &self.fwd[..]);
         let by_rank_best = &mut self.by_rank_best[..];
-        let mut apparent_pairs = 0;
-        for q in 0..n {
-            let (sq, eq) = (start[q] as usize, start[q + 1] as usize);
-            for &arc in &packed[sq..eq] {
-                mark[(arc >> 32) as usize] = arc as u32;
+        let apparent_pairs = 'walk: {
+            #[cfg(target_arch = "x86_64")]
+            if self.tuning.simd && simd_available() {
+                // SAFETY: the processor has AVX2; every neighbour in `packed` (its padding
+                // is zero) is a node label below n = mark.len().
+                break 'walk unsafe { avx2::apparent_walk(packed, start, nbr, arank, fwd, mark, by_rank_best) };
             }
-            for a in sq..fwd[q] as usize {
-                let (p, r) = (nbr[a] as usize, arank[a]);
-                let (row, len) = (start[p] as usize, (start[p + 1] - start[p]) as usize);
-                let mut best = NONE;
-                // The steps past the row's end (into the next rows or the padding) are
-                // masked out.
-                for k in 0..WALK_STEPS {
-                    let arc = packed[row + k];
-                    let (rp, rq) = (arc as u32, mark[(arc >> 32) as usize]);
-                    let apex = rp < r && rq < r && k < len;
-                    best = best.min(std::hint::select_unpredictable(apex, rp.max(rq), NONE));
+            let mut apparent_pairs = 0;
+            for q in 0..n {
+                let (sq, eq) = (start[q] as usize, start[q + 1] as usize);
+                for &arc in &packed[sq..eq] {
+                    mark[(arc >> 32) as usize] = arc as u32;
                 }
-                if len <= WALK_STEPS || packed[row + WALK_STEPS - 1] as u32 >= r.min(best) {
+                for a in sq..fwd[q] as usize {
+                    let (p, r) = (nbr[a] as usize, arank[a]);
+                    let (row, len) = (start[p] as usize, (start[p + 1] - start[p]) as usize);
+                    let mut best = NONE;
+                    // The steps past the row's end (into the next rows or the padding) are
+                    // masked out.
+                    for k in 0..WALK_STEPS {
+                        let arc = packed[row + k];
+                        let (rp, rq) = (arc as u32, mark[(arc >> 32) as usize]);
+                        let apex = rp < r && rq < r && k < len;
+                        best = best.min(std::hint::select_unpredictable(apex, rp.max(rq), NONE));
+                    }
+                    if len <= WALK_STEPS || packed[row + WALK_STEPS - 1] as u32 >= r.min(best) {
+                        by_rank_best[r as usize] = best;
+                        apparent_pairs += (best != NONE) as usize;
+                        continue;
+                    }
+                    let mut below = r.min(best);
+                    for &arc in &packed[row + WALK_STEPS..row + len] {
+                        let rp = arc as u32;
+                        if rp >= below {
+                            break;
+                        }
+                        let rq = mark[(arc >> 32) as usize];
+                        let apex = rq < r;
+                        best = std::hint::select_unpredictable(apex, best.min(rp.max(rq)), best);
+                        below = below.min(best);
+                    }
                     by_rank_best[r as usize] = best;
                     apparent_pairs += (best != NONE) as usize;
-                    continue;
                 }
-                let mut below = r.min(best);
-                for &arc in &packed[row + WALK_STEPS..row + len] {
-                    let rp = arc as u32;
-                    if rp >= below {
-                        break;
-                    }
-                    let rq = mark[(arc >> 32) as usize];
-                    let apex = rq < r;
-                    best = std::hint::select_unpredictable(apex, best.min(rp.max(rq)), best);
-                    below = below.min(best);
+                for &arc in &packed[sq..eq] {
+                    mark[(arc >> 32) as usize] = NONE;
                 }
-                by_rank_best[r as usize] = best;
-                apparent_pairs += (best != NONE) as usize;
             }
-            for &arc in &packed[sq..eq] {
-                mark[(arc >> 32) as usize] = NONE;
-            }
-        }
+            apparent_pairs
+        };
         d.stats.apparent_pairs = apparent_pairs;
         make_room(&mut self.slots, m);
         self.slots.extend(
@@ -2613,6 +2623,34 @@ mod tests {
             assert!(pruned.merged_entries < full.merged_entries, "{full:?} {pruned:?}");
             // Coboundaries written out by the bit-row pass (n <= 256): the same additions.
             assert_eq!(results[9].stats.column_additions, full.column_additions);
+        }
+    }
+
+    #[test]
+    fn the_avx2_walk_finds_the_scalar_walks_apparent_partners() {
+        if !simd_available() {
+            eprintln!("no AVX2 on this processor: nothing to compare");
+            return;
+        }
+        // Degree 6 makes rows shorter than a block of eight steps, degree 90 rows of about
+        // 90 arcs, so walks past one block.
+        for (n, degree, kind, seed) in [
+            (3000, 6.0, crate::generate::WeightKind::Uniform, 4),
+            (3000, 28.0, crate::generate::WeightKind::Uniform, 5),
+            (3000, 28.0, crate::generate::WeightKind::Smooth, 7),
+            (1500, 90.0, crate::generate::WeightKind::Uniform, 6),
+        ] {
+            let g = geometric(n, degree, kind, seed);
+            let partners = |simd: bool| {
+                let tuning = Tuning { prune_max_nodes: 0, simd, ..Tuning::default() };
+                let mut ws = Workspace { tuning, ..Workspace::default() };
+                let d = ws.compute(g.as_ref(), &PersistenceOptions::default()).unwrap();
+                assert_eq!(d.stats.triangles, None, "the walk ran");
+                (ws.by_rank_best, d.stats.apparent_pairs)
+            };
+            let (scalar, simd) = (partners(false), partners(true));
+            assert!(scalar.1 > 0 && scalar.0.len() == g.i.len());
+            assert_eq!(simd, scalar, "n = {n}, degree {degree}");
         }
     }
 

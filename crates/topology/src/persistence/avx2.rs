@@ -1,5 +1,6 @@
-//! The coboundary of an edge from the adjacency rows with AVX2, for x86-64 processors
-//! that have it (detected at run time, so one binary still runs on every x86-64).
+//! The coboundary of an edge from the adjacency rows, and the walk for the apparent
+//! pairs, with AVX2, for x86-64 processors that have it (detected at run time, so one
+//! binary still runs on every x86-64).
 //!
 //! The scalar path merges the two rows one neighbour at a time; here eight neighbours of
 //! one row are compared with eight of the other in one step (the second block in eight
@@ -7,7 +8,9 @@
 //! of the common neighbours computed eight at a time and compacted through a table. The
 //! coboundary also gets a 32-bit order key per triangle, which lets the sort rank eight
 //! keys per compare. Both give exactly the scalar path's keys (a unit test compares them
-//! on every edge of two graphs).
+//! on every edge of two graphs). The walk takes its steps eight at a time, the marks of
+//! the eight neighbours gathered; it finds the scalar walk's partners (a unit test
+//! compares them on three graphs).
 
 use std::arch::x86_64::*;
 
@@ -185,4 +188,82 @@ pub(super) fn sort_by_order(keys: &mut [u64], order: &mut Vec<u32>) {
         sorted[place as usize % MAX] = key;
     }
     keys.copy_from_slice(&sorted[..n]);
+}
+
+/// The walk of [`super::Workspace::apparent_pairs`] over every edge, its steps taken
+/// eight at a time: the arcs' ranks and neighbours split into two vectors, the
+/// neighbours' marks gathered, the smallest maximum found across the lanes. A block of
+/// steps may take arcs whose rank is past the point where the scalar walk stops (at or
+/// after the best maximum so far, or r); their maxima are no smaller than that point, so
+/// the result is the same. Sets `by_rank_best[r]` for every edge r and returns the
+/// number of apparent pairs; `mark` (all NONE) is left as it was.
+///
+/// # Safety
+///
+/// The processor has AVX2, and every neighbour in `packed`, its padding included, is
+/// below `mark.len()`.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn apparent_walk(
+    packed: &[u64],
+    start: &[u32],
+    nbr: &[u32],
+    arank: &[u32],
+    fwd: &[u32],
+    mark: &mut [u32],
+    by_rank_best: &mut [u32],
+) -> usize {
+    const _: () = assert!(super::WALK_STEPS == LANES);
+    // The arcs' order in the lanes after the split below.
+    let lane_arc = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
+    let sign = _mm256_set1_epi32(i32::MIN);
+    // The smallest max(rank px, rank qx) over the eight arcs from `at` (of which `left`
+    // are the row's) with both ranks below r; NONE if none.
+    let block = |at: usize, left: usize, r: u32, mark: &[u32]| -> u32 {
+        let arcs = &packed[at..at + LANES];
+        debug_assert!(arcs.iter().all(|&arc| ((arc >> 32) as usize) < mark.len()));
+        // SAFETY: `arcs` holds eight entries; each neighbour indexes `mark` (the caller's
+        // promise).
+        let (lo, hi, rq) = unsafe {
+            let (lo, hi) = (_mm256_loadu_ps(arcs.as_ptr().cast()), _mm256_loadu_ps(arcs.as_ptr().add(4).cast()));
+            let x = _mm256_castps_si256(_mm256_shuffle_ps(lo, hi, 0b11_01_11_01));
+            (lo, hi, _mm256_i32gather_epi32(mark.as_ptr().cast(), x, 4))
+        };
+        let rp = _mm256_castps_si256(_mm256_shuffle_ps(lo, hi, 0b10_00_10_00));
+        // Unsigned "below r" as a signed compare with the sign bits flipped.
+        let limit = _mm256_xor_si256(_mm256_set1_epi32(r as i32), sign);
+        let below = |v| _mm256_cmpgt_epi32(limit, _mm256_xor_si256(v, sign));
+        let inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(left.min(LANES) as i32), lane_arc);
+        let apex = _mm256_and_si256(_mm256_and_si256(below(rp), below(rq)), inside);
+        // All ones (NONE) where there is no apex.
+        let v = _mm256_or_si256(_mm256_max_epu32(rp, rq), _mm256_cmpeq_epi32(apex, _mm256_setzero_si256()));
+        let v = _mm256_min_epu32(v, _mm256_permute2x128_si256(v, v, 1));
+        let v = _mm256_min_epu32(v, _mm256_shuffle_epi32(v, 0b01_00_11_10));
+        let v = _mm256_min_epu32(v, _mm256_shuffle_epi32(v, 0b10_11_00_01));
+        _mm256_cvtsi256_si32(v) as u32
+    };
+    let mut apparent_pairs = 0;
+    for q in 0..start.len() - 1 {
+        let (sq, eq) = (start[q] as usize, start[q + 1] as usize);
+        for &arc in &packed[sq..eq] {
+            mark[(arc >> 32) as usize] = arc as u32;
+        }
+        for a in sq..fwd[q] as usize {
+            let (p, r) = (nbr[a] as usize, arank[a]);
+            let (row, len) = (start[p] as usize, (start[p + 1] - start[p]) as usize);
+            let (mut best, mut k) = (super::NONE, 0usize);
+            loop {
+                best = best.min(block(row + k, len - k, r, mark));
+                k += LANES;
+                if len <= k || packed[row + k - 1] as u32 >= r.min(best) {
+                    break;
+                }
+            }
+            by_rank_best[r as usize] = best;
+            apparent_pairs += (best != super::NONE) as usize;
+        }
+        for &arc in &packed[sq..eq] {
+            mark[(arc >> 32) as usize] = super::NONE;
+        }
+    }
+    apparent_pairs
 }
