@@ -9,8 +9,8 @@
 //! coboundary also gets a 32-bit order key per triangle, which lets the sort rank eight
 //! keys per compare. Both give exactly the scalar path's keys (a unit test compares them
 //! on every edge of two graphs). The walk takes its steps eight at a time, the marks of
-//! the eight neighbours gathered; it finds the scalar walk's partners (a unit test
-//! compares them on three graphs).
+//! the eight neighbours loaded into one vector; it finds the scalar walk's partners (a
+//! unit test compares them on four graphs).
 
 use std::arch::x86_64::*;
 
@@ -191,8 +191,10 @@ pub(super) fn sort_by_order(keys: &mut [u64], order: &mut Vec<u32>) {
 }
 
 /// The walk of [`super::Workspace::apparent_pairs`] over every edge, its steps taken
-/// eight at a time: the arcs' ranks and neighbours split into two vectors, the
-/// neighbours' marks gathered, the smallest maximum found across the lanes. A block of
+/// eight at a time: the arcs' ranks split into a vector, the neighbours' marks loaded
+/// into another (eight loads: faster here than a gather, builds alternated, pass at N =
+/// 20,000 smooth 7.72 -> 6.98 ms, five rounds, uniform 7.43 -> 7.47; N = 100,000 52.3
+/// -> 44.5 and 48.4 -> 46.4, two rounds), the smallest maximum found across the lanes. A block of
 /// steps may take arcs whose rank is past the point where the scalar walk stops (at or
 /// after the best maximum so far, or r); their maxima are no smaller than that point, so
 /// the result is the same. Sets `by_rank_best[r]` for every edge r and returns the
@@ -225,8 +227,8 @@ pub(super) unsafe fn apparent_walk(
         // promise).
         let (lo, hi, rq) = unsafe {
             let (lo, hi) = (_mm256_loadu_ps(arcs.as_ptr().cast()), _mm256_loadu_ps(arcs.as_ptr().add(4).cast()));
-            let x = _mm256_castps_si256(_mm256_shuffle_ps(lo, hi, 0b11_01_11_01));
-            (lo, hi, _mm256_i32gather_epi32(mark.as_ptr().cast(), x, 4))
+            let m = |k: usize| *mark.get_unchecked((arcs[k] >> 32) as usize) as i32;
+            (lo, hi, _mm256_setr_epi32(m(0), m(1), m(4), m(5), m(2), m(3), m(6), m(7)))
         };
         let rp = _mm256_castps_si256(_mm256_shuffle_ps(lo, hi, 0b10_00_10_00));
         // Unsigned "below r" as a signed compare with the sign bits flipped.
