@@ -88,16 +88,30 @@
 //!   temporary counter). The first 8 steps are taken without a branch, a step past the
 //!   walk's end masked out, so that only the longer walks end in a mispredicted exit (N =
 //!   20,000 pass 9.26 → 8.96 ms smooth, 9.13 → 8.54 uniform, builds alternated four
-//!   times). The walk replaced a pass, tuned over several stops, that listed every
-//!   triangle once (u < v < x: the upper neighbours of u marked, the candidates compacted
-//!   to the triangles without a branch, each triangle proposing itself to its latest
-//!   edge, which kept the earliest): the walk, before its branch-free steps, took the
-//!   pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at N = 20,000 (builds alternated
-//!   six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000 (three times). A walk over
-//!   both ends' rows until their first common neighbour had been tried before and was
-//!   slower than that pass (below): marking one row for all its edges and walking the
-//!   other only as far as the best maximum takes fewer steps. The partners go to a 4-byte
-//!   array by rank, from which the 32-byte pivot slots are built in order (written
+//!   times). With AVX2 (below) every step is in such a block of eight, taken at once: the
+//!   arcs' ranks split into one vector, the marks of their eight neighbours loaded into
+//!   another, the smallest maximum found across the lanes, block after block until one
+//!   ends at or past the point where the scalar walk stops (an arc beyond it has a
+//!   maximum no smaller than the best so far, so the partner is the same; a unit test
+//!   compares both walks' partners on four graphs). Against the scalar walk, with the
+//!   marks gathered (`vpgatherdd`): the pass at N = 20,000 9.19 → 7.71 ms smooth, 8.81 →
+//!   7.46 uniform (builds alternated three times), N = 1,000 smooth 0.425 → 0.379, N =
+//!   100,000 66.6 → 56.3 smooth and 63.5 → 54.4 uniform (twice, in a noisy period). The
+//!   gather, microcoded on this Zen 2, held a quarter of the walk's samples in a profile;
+//!   loading the eight marks one by one took the pass at N = 20,000 smooth 7.72 → 6.98 ms
+//!   (five times; uniform 7.43 → 7.47), N = 100,000 52.3 → 44.5 and 48.4 → 46.4 (twice),
+//!   N = 1,000 smooth 0.413 → 0.380. The scalar walk is kept as it was: the same loop in
+//!   a function shared with the AVX2 one ran slower (N = 20,000 smooth pass 8.85 → 9.47
+//!   ms, four times). The walk replaced a pass, tuned over several stops, that listed
+//!   every triangle once (u < v < x: the upper neighbours of u marked, the candidates
+//!   compacted to the triangles without a branch, each triangle proposing itself to its
+//!   latest edge, which kept the earliest): the walk, before its branch-free steps, took
+//!   the pass 12.85 → 8.80 ms smooth, 12.89 → 8.74 uniform at N = 20,000 (builds
+//!   alternated six times), 73.2 → 47.4 and 73.3 → 47.5 at N = 100,000 (three times). A
+//!   walk over both ends' rows until their first common neighbour had been tried before
+//!   and was slower than that pass (below): marking one row for all its edges and walking
+//!   the other only as far as the best maximum takes fewer steps. The partners go to a
+//!   4-byte array by rank, from which the 32-byte pivot slots are built in order (written
 //!   straight into the slots, the proposals of the triangle pass were a random write into
 //!   45 MB at N = 100,000: pass, in one process, 141.8 → 123.4 ms smooth, 160.4 → 142.9
 //!   uniform; N = 20,000 smooth 25.2 → 23.6).
@@ -238,16 +252,16 @@
 //!   ranked, all of them sorted no faster (N = 1,000 pass 2.93 → 2.96 ms, and 2.75 → 2.86
 //!   with the keys copied out first).
 //! * **AVX2 coboundary enumeration** (x86-64 processors that have AVX2 and POPCNT,
-//!   detected at run time, so one binary still runs on every x86-64): in graphs given
-//!   the walk the coboundary of an apparent edge is the intersection of its ends'
-//!   rows, eight neighbours of one row against eight of the other per step (the second
-//!   block in eight lane rotations, which carry the partner arc's rank along), the keys
-//!   of the common neighbours computed eight at a time and compacted through a table, and
-//!   a 32-bit order key per triangle (its middle rank if its latest edge is the column's
-//!   own, else its latest edge: distinct, and in the keys' order) lets the sort count the
-//!   keys below each one eight per compare. The rows get eight entries of padding so that
-//!   a step may load past a row's end (those lanes are masked). Both enumerations give
-//!   the same keys (a unit test compares them on every edge of two graphs). On the 42,341
+//!   detected at run time, so one binary still runs on every x86-64): in graphs given the
+//!   walk the coboundary of an apparent edge is the intersection of its ends' rows, eight
+//!   neighbours of one row against eight of the other per step (the second block in eight
+//!   lane rotations, which carry the partner arc's rank along), the keys of the common
+//!   neighbours computed eight at a time and compacted through a table, and a 32-bit
+//!   order key per triangle (its middle rank if its latest edge is the column's own, else
+//!   its latest edge: distinct, and in the keys' order) lets the sort count the keys
+//!   below each one eight per compare. The rows get eight entries of padding so that a
+//!   step may load past a row's end (those lanes are masked). Both enumerations give the
+//!   same keys (a unit test compares them on every edge of two graphs). On the 42,341
 //!   coboundaries that the reduction at N = 20,000 smooth enumerates, taken in the
 //!   reduction's order (a scratch benchmark, minima of 20 passes): enumeration and sort
 //!   406.5 → 304.2 ns per coboundary, the enumeration alone 300.3 → 216.4, and with
@@ -259,7 +273,8 @@
 //!   1,136 (1,399 → 1,352). With it a build for this processor's whole instruction set
 //!   (`-C target-cpu=x86-64-v3`) gains little or nothing (N = 20,000 totals 51.7 → 50.5
 //!   ms smooth, 187.8 → 189.7 uniform; N = 1,000 1.99 → 2.02 and 4.63 → 4.79, builds
-//!   alternated four times).
+//!   alternated four times). The walk for the apparent pairs takes its steps with AVX2
+//!   too (above).
 //! * **Huge pages for the large buffers** (Linux): a workspace buffer of 4 MiB or more
 //!   that has to grow is allocated afresh and advised (`madvise`, `MADV_HUGEPAGE`) to use
 //!   2 MiB transparent huge pages before any of its pages is touched. The sort, the
@@ -313,8 +328,8 @@
 //! --example persistence_cputime` (release profile, opt-level 3; the process's CPU time,
 //! `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`, the clock that the references'
 //! `time.process_time()` reads, over blocks of repeated calls on a warm workspace, median
-//! of the blocks; before the previous stop it read the thread's schedstat, which moved in
-//! 4 ms scheduler ticks, hence round medians such as 44.000 in earlier tables). The
+//! of the blocks; up to three stops ago it read the thread's schedstat, which moved in 4
+//! ms scheduler ticks, hence round medians such as 44.000 in earlier tables). The
 //! references, each through its fastest documented input path and timed on repeated calls
 //! as well: giotto-ph 0.2.4 (`ripser_parallel`, `n_threads=1`, `collapse_edges=False`)
 //! and ripser.py 0.6.15 (`ripser`, `distance_matrix=True`), both given a scipy sparse
@@ -326,79 +341,66 @@
 //! script, `benches/reference/back_to_back.sh` (summarised by `table.py` there), ran ours
 //! and the references alternately (ours, then the three references on each kind, three
 //! times, once at N = 100,000, then ours again); the table gives the medians over the
-//! runs, for two runs of the script in a row (runs 3 and 4 of this stop, with the code of
-//! 4a70808; later commits change comments and docs only). Box: 2-core AMD EPYC (Zen 2:
-//! family 23, model 49) VM, shared and noisy, and quieter in this stop's runs than in the
-//! previous stop's last two (giotto-ph at N = 120 smooth 2.71 and 2.68 ms, against 3.14
-//! and 3.45; at N = 20,000 smooth 428 and 394 ms, against 505 and 526; at N = 100,000
-//! smooth 2.50 and 2.68 s, against 3.40 and 2.98); whether a slow period slows ours and
-//! the references alike cannot be told, so the ratios, taken within one run, are what
-//! compare across stops. The kernel's transparent huge pages are set to `madvise` here:
-//! ours asks for them for its large buffers (design note), the references' compiled code
-//! asks for none. Four stops ago a third run with the setting at `always`, so that every
-//! process got huge pages, left the picture as it was (ratios N = 120 14.33× smooth and
-//! 11.49× uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000
-//! 9.63× and 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms,
-//! within the range of that stop's two runs). On x86-64 processors without AVX2 the
-//! coboundaries are enumerated by the scalar merge (design note), and the reduction of
-//! the graphs given the walk is slower by what that bullet gives.
+//! runs, for two runs of the script in a row (runs 1 and 2 of this stop, with the code of
+//! 0dafa7b; later commits change comments and docs only). Box: 2-core AMD EPYC (Zen 2:
+//! family 23, model 49) VM, shared and noisy, and slower in this stop's runs than in the
+//! previous stop's (giotto-ph at N = 120 smooth 2.90 and 3.72 ms, against 2.71 and 2.68;
+//! at N = 20,000 smooth 452 and 551 ms, against 428 and 394; at N = 100,000 smooth 3.07
+//! and 4.04 s, against 2.50 and 2.68); whether a slow period slows ours and the
+//! references alike cannot be told, so the ratios, taken within one run, are what compare
+//! across stops. The kernel's transparent huge pages are set to `madvise` here: ours asks
+//! for them for its large buffers (design note), the references' compiled code asks for
+//! none. Five stops ago a third run with the setting at `always`, so that every process
+//! got huge pages, left the picture as it was (ratios N = 120 14.33× smooth and 11.49×
+//! uniform, N = 1,000 9.08× and 9.84×, N = 20,000 7.46× and 9.26×, N = 100,000 9.63× and
+//! 9.36×; giotto-ph at N = 20,000 smooth 447 ms, N = 100,000 smooth 3,427 ms, within the
+//! range of that stop's two runs). On x86-64 processors without AVX2 the coboundaries are
+//! enumerated and the apparent pairs walked by the scalar code (design note), and the
+//! graphs given the walk are slower by what those bullets give.
 //!
 //! | N | edges | triangles | smooth: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest | uniform: ours | giotto-ph | ripser.py | GUDHI | ratio to the fastest |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 120 | 1,617 | 8,221 | 0.167 / 0.167 | 2.7 / 2.7 | 4.0 / 4.0 | 3.6 / 3.5 | **16.22× / 16.11×** | 0.251 / 0.251 | 9.1 / 9.1 | 13.0 / 13.0 | 4.1 / 4.0 | **16.26× / 16.06×** (GUDHI) |
-//! | 1,000 | 13,861 | 75,942 | 1.80 / 1.80 | 18.6 / 19.1 | 30.6 / 30.0 | 36.4 / 36.5 | **10.38× / 10.65×** | 3.76 / 3.74 | 122 / 123 | 187 / 184 | 45.4 / 42.7 | **12.09× / 11.42×** (GUDHI) |
-//! | 20,000 | 279,899 | 1,527,954 | 42.4 / 40.5 | 428 / 394 | 758 / 674 | 1,779 / 1,798 | **10.09×** / 9.73× | 159 / 151 | 1,745 / 1,736 | 2,539 / 2,512 | 1,962 / 2,002 | **10.95× / 11.47×** |
-//! | 100,000 | 1,400,711 | 7,665,490 | 253 / 256 | 2,503 / 2,678 | 4,198 / 4,342 | 11,886 / 12,743 | 9.89× / **10.48×** | 908 / 923 | 9,839 / 9,981 | 14,199 / 14,296 | 14,536 / 15,123 | **10.83× / 10.82×** |
+//! | 120 | 1,617 | 8,221 | 0.179 / 0.184 | 2.9 / 3.7 | 4.3 / 4.6 | 3.9 / 4.0 | **16.20× / 20.18×** | 0.268 / 0.275 | 10.1 / 10.5 | 14.0 / 14.1 | 4.4 / 4.5 | **16.31× / 16.45×** (GUDHI) |
+//! | 1,000 | 13,861 | 75,942 | 1.81 / 1.85 | 20.9 / 20.9 | 33.1 / 34.1 | 46.6 / 42.7 | **11.58× / 11.30×** | 4.08 / 4.19 | 133 / 132 | 199 / 201 | 51.4 / 48.6 | **12.57× / 11.62×** (GUDHI) |
+//! | 20,000 | 279,899 | 1,527,954 | 44.0 / 50.0 | 452 / 551 | 777 / 880 | 2,173 / 2,590 | **10.27× / 11.01×** | 175 / 208 | 2,000 / 2,128 | 2,910 / 3,076 | 2,649 / 2,996 | **11.41× / 10.25×** |
+//! | 100,000 | 1,400,711 | 7,665,490 | 295 / 319 | 3,068 / 4,044 | 4,706 / 5,899 | 15,535 / 16,429 | **10.41× / 12.69×** | 1,081 / 1,164 | 11,816 / 12,738 | 16,211 / 16,998 | 20,198 / 19,990 | **10.93× / 10.95×** |
 //!
-//! **The 10× target is met in both runs at N = 120 and 1,000, both kinds, and at N =
-//! 20,000 and 100,000 uniform; at N = 20,000 and 100,000 smooth in one run of the two**
-//! (N = 20,000 smooth 10.09× and 9.73× of giotto-ph, N = 100,000 smooth 9.89× and
-//! 10.48×). N = 120: 16.22× and 16.11× of giotto-ph smooth, 16.26× and 16.06× of GUDHI
-//! uniform; N = 1,000 smooth 10.38× and 10.65×, uniform 12.09× and 11.42× of GUDHI; N =
-//! 20,000 uniform 10.95× and 11.47×; N = 100,000 uniform 10.83× and 10.82×. Two more
-//! runs right after, with the same binaries (runs 5 / 6): N = 120 16.88× / 16.75× and
-//! 15.97× / 16.05×, N = 1,000 10.58× / 10.76× and 11.41× / 11.67×, N = 20,000 9.56× /
-//! 9.42× and 11.14× / 11.63×, N = 100,000 11.82× / 9.75× and 12.17× / 10.71×. So N =
-//! 20,000 smooth is the one cell short in most runs (three of four, by at most 6 %: ours
-//! 40.5–42.4 ms against giotto-ph's 394–428), N = 100,000 smooth misses in two of four
-//! (by at most 2.5 %), and every other cell is at 10× or more in all four. Ours also
-//! moves within a run: at N = 20,000 smooth its four timings in run 6, before and
-//! between the references' runs, were 43.8, 43.2, 40.3 and 40.6 ms. The study's size
-//! takes 0.17–0.25 ms per diagram. Every diagram matched: GUDHI's exactly (largest
-//! difference 0 in every dimension, essential and finite bars apart, in all 40
-//! comparisons of each run), giotto-ph's and ripser.py's within their float32 rounding
-//! (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's creator,
-//! destroyer, values and edges, with and without the zero-length bars) gave the same
-//! hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change (and the
-//! unit test that forces each path checks every tuning against the others).
+//! **The 10× target is met in every cell of both runs, and of the two runs right after
+//! them** (runs 3 / 4, the same binaries): N = 120 16.64× / 18.30× smooth (giotto-ph) and
+//! 16.83× / 16.11× uniform (GUDHI), N = 1,000 11.50× / 12.93× and 11.57× / 13.29×, N =
+//! 20,000 11.50× / 10.24× and 11.44× / 11.25×, N = 100,000 11.44× / 10.36× and 10.59× /
+//! 12.36×. The margins are thin in three cells: the lowest of the four runs are 10.24× at
+//! N = 20,000 smooth (ours 45.6 ms against giotto-ph's 467), 10.25× at N = 20,000 uniform
+//! and 10.36× at N = 100,000 smooth, so a run in a quieter or a noisier period than these
+//! may still fall below 10× there. Ours moves within a run: at N = 20,000 smooth its four
+//! timings in run 2, before and between the references' runs, were 44.98, 55.79, 52.99
+//! and 47.07 ms. The study's size takes 0.18–0.28 ms per diagram. Every diagram matched:
+//! GUDHI's exactly (largest difference 0 in every dimension, essential and finite bars
+//! apart, in all 40 comparisons of each run), giotto-ph's and ripser.py's within their
+//! float32 rounding (at most 2.98e-8), and `--example persistence_phases` (a hash of
+//! every bar's creator, destroyer, values and edges, with and without the zero-length
+//! bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after
+//! every change (and the unit test that forces each path checks every tuning against the
+//! others).
 //!
-//! Against the previous stop's table (the same script, its runs 7 / 8, with the code of
-//! 514ae62): N = 120 17.27× / 18.59× smooth and 13.18× / 12.66× uniform, N = 1,000
-//! 11.07× / 11.81× and 10.16× / 10.24×, N = 20,000 10.52× / 10.39× and 11.14× / 11.18×,
-//! N = 100,000 10.71× / 9.97× and 9.72× / 10.63× (its earlier runs are in its closing
-//! note), on a slower machine: giotto-ph and GUDHI have since become faster there by more
-//! than ours where our code did not change (giotto-ph at N = 20,000 smooth 505 and 526
-//! ms then, 394–428 now, ours 48.0 and 50.6 then, 40.5–42.4 now). Runs 1 and 2 of this
-//! stop, with 313ed73 (before the reduction over triangle ids), gave N = 120 16.18× /
-//! 16.00× and 12.75× / 12.66×, N = 1,000 10.44× / 10.78× and 9.64× / 9.67×, N = 20,000
-//! 9.79× / 9.43× and 11.60× / 11.83×, N = 100,000 10.65× / 10.93× and 11.35× / 10.74×.
-//! The code's share, from `persistence_phases` with both builds alternated in one script
-//! (the previous stop's last code, 5703fde, and this stop's 4a70808; minima of rounds of
-//! 2,000 runs at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000): totals N = 120 0.167
-//! → 0.163 ms smooth and 0.305 → 0.245 uniform, N = 1,000 1.748 → 1.745 and 4.317 →
-//! 3.695, N = 20,000 39.84 → 39.63 and 152.5 → 147.3, N = 100,000 260.8 → 259.1 and
-//! 979.5 → 927.2; the reductions N = 120 0.025 → 0.019 ms smooth and 0.145 → 0.083
-//! uniform, N = 1,000 uniform 1.802 → 1.200, N = 20,000 uniform 133.3 → 128.1, N =
-//! 100,000 uniform 840.1 → 791.1, and with smooth weights at N = 20,000 and 100,000
-//! alike (20.16 → 20.20, 120.2 → 120.4). This stop's changes (design note and commits):
-//! the graphs given the rank-order pass reduced over triangle ids, a bit set for the
-//! working column; a pivot slot holds the range of its stored column's keys in `r_data`,
-//! where it held an index into a list of those ranges, so that adding a stored column
-//! waits for one cache miss fewer; the room for every H0 bar reserved before Kruskal
-//! pushes them, which counts only in a process's first calls (its comment has the
-//! numbers).
+//! Against the previous stop's table (the same script, its runs 3 / 4, with the code of
+//! 4a70808): N = 120 16.22× / 16.11× smooth and 16.26× / 16.06× uniform, N = 1,000 10.38×
+//! / 10.65× and 12.09× / 11.42×, N = 20,000 10.09× / 9.73× and 10.95× / 11.47×, N =
+//! 100,000 9.89× / 10.48× and 10.83× / 10.82×; its runs 5 / 6 had N = 20,000 smooth at
+//! 9.56× / 9.42× and N = 100,000 smooth at 11.82× / 9.75×. The code's share, from
+//! `persistence_phases` with both builds alternated in one script (the previous stop's
+//! last code, d483120, and this stop's 0dafa7b; minima of rounds of 2,000 runs at N =
+//! 120, 200 at 1,000, 20 at 20,000, 5 at 100,000, in a noisy period): the walk at N =
+//! 1,000 smooth 0.448 → 0.360 ms, N = 20,000 9.16 → 7.38 smooth and 8.95 → 7.88 uniform,
+//! N = 100,000 54.4 → 38.5 and 51.9 → 45.9; totals N = 1,000 smooth 1.900 → 1.747 ms, N =
+//! 20,000 smooth 45.44 → 42.97, N = 100,000 smooth 311.8 → 276.5 and uniform 1,109 →
+//! 1,082; N = 120 and 1,000 uniform, given the rank-order pass, alike (0.170 → 0.177 and
+//! 0.255 → 0.256 ms, 3.940 → 3.914); N = 20,000 uniform 162.7 → 176.5, its reduction,
+//! whose code did not change, 141.6 → 156.1, which is the machine's noise. This stop's
+//! changes (design note and commits): with AVX2, the walk for the apparent pairs takes
+//! its steps eight at a time, the marks of the eight neighbours loaded into one vector.
 //!
-//! Nine stops ago the references were timed on one call each run (a first call) and
+//! Ten stops ago the references were timed on one call each run (a first call) and
 //! GUDHI's simplex tree was filled by a Python loop of `insert` calls; each now takes its
 //! fastest documented path on repeated calls, as ours does and as a training loop would
 //! call it. That made them faster at small sizes: GUDHI at N = 120 uniform 8.1 ms with
@@ -406,20 +408,19 @@
 //! of 7 calls each); giotto-ph at N = 120 smooth 3.2–3.6 ms against 5.1–5.8 for the first
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
-//! Where the time goes (`--example persistence_phases`, wall clock, minimum of 200 runs
-//! at N ≤ 1,000, 20 at 20,000, 5 at 100,000, right after run 8 of the table): N = 120
-//! smooth load 0.044 ms, H0 0.004, the rank-order pass 0.106, the reduction 0.027, total
-//! 0.181 (uniform: pass 0.123, reduction 0.158, total 0.329); N = 1,000 smooth load 0.33,
-//! the walk 0.44, reduction 1.03, total 1.84 (uniform: the rank-order pass 2.20,
-//! reduction 1.85, total 4.43); N = 20,000 smooth load 10.6, H0 0.90, the walk 8.85,
-//! reduction 20.9, total 41.3 (uniform walk 8.3, reduction 136, total 155); N = 100,000
-//! smooth load 95, walk 49, reduction 123, total 272 (uniform reduction 1,002, total
-//! 1,164). Right after run 6, on a quieter machine, N = 20,000 smooth took 39.8 ms (load
-//! 10.3, walk 8.56, reduction 20.1) and N = 100,000 smooth 268. The reduction is the
-//! largest step wherever the walk runs (56 % of the total at N = 1,000 smooth, 51 % at N
-//! = 20,000 smooth, where the load is 26 % and the walk 21 %) and at N = 120 uniform, the
-//! rank-order pass at N = 120 smooth and N = 1,000 uniform (50 %); at N = 100,000 the
-//! load (sort, gather, vertex order and rows) is 35 % of the smooth total.
+//! Where the time goes (`--example persistence_phases`, wall clock, minimum of 2,000 runs
+//! at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000, right after run 4 of the table,
+//! in this stop's slow period): N = 120 smooth load 0.046 ms, H0 0.003, the rank-order
+//! pass 0.108, the reduction 0.021, total 0.179 (uniform: pass 0.125, reduction 0.089,
+//! total 0.264); N = 1,000 smooth load 0.33, the walk 0.37, reduction 1.02, total 1.76
+//! (uniform: the rank-order pass 2.33, reduction 1.31, total 4.01); N = 20,000 smooth
+//! load 11.5, H0 0.97, the walk 7.39, reduction 23.6, total 43.4 (uniform walk 8.1,
+//! reduction 157, total 177); N = 100,000 smooth load 102, walk 44, reduction 136, total
+//! 288 (uniform reduction 964, total 1,126). The reduction is the largest step wherever
+//! the walk runs (58 % of the total at N = 1,000 smooth, 54 % at N = 20,000 smooth, where
+//! the load is 26 % and the walk 17 %), the rank-order pass at N = 120 smooth (60 %) and
+//! N = 1,000 uniform (58 %); at N = 100,000 the load (sort, gather, vertex order and
+//! rows) is 35 % of the smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
@@ -435,11 +436,11 @@
 //! in three variants); bit rows up to 1,024 nodes with row positions from popcounts
 //! instead of the n² table (N = 1,000 pass 2.0 → 3.3–3.9 ms); a branch-free triangle pass
 //! with a sentinel arc (N = 20,000 32.6 → 41.8 ms) and one that reads the other arc's
-//! rank from the mark (−2 %), both taken up six stops ago after timing them again on
+//! rank from the mark (−2 %), both taken up seven stops ago after timing them again on
 //! both kinds and at N = 100,000 (the sentinel since replaced by the compaction of the
-//! candidates, above); merges into uncleared spare capacity (alike then; taken up two stops
-//! ago, above); prefetching the weights gathered into rank order (−5 % of the load at N
-//! = 100,000 only; taken up six stops ago, with all three columns and then packed
+//! candidates, above); merges into uncleared spare capacity (alike then; taken up three
+//! stops ago, above); prefetching the weights gathered into rank order (−5 % of the load
+//! at N = 100,000 only; taken up seven stops ago, with all three columns and then packed
 //! records, above); 8-bit digits for the large edge sort (no faster); in the rank-order
 //! pass, leaving the lower triangles unsorted (−4 % smooth, +2 % uniform at N = 1,000),
 //! sorting packed 8-byte keys instead (alike) and scanning only the shorter of the two
@@ -454,18 +455,18 @@
 //! 100,000 smooth 306 → 323 ms, N = 20,000 30.2 → 35.7); bit rows and the n² rank table
 //! up to 1,024 nodes (4 MiB at N = 1,000, not cleared between graphs; N = 1,000 pass 3.90
 //! → 6.60 ms smooth, 3.15 → 4.65 uniform; N = 400 smooth 0.85 → 1.02, uniform 1.46 →
-//! 1.21). Eight stops ago, with the 256-key heap switch: a mark array in the coboundary
+//! 1.21). Nine stops ago, with the 256-key heap switch: a mark array in the coboundary
 //! enumeration again (N = 20,000 smooth reduction 45.4 → 45.6 and 43.4 → 44.9 ms); the
 //! branch-free triangle pass with a sentinel arc again, its arrays as slices (N = 20,000
-//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since six stops ago, and replaced
-//! five stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
+//! smooth pass 30.0 → 31.6 and 29.6 → 29.3 ms; used since seven stops ago, and replaced
+//! six stops ago); a one-ended merge below 64 keys (N = 120 uniform reduction 0.271 →
 //! 0.269 ms, smooth 0.040 → 0.046) and galloping only from 64 keys (uniform 0.271 →
 //! 0.277); the bit-row pass on slices instead of vectors (totals 0.511 → 0.498, 0.490 →
 //! 0.499, 0.489 → 0.497 ms); a bit mask of the radix heap's occupied buckets instead of a
 //! scan for the first one (N = 20,000 uniform reduction 283–301 → 296–328 ms in five
 //! alternations of two variants); with the 4,096-key switch, galloping from a ratio of 4
 //! or 16 instead of 8 (N = 1,000 uniform reduction 2.48 → 2.70 and 2.53, 2.57 → 2.72 and
-//! 2.63 ms). Seven stops ago, the component test of the bit-row pass in the rank-order
+//! 2.63 ms). Eight stops ago, the component test of the bit-row pass in the rank-order
 //! pass of larger graphs, on the sorted lower triangles (apices joined when the bit row
 //! of the edges before h says so): at N = 1,000 it merges fewer keys (uniform 155,003 →
 //! 112,365, smooth 8,815 → 8,636), but with every pair of apices tested the pass cost
@@ -493,9 +494,9 @@
 //! 0.305). From earlier sessions: a heap switch at 1,024 keys (slower then; with the
 //! current merges 1,024 and 4,096 both beat 256, above); heap-finished columns stored
 //! unsorted; prefetching the next columns' rows; draining the heap by repeated pops; a
-//! branch-free latest-edge select in the triangle pass (taken up five stops ago, with
-//! the candidates compacted first, above); merges only, no heap (all slower or no gain).
-//! Six stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
+//! branch-free latest-edge select in the triangle pass (taken up six stops ago, with the
+//! candidates compacted first, above); merges only, no heap (all slower or no gain).
+//! Seven stops ago, for graphs above 1,024 nodes: writing each edge's upper-arc position
 //! while the rows are built, so that the slots could read the proposals in rank order (N
 //! = 100,000 pass 141.7, 131.9, 147.7 → 132.3, 131.9, 130.7 ms smooth, but the load 159,
 //! 134, 145 → 174, 178, 170: the position array is a random write of its own; the array
@@ -512,7 +513,7 @@
 //! → 246, builds alternated twice), so a 16-byte slot (the ends and the first stored
 //! pivot moved out) may gain about half that.
 //!
-//! Five stops ago (builds alternated, or code paths switched in one process, minima):
+//! Six stops ago (builds alternated, or code paths switched in one process, minima):
 //! the 16-byte slot, its cached range and first stored column moved to arrays by rank and
 //! a bit of the apparent rank flagging the cache (the pass 2–7 % faster, building smaller
 //! slots, but the reduction slower everywhere: N = 20,000 smooth 27.2 → 30.3 ms, uniform
@@ -539,7 +540,7 @@
 //! ms); in the rank-order pass, moving the apices not joined to the partner's to the
 //! front without a branch (smooth 1.40 → 1.46 ms, uniform 2.19 → 2.10).
 //!
-//! Four stops ago (the same methods): in the coboundary enumeration, the merge of the
+//! Five stops ago (the same methods): in the coboundary enumeration, the merge of the
 //! two rows from both ends at once (N = 20,000 reduction, in one process, smooth 28.5 →
 //! 29.2 ms, uniform 205.7 → 202.5) and the merge over slices without bounds checks (28.26
 //! → 28.23, 170.07 → 170.10). A second call of the enumeration at each first addition,
@@ -570,7 +571,7 @@
 //! within 2 % at N ≤ 1,000 (builds alternated four times); it is left to the user, since
 //! such binaries no longer run on every x86-64.
 //!
-//! Three stops ago (the same methods): the AVX2 intersection in the triangle pass too,
+//! Four stops ago (the same methods): the AVX2 intersection in the triangle pass too,
 //! each arc's two upper rows intersected eight by eight and the latest edge and middle
 //! rank picked eight at a time (N = 20,000 pass, in one process, smooth 15.0 → 17.7 and
 //! 15.8 → 17.4 ms, uniform 14.6 → 17.7 and 15.9 → 18.4: short rows, many calls, and an
@@ -590,7 +591,7 @@
 //! of compares, 2.89 (shorter lists of 4–20 keys: 2.33, 2.82, 3.16; 30–300 keys: 1.82,
 //! 2.41, 2.74); galloping with inline copies instead of library calls, at ratios of 8–20,
 //! cost the same as the committed galloping (2.12 and 2.13 ns a key), where copying both
-//! lists whole costs 0.4. Of the same kind as the slices taken up three stops ago
+//! lists whole costs 0.4. Of the same kind as the slices taken up four stops ago
 //! (above), and no faster: H0's union-find on slices (N = 20,000 H0 1.716 → 1.728 ms
 //! smooth, 1.607 → 1.517 uniform, builds alternated four times), the galloping merge
 //! writing into a slice sized up front (slower: N = 20,000 uniform reduction 152.5 →
@@ -598,7 +599,7 @@
 //! 8-byte word instead of two 4-byte ones (N = 1,000 pass 1.303 → 1.320 ms smooth, 2.096
 //! → 2.091 uniform).
 //!
-//! Two stops ago (builds alternated, minima of the phase times): in the triangle
+//! Three stops ago (builds alternated, minima of the phase times): in the triangle
 //! pass, the two arc offsets packed into the mark so that a candidate costs two stores
 //! instead of three (N = 20,000 pass 12.72 → 13.57 ms smooth, 12.74 → 13.64 uniform), a
 //! bit row of u's upper neighbours tested per candidate instead of the 8-byte mark, the
@@ -639,17 +640,17 @@
 //! columns apart: 212,459 additions, 8.56 million added keys, 8.12 million recent, 19.2
 //! million in 101,440 rebuilds, 4.48 million in finishes).
 //!
-//! The previous stop (builds alternated, minima of the phase times, unless said
-//! otherwise): a walk over both ends' rank-ordered rows at once, the marks set from
-//! whichever row has the smaller next rank, until the first common neighbour (3.07
-//! million steps at N = 20,000 smooth, 11 per edge, against 1.7 million for the walk
-//! kept; pass 13.75 → 17.73 ms in one run); the row offsets and lengths of an edge's ends
-//! in its pivot slot instead of the ends (N = 20,000 reduction 20.75 → 20.08 ms smooth in
-//! one round of builds and 20.01 → 20.41 in another, N = 100,000 smooth 122.2 → 119.7 but
-//! the pass, which builds the slots, 72.6 → 74.5); 16-byte slots without the ends, a
-//! cached column's length stored before its keys and the ends prefetched with the slot
-//! (pass 8.55 → 8.18 ms, but reduction 20.2 → 21.7 smooth and 136.2 → 144.0 uniform at N
-//! = 20,000, 843.5 → 900.2 at N = 100,000 uniform); the range of a coboundary written by
+//! Two stops ago (builds alternated, minima of the phase times, unless said otherwise): a
+//! walk over both ends' rank-ordered rows at once, the marks set from whichever row has
+//! the smaller next rank, until the first common neighbour (3.07 million steps at N =
+//! 20,000 smooth, 11 per edge, against 1.7 million for the walk kept; pass 13.75 → 17.73
+//! ms in one run); the row offsets and lengths of an edge's ends in its pivot slot
+//! instead of the ends (N = 20,000 reduction 20.75 → 20.08 ms smooth in one round of
+//! builds and 20.01 → 20.41 in another, N = 100,000 smooth 122.2 → 119.7 but the pass,
+//! which builds the slots, 72.6 → 74.5); 16-byte slots without the ends, a cached
+//! column's length stored before its keys and the ends prefetched with the slot (pass
+//! 8.55 → 8.18 ms, but reduction 20.2 → 21.7 smooth and 136.2 → 144.0 uniform at N =
+//! 20,000, 843.5 → 900.2 at N = 100,000 uniform); the range of a coboundary written by
 //! the rank-order pass kept in the slot (N = 1,000 uniform reduction 1.784 → 1.839); the
 //! coboundary enumerated with marks on one row instead of the AVX2 merge (cycles of the
 //! enumeration, a temporary counter: N = 20,000 14.1 → 13.7 million, N = 100,000 97.0 →
@@ -681,54 +682,96 @@
 //! 294,544 earlier apices); the exact component test of the bit-row pass would keep
 //! 14,334 lower triangles there instead of 18,660 (smooth 12,865 instead of 13,007).
 //!
-//! This stop (builds alternated, minima of the phase times): the apparent coboundary
-//! enumerated straight into the cache, timed again (N = 20,000 smooth reduction 20.35 →
-//! 19.99, 20.73 → 21.00 and 19.86 → 19.73 ms in three rounds, uniform 133.7 → 131.5; N =
-//! 100,000 117.9 against 119.7 smooth, 776.1 against 774.0 uniform: alike, as two stops
-//! ago); the edge sort of mid-sized graphs on two 11-bit digits instead of two of 12 bits
-//! (N = 20,000 load 10.20 → 10.36 ms smooth, 10.17 → 10.47 uniform); the edges written to
-//! their ranks as they are checked up to 2^19 edges instead of 2^18, which takes in N =
-//! 20,000 (load 10.07 → 10.01 ms smooth, 10.11 → 9.91 uniform, in one round: not clear of
-//! the noise); with the reduction over triangle ids, the rank-order pass without its
-//! scans over the earlier apices, every triangle not joined to the partner's apex kept (N
-//! = 1,000 uniform pass 2.225 → 2.221 ms, but reduction 1.194 → 1.775), and that pass for
-//! every graph of 513–4,096 nodes, the sampled share ignored (N = 1,000 smooth total
-//! 1.746 → 1.894 ms, the pass 0.426 → 1.382 against the walk, the reduction 0.972 →
-//! 0.158); in the walk, a prefetch of the row and the result slot of the edge four arcs
-//! ahead (N = 100,000 smooth pass 44.29 → 44.20 ms, N = 20,000 8.43 → 8.44). Temporary
-//! timers (minima of 9 runs) split the load at N = 100,000 smooth into the sort 22.1 ms
-//! (making and counting the items 5.3, its three passes about 6.0, 6.0 and 3.4, the runs
-//! 1.1), the check 4.8, the gather 14.8, the vertex order 7.5, the arcs by source 23.3
-//! and the rows by neighbour 12.4; at N = 20,000 smooth (minima of 20) into the sort
-//! 2.66, the check 0.97, the gather 1.50, the vertex order 1.16, the arcs by source 1.87
-//! and the rows by neighbour with the row bounds and the duplicate flag 1.91. A profile
-//! (`perf record`, N = 100,000 uniform, before the slot change) put 42 % of the reduction
-//! loop's own samples on the first read of an added column, 17 % on the read of its
-//! pivot's slot and 14 % on the read of its range, which the slot now holds; the AVX2
-//! enumeration spends 42 % of its samples on the first loads of its two rows. At N =
-//! 1,000 uniform, before its reduction went over ids, library copies were 8.4 % of the
-//! samples, 4.1 points of them in the merge's tails and 3.3 in copies of whole columns (a
-//! column's first keys, a reduced column stored).
+//! The previous stop (builds alternated, minima of the phase times): the apparent
+//! coboundary enumerated straight into the cache, timed again (N = 20,000 smooth
+//! reduction 20.35 → 19.99, 20.73 → 21.00 and 19.86 → 19.73 ms in three rounds, uniform
+//! 133.7 → 131.5; N = 100,000 117.9 against 119.7 smooth, 776.1 against 774.0 uniform:
+//! alike, as three stops ago); the edge sort of mid-sized graphs on two 11-bit digits
+//! instead of two of 12 bits (N = 20,000 load 10.20 → 10.36 ms smooth, 10.17 → 10.47
+//! uniform); the edges written to their ranks as they are checked up to 2^19 edges
+//! instead of 2^18, which takes in N = 20,000 (load 10.07 → 10.01 ms smooth, 10.11 → 9.91
+//! uniform, in one round: not clear of the noise); with the reduction over triangle ids,
+//! the rank-order pass without its scans over the earlier apices, every triangle not
+//! joined to the partner's apex kept (N = 1,000 uniform pass 2.225 → 2.221 ms, but
+//! reduction 1.194 → 1.775), and that pass for every graph of 513–4,096 nodes, the
+//! sampled share ignored (N = 1,000 smooth total 1.746 → 1.894 ms, the pass 0.426 → 1.382
+//! against the walk, the reduction 0.972 → 0.158); in the walk, a prefetch of the row and
+//! the result slot of the edge four arcs ahead (N = 100,000 smooth pass 44.29 → 44.20 ms,
+//! N = 20,000 8.43 → 8.44). Temporary timers (minima of 9 runs) split the load at N =
+//! 100,000 smooth into the sort 22.1 ms (making and counting the items 5.3, its three
+//! passes about 6.0, 6.0 and 3.4, the runs 1.1), the check 4.8, the gather 14.8, the
+//! vertex order 7.5, the arcs by source 23.3 and the rows by neighbour 12.4; at N =
+//! 20,000 smooth (minima of 20) into the sort 2.66, the check 0.97, the gather 1.50, the
+//! vertex order 1.16, the arcs by source 1.87 and the rows by neighbour with the row
+//! bounds and the duplicate flag 1.91. A profile (`perf record`, N = 100,000 uniform,
+//! before the slot change) put 42 % of the reduction loop's own samples on the first read
+//! of an added column, 17 % on the read of its pivot's slot and 14 % on the read of its
+//! range, which the slot now holds; the AVX2 enumeration spends 42 % of its samples on
+//! the first loads of its two rows. At N = 1,000 uniform, before its reduction went over
+//! ids, library copies were 8.4 % of the samples, 4.1 points of them in the merge's tails
+//! and 3.3 in copies of whole columns (a column's first keys, a reduced column stored).
 //!
-//! Next steps, not done: N = 20,000 smooth needs some 6 % more to reach 10× in every run
-//! seen, and a further few to stay clear of the machine's swings; N = 100,000 smooth some
-//! 3 %. At N = 20,000 smooth the reduction is 20.2 of 39.6 ms and the load 10.0 (the
-//! alternated builds above): the reduction's additions and its first enumerations of
-//! apparent coboundaries cost about the same, the merges moving some 4.1 million keys
-//! for 0.77 million added, so a cheaper addition has to move fewer keys (Ripser's
-//! representation of reduced columns, the added columns rather than their sum, would
-//! avoid re-merging long ones), and the sort of each enumerated coboundary (about 115
-//! cycles of 465 for 14 keys, a count of the keys below each) could be a sorting network.
-//! At N = 100,000 the reduction waits on memory: each addition reads its pivot's slot
-//! and then the added column, two dependent misses, the next pivot known only once the
-//! column is read. Reducing several columns at once, each one's misses behind the
-//! others' steps, was tried seven stops ago (above: no gain at N = 20,000 uniform, slower
-//! where columns are short) but not timed at N = 100,000, where the misses weigh most.
-//! The scatter of the arcs by source (23.3 ms there) is the load's largest step, bound by
-//! random writes. The graphs of the rank-order pass, now reduced over ids, spend most of
-//! their time in the pass (N = 1,000 uniform 2.14 of 3.70 ms); its positive-triangle
-//! tests are about half of it, and the exact component test would cut a further 23 % of
-//! the lower triangles kept.
+//! This stop (builds alternated, minima of the phase times, at N = 20,000 unless said
+//! otherwise): the working column as up to 32 sorted runs of an arena of keys (the
+//! column's own coboundary and the added columns' keys) whose sum mod 2 it is, an
+//! addition appending its runs instead of merging them and the pivot the smallest head
+//! held an odd number of times, the runs merged into one once there are 32 (reduction
+//! 22.06 → 30.68 ms smooth, 137.6 → 281.4 uniform, three rounds; merged in pairs, level
+//! by level, 23.45 → 31.52 and 150.4 → 218.2, two rounds; with the last two runs also
+//! merged whenever the last is at least half as long as the one before, so that their
+//! lengths fall geometrically, 21.11 → 26.43 and 150.5 → 202.3, and at a quarter or at
+//! equal length 25.28 and 26.28 against 21.01 smooth): temporary counters found 186,565
+//! searches for a pivot over 2.65 million heads at smooth weights (14 heads a search) and
+//! 912 merges of 543,141 keys, and a profile put 8 % of the samples on the pivots' slots,
+//! whose reads no merge now hides; the working column as a set of keys indexed by their
+//! latest edge (an array by rank holding one key per latest edge, a bit set of those
+//! ranks with a second level to find the smallest, the further keys with the same latest
+//! edge in a sorted list), so that an addition flips each key in or out and no coboundary
+//! needs sorting (reduction 24.39 → 51.52 ms smooth, 139.6 → 501.7 uniform, three rounds:
+//! 884,424 flips at smooth weights, 154,807 of them removals from the list, whose mean
+//! length was 368); with room for four keys per latest edge in the array 21.73 → 45.23
+//! and 143.9 → 365.3, and with every added key's entry prefetched before the flips 20.48
+//! → 42.25 (room for two: 46.21) and 132.7 → 334.9 (375.4), two rounds each (in a profile
+//! of the variant with room for four, 55 % of the flips' samples sat on the first read of
+//! the entry, in an array of 4.5 MB read at random, where a merge runs over short lists
+//! in cache); in the AVX2 walk, a prefetch of the row of the edge two or four arcs ahead
+//! (pass 7.71 → 8.06 and 8.23 ms smooth, 7.46 → 7.74 and 7.81 uniform, three rounds); the
+//! pivot slots written with non-temporal stores (pass 6.98 → 8.55 ms smooth, reduction
+//! 21.1 → 22.3; N = 100,000 pass 39.5 → 51.7, reduction 131.0 → 137.7; three rounds); the
+//! rows by neighbour as one array of (neighbour, rank) pairs instead of two arrays, so
+//! that the second scatter writes one line per arc (load 10.44 → 10.08 ms smooth and
+//! 10.87 → 10.30 uniform in three rounds, but 10.99 → 11.12 smooth in four more, and the
+//! reduction at N = 1,000 smooth 0.952 → 0.987 in four, the AVX2 enumeration splitting
+//! each block of pairs with two shuffles); an addition merged straight into the bulk when
+//! the recent list is empty and the added column more than a quarter of the bulk
+//! (reduction 20.89 → 20.81 ms smooth, 136.0 → 138.0 uniform); and the reduction's test
+//! of each rank for an apparent partner read from the 4-byte array by rank rather than
+//! the 32-byte slots (reduction 23.67 → 24.67 ms smooth, 155.6 → 159.6 uniform, four
+//! rounds in a noisy period). Temporary counters at N = 20,000 smooth (the reduction's
+//! code is the previous stop's): of the 6,116 columns reduced, 2,198 needed no addition,
+//! and the 142 with 64 or more additions made 19,024 of the 43,341 additions and ended
+//! with 49,192 keys (the 46 with 128–255 additions with 279 each), so the long reductions
+//! are of short columns with many cancellations.
+//!
+//! Next steps, not done: every cell is at 10× or more in the four runs of this stop, but
+//! by only 2.4–3.6 % in the lowest run of three of them (N = 20,000 both kinds, N =
+//! 100,000 smooth), so a few per cent more would keep them clear of the machine's swings.
+//! At N = 20,000 smooth the reduction is about half the total, its additions and its
+//! enumerations of apparent coboundaries costing about the same; the two other forms of
+//! the working column tried this stop (runs appended instead of merged, a set indexed by
+//! latest edge) were slower than merging short sorted lists in cache, so a gain there has
+//! to come from fewer keys moved per addition or from cheaper enumerations, whose sort
+//! (about 115 cycles of 465 for 14 keys, a count of the keys below each) could be a
+//! sorting network. At N = 100,000 the reduction waits on memory: each addition reads its
+//! pivot's slot and then the added column, two dependent misses, the next pivot known
+//! only once the column is read. Reducing several columns at once, each one's misses
+//! behind the others' steps, was tried eight stops ago (above: no gain at N = 20,000
+//! uniform, slower where columns are short) but not timed at N = 100,000, where the
+//! misses weigh most. The scatter of the arcs by source (23.3 ms there) is the load's
+//! largest step, bound by random writes. The graphs of the rank-order pass, reduced over
+//! ids, spend most of their time in the pass (N = 1,000 uniform 2.33 of 4.01 ms); its
+//! positive-triangle tests are about half of it, and the exact component test would cut a
+//! further 23 % of the lower triangles kept.
 //!
 //! # Crates
 //!

@@ -138,7 +138,8 @@ const RECENT_RATIO: usize = 4;
 /// walks' lengths spread from 0 to about 15 (mean 6.0 at N = 20,000 smooth, 5.5 uniform),
 /// 8 did best (builds alternated four times, N = 20,000 pass: smooth 9.26 ms without,
 /// 9.05 with 6, 8.96 with 8, 9.30 with 12; uniform 9.13, 9.06, 8.54, 9.09). With AVX2
-/// every step is in such a block, the eight taken in one vector step (`avx2::apparent_walk`).
+/// every step is in such a block, the eight taken in one vector step
+/// (`avx2::apparent_walk`).
 const WALK_STEPS: usize = 8;
 const _: () = assert!(WALK_STEPS <= ROW_PAD);
 

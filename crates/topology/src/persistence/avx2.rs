@@ -190,15 +190,15 @@ pub(super) fn sort_by_order(keys: &mut [u64], order: &mut Vec<u32>) {
     keys.copy_from_slice(&sorted[..n]);
 }
 
-/// The walk of [`super::Workspace::apparent_pairs`] over every edge, its steps taken
-/// eight at a time: the arcs' ranks split into a vector, the neighbours' marks loaded
-/// into another (eight loads: faster here than a gather, builds alternated, pass at N =
-/// 20,000 smooth 7.72 -> 6.98 ms, five rounds, uniform 7.43 -> 7.47; N = 100,000 52.3
-/// -> 44.5 and 48.4 -> 46.4, two rounds), the smallest maximum found across the lanes. A block of
-/// steps may take arcs whose rank is past the point where the scalar walk stops (at or
-/// after the best maximum so far, or r); their maxima are no smaller than that point, so
-/// the result is the same. Sets `by_rank_best[r]` for every edge r and returns the
-/// number of apparent pairs; `mark` (all NONE) is left as it was.
+/// The walk of [`super::Workspace::apparent_pairs`] over every edge, its steps taken eight
+/// at a time: the arcs' ranks split into a vector, the neighbours' marks loaded into
+/// another (eight loads: faster here than a gather, builds alternated, pass at N = 20,000
+/// smooth 7.72 -> 6.98 ms, five rounds, uniform 7.43 -> 7.47; N = 100,000 52.3 -> 44.5 and
+/// 48.4 -> 46.4, two rounds), the smallest maximum found across the lanes. A block of steps
+/// may take arcs whose rank is past the point where the scalar walk stops (at or after the
+/// best maximum so far, or r); their maxima are no smaller than that point, so the result
+/// is the same. Sets `by_rank_best[r]` for every edge r and returns the number of apparent
+/// pairs; `mark` (all NONE) is left as it was.
 ///
 /// # Safety
 ///
@@ -243,6 +243,8 @@ pub(super) unsafe fn apparent_walk(
         let v = _mm256_min_epu32(v, _mm256_shuffle_epi32(v, 0b10_11_00_01));
         _mm256_cvtsi256_si32(v) as u32
     };
+    // The frame of this loop repeats the scalar walk's: the scalar walk in a function
+    // shared with this one ran slower (N = 20,000 smooth pass 8.85 -> 9.47 ms).
     let mut apparent_pairs = 0;
     for q in 0..start.len() - 1 {
         let (sq, eq) = (start[q] as usize, start[q + 1] as usize);
