@@ -365,23 +365,24 @@
 //! | 20,000 | 279,899 | 1,527,954 | 44.0 / 50.0 | 452 / 551 | 777 / 880 | 2,173 / 2,590 | **10.27× / 11.01×** | 175 / 208 | 2,000 / 2,128 | 2,910 / 3,076 | 2,649 / 2,996 | **11.41× / 10.25×** |
 //! | 100,000 | 1,400,711 | 7,665,490 | 295 / 319 | 3,068 / 4,044 | 4,706 / 5,899 | 15,535 / 16,429 | **10.41× / 12.69×** | 1,081 / 1,164 | 11,816 / 12,738 | 16,211 / 16,998 | 20,198 / 19,990 | **10.93× / 10.95×** |
 //!
-//! **The 10× target is met in every cell of both runs, and of the two runs right after
-//! them** (runs 3 / 4, the same binaries): N = 120 16.64× / 18.30× smooth (giotto-ph) and
-//! 16.83× / 16.11× uniform (GUDHI), N = 1,000 11.50× / 12.93× and 11.57× / 13.29×, N =
-//! 20,000 11.50× / 10.24× and 11.44× / 11.25×, N = 100,000 11.44× / 10.36× and 10.59× /
-//! 12.36×. The margins are thin in three cells: the lowest of the four runs are 10.24× at
-//! N = 20,000 smooth (ours 45.6 ms against giotto-ph's 467), 10.25× at N = 20,000 uniform
-//! and 10.36× at N = 100,000 smooth, so a run in a quieter or a noisier period than these
-//! may still fall below 10× there. Ours moves within a run: at N = 20,000 smooth its four
-//! timings in run 2, before and between the references' runs, were 44.98, 55.79, 52.99
-//! and 47.07 ms. The study's size takes 0.18–0.28 ms per diagram. Every diagram matched:
-//! GUDHI's exactly (largest difference 0 in every dimension, essential and finite bars
-//! apart, in all 40 comparisons of each run), giotto-ph's and ripser.py's within their
-//! float32 rounding (at most 2.98e-8), and `--example persistence_phases` (a hash of
-//! every bar's creator, destroyer, values and edges, with and without the zero-length
-//! bars) gave the same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after
-//! every change (and the unit test that forces each path checks every tuning against the
-//! others).
+//! **The 10× target is met in every cell of both runs, and of the four runs after them**
+//! (runs 3–6, the same binaries; runs 5 and 6 after the fresh-clone checks): N = 120
+//! 16.64×, 18.30×, 17.83×, 17.58× smooth (giotto-ph) and 16.83×, 16.11×, 16.30×, 16.94×
+//! uniform (GUDHI), N = 1,000 11.50×, 12.93×, 11.46×, 12.25× and 11.57×, 13.29×, 12.01×,
+//! 12.54×, N = 20,000 11.50×, 10.24×, 10.96×, 11.41× and 11.44×, 11.25×, 11.91×, 11.70×,
+//! N = 100,000 11.44×, 10.36×, 10.89×, 11.40× and 10.59×, 12.36×, 11.14×, 11.54×. The
+//! margins are thin in three cells: the lowest of the six runs are 10.24× at N = 20,000
+//! smooth (ours 45.6 ms against giotto-ph's 467), 10.25× at N = 20,000 uniform and 10.36×
+//! at N = 100,000 smooth, so a run in a quieter or a noisier period than these may still
+//! fall below 10× there. Ours moves within a run: at N = 20,000 smooth its four timings
+//! in run 2, before and between the references' runs, were 44.98, 55.79, 52.99 and 47.07
+//! ms. The study's size takes 0.18–0.28 ms per diagram. Every diagram matched: GUDHI's
+//! exactly (largest difference 0 in every dimension, essential and finite bars apart, in
+//! all 40 comparisons of each run), giotto-ph's and ripser.py's within their float32
+//! rounding (at most 2.98e-8), and `--example persistence_phases` (a hash of every bar's
+//! creator, destroyer, values and edges, with and without the zero-length bars) gave the
+//! same hashes for N = 120, 1,000, 20,000 and 100,000, both kinds, after every change
+//! (and the unit test that forces each path checks every tuning against the others).
 //!
 //! Against the previous stop's table (the same script, its runs 3 / 4, with the code of
 //! 4a70808): N = 120 16.22× / 16.11× smooth and 16.26× / 16.06× uniform, N = 1,000 10.38×
@@ -753,7 +754,7 @@
 //! with 49,192 keys (the 46 with 128–255 additions with 279 each), so the long reductions
 //! are of short columns with many cancellations.
 //!
-//! Next steps, not done: every cell is at 10× or more in the four runs of this stop, but
+//! Next steps, not done: every cell is at 10× or more in the six runs of this stop, but
 //! by only 2.4–3.6 % in the lowest run of three of them (N = 20,000 both kinds, N =
 //! 100,000 smooth), so a few per cent more would keep them clear of the machine's swings.
 //! At N = 20,000 smooth the reduction is about half the total, its additions and its
