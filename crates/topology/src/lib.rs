@@ -410,18 +410,18 @@
 //! calls of the table then. ripser.py, which the issue names, is never the fastest here.
 //!
 //! Where the time goes (`--example persistence_phases`, wall clock, minimum of 2,000 runs
-//! at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000, right after run 4 of the table,
-//! in this stop's slow period): N = 120 smooth load 0.046 ms, H0 0.003, the rank-order
-//! pass 0.108, the reduction 0.021, total 0.179 (uniform: pass 0.125, reduction 0.089,
-//! total 0.264); N = 1,000 smooth load 0.33, the walk 0.37, reduction 1.02, total 1.76
-//! (uniform: the rank-order pass 2.33, reduction 1.31, total 4.01); N = 20,000 smooth
-//! load 11.5, H0 0.97, the walk 7.39, reduction 23.6, total 43.4 (uniform walk 8.1,
-//! reduction 157, total 177); N = 100,000 smooth load 102, walk 44, reduction 136, total
-//! 288 (uniform reduction 964, total 1,126). The reduction is the largest step wherever
-//! the walk runs (58 % of the total at N = 1,000 smooth, 54 % at N = 20,000 smooth, where
-//! the load is 26 % and the walk 17 %), the rank-order pass at N = 120 smooth (60 %) and
-//! N = 1,000 uniform (58 %); at N = 100,000 the load (sort, gather, vertex order and
-//! rows) is 35 % of the smooth total.
+//! at N = 120, 200 at 1,000, 20 at 20,000, 5 at 100,000, after run 4 of the table and the
+//! share script above, in this stop's slow period): N = 120 smooth load 0.046 ms, H0
+//! 0.003, the rank-order pass 0.108, the reduction 0.021, total 0.179 (uniform: pass
+//! 0.125, reduction 0.089, total 0.264); N = 1,000 smooth load 0.33, the walk 0.37,
+//! reduction 1.02, total 1.76 (uniform: the rank-order pass 2.33, reduction 1.31, total
+//! 4.01); N = 20,000 smooth load 11.5, H0 0.97, the walk 7.39, reduction 23.6, total 43.4
+//! (uniform walk 8.1, reduction 157, total 177); N = 100,000 smooth load 102, walk 44,
+//! reduction 136, total 288 (uniform reduction 964, total 1,126). The reduction is the
+//! largest step wherever the walk runs (58 % of the total at N = 1,000 smooth, 54 % at N
+//! = 20,000 smooth, where the load is 26 % and the walk 17 %), the rank-order pass at N =
+//! 120 smooth (60 %) and N = 1,000 uniform (58 %); at N = 100,000 the load (sort, gather,
+//! vertex order and rows) is 35 % of the smooth total.
 //!
 //! Tried and left out (each timed against the committed build, alternately, most of them
 //! by switching code paths within one process): finding each edge's apparent partner by
