@@ -12,6 +12,9 @@
 //! * [`persistence()`] / [`persistence_batch`] / [`Workspace`] — the diagram.
 //! * [`topo_loss`] / [`topo_loss_batch`] — L_topo = L_0 + L_1 from raw weights, with
 //!   dL/dw̃ (normalised) and dL/dw (raw) per edge and the per-bar terms.
+//! * [`bottleneck`] / [`wasserstein`] / [`optimal_matching`] — distances between diagrams.
+//! * [`match_loss`] / [`match_gradient`] — the "match" loss: W2² to a true diagram, with
+//!   dL/dw per edge.
 //! * [`summarise`] — Betti curves, dominant H0 lifetime, H1 lifetimes, counts above ε.
 //! * [`io`] — edge lists (CSV/Parquet) in, the shared `persistence` table out.
 //! * [`stage`] — the pipeline stage (`pairs`, `edges` → `persistence`).
@@ -784,19 +787,23 @@
 
 #![warn(missing_docs)]
 
+pub mod distance;
 pub mod error;
 pub mod generate;
 pub mod io;
 pub mod loss;
+pub mod matching_loss;
 pub mod persistence;
 pub mod stage;
 pub mod summary;
 
+pub use distance::{Ground, Matching, bottleneck, optimal_matching, wasserstein};
 pub use error::{Error, Result};
 pub use loss::{
     LossConfig, LossTerm, LossWorkspace, Normalisation, TopoLoss, chain_normalisation, gradient_normalised,
     loss_of_diagram, normalise, topo_loss, topo_loss_batch,
 };
+pub use matching_loss::{MatchLoss, MatchTerm, match_gradient, match_loss};
 pub use persistence::{
     Bar, Diagram, GraphRef, PersistenceOptions, Simplex, Stats, Workspace, persistence, persistence_batch,
 };
