@@ -57,6 +57,11 @@ fn synthetic_ablation() -> MetricsTable {
                 &mut t.h1_bars_above_eps,
                 &mut t.spectral_gap,
                 &mut t.triangles,
+                &mut t.bottleneck_h0,
+                &mut t.bottleneck_h1,
+                &mut t.wasserstein_h0,
+                &mut t.wasserstein_h1,
+                &mut t.validation_loss,
             ] {
                 col.push(v);
             }

@@ -23,6 +23,8 @@ fn write_inputs(dir: &std::path::Path, drop_pair: bool) {
             for col in [
                 &mut particles.vx,
                 &mut particles.vy,
+                &mut particles.drift_x,
+                &mut particles.drift_y,
                 &mut particles.ux,
                 &mut particles.uy,
                 &mut particles.sxx,

@@ -58,6 +58,9 @@ pub struct Snapshot {
     pub force: Option<Vec<[f64; 2]>>,
     /// Velocities (vx, vy), when recorded (for physics losses downstream).
     pub velocity: Option<Vec<[f64; 2]>>,
+    /// Noise-free drift velocities F_i/γ_t + u(r_i) (drift_x, drift_y), when recorded:
+    /// the deterministic part of `velocity`.
+    pub drift: Option<Vec<[f64; 2]>>,
     /// Fluid velocities (ux, uy) at the particles, when recorded.
     pub fluid_velocity: Option<Vec<[f64; 2]>>,
     /// Viscous stress (σxx, σxy) at the particles, when recorded.
@@ -97,6 +100,7 @@ impl Snapshot {
             pair_force: None,
             force: None,
             velocity: None,
+            drift: None,
             fluid_velocity: None,
             stress: None,
         }
@@ -205,6 +209,7 @@ impl Dataset {
             let mut positions = vec![[f64::NAN; 2]; n];
             let mut force = vec![[f64::NAN; 2]; n];
             let mut velocity = vec![[f64::NAN; 2]; n];
+            let mut drift = vec![[f64::NAN; 2]; n];
             let mut fluid = vec![[f64::NAN; 2]; n];
             let mut stress = vec![[f64::NAN; 2]; n];
             let mut seen = vec![false; n];
@@ -222,6 +227,7 @@ impl Dataset {
                 positions[id] = [particles.x[row], particles.y[row]];
                 force[id] = [particles.f_x[row], particles.f_y[row]];
                 velocity[id] = [particles.vx[row], particles.vy[row]];
+                drift[id] = [particles.drift_x[row], particles.drift_y[row]];
                 fluid[id] = [particles.ux[row], particles.uy[row]];
                 stress[id] = [particles.sxx[row], particles.sxy[row]];
             }
@@ -251,6 +257,7 @@ impl Dataset {
                 pair_force: Some(pair_force),
                 force: known(&force).then_some(force),
                 velocity: known(&velocity).then_some(velocity),
+                drift: known(&drift).then_some(drift),
                 fluid_velocity: known(&fluid).then_some(fluid),
                 stress: known(&stress).then_some(stress),
             };

@@ -168,6 +168,11 @@ pub fn append_metrics_row(
         &mut table.h1_bars_above_eps,
         &mut table.spectral_gap,
         &mut table.triangles,
+        &mut table.bottleneck_h0,
+        &mut table.bottleneck_h1,
+        &mut table.wasserstein_h0,
+        &mut table.wasserstein_h1,
+        &mut table.validation_loss,
     ] {
         col.push(nan);
     }

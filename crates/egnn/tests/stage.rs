@@ -28,6 +28,8 @@ fn write_inputs(scene: &shared::Scene, dir: &std::path::Path, steps: usize) -> V
             for col in [
                 &mut p.vx,
                 &mut p.vy,
+                &mut p.drift_x,
+                &mut p.drift_y,
                 &mut p.ux,
                 &mut p.uy,
                 &mut p.sxx,

@@ -25,6 +25,8 @@ fn particles(steps: &[u64], n: u32, side: f64, seed: u64) -> ParticlesTable {
             for col in [
                 &mut t.vx,
                 &mut t.vy,
+                &mut t.drift_x,
+                &mut t.drift_y,
                 &mut t.ux,
                 &mut t.uy,
                 &mut t.sxx,

@@ -1,8 +1,10 @@
 //! Recording: the `particles`, `pairs` and `fields` tables at the scene's recorded steps.
 //!
 //! Row at step n = the state after n steps, the force terms evaluated there (exactly the
-//! forces that move it to step n + 1), and the velocity of that step, v = Δr/dt (noise
-//! included, unwrapped), so that v = F/γ_t + u + noise holds row by row. Pairs are all
+//! forces that move it to step n + 1), the velocity of that step, v = Δr/dt (noise
+//! included, unwrapped), and its noise-free part, the drift v_drift = F/γ_t + u (the
+//! exact F of the step, before any observation noise on the f_x/f_y labels), so that
+//! v = v_drift + √(2 D_t/dt) ξ holds row by row. Pairs are all
 //! neighbour pairs i < j within the cutoff (the graph's edges), sorted by (i, j), with
 //! f_ij = the force on i (on j it is −f_ij); a pair outside the WCA core has f_ij = 0
 //! only when A = 0. `fields` is the whole lattice in scene units, rows in (iy, ix) order.
@@ -70,6 +72,7 @@ impl Recorder {
         let step = e.step;
         let n = s.len();
         let inv_dt = 1.0 / sim.params.dt;
+        let friction = sim.params.friction;
         let obs = self.observation;
         if obs > 0.0 {
             self.normals.resize(n, [0.0; 4]);
@@ -84,6 +87,9 @@ impl Recorder {
             t.theta.push(s.theta[i]);
             t.vx.push(e.dr[0][i] * inv_dt);
             t.vy.push(e.dr[1][i] * inv_dt);
+            // The same expression as the drift term of the step (dynamics.rs), bit for bit.
+            t.drift_x.push(e.f[0][i] / friction + e.u[0][i]);
+            t.drift_y.push(e.f[1][i] / friction + e.u[1][i]);
             t.ux.push(e.u[0][i]);
             t.uy.push(e.u[1][i]);
             t.sxx.push(e.sigma[0][i]);

@@ -1,5 +1,6 @@
-//! Newton's third law per step, fluid momentum under dipole forcing, thread-count
-//! independence, checkpoint/resume, and the too-large time step.
+//! Newton's third law per step, the recorded drift and velocity, fluid momentum under
+//! dipole forcing, thread-count independence, checkpoint/resume, and the too-large time
+//! step.
 
 mod common;
 
@@ -46,6 +47,81 @@ fn pair_forces_sum_to_zero_per_step_and_rebuild_the_interaction_force() {
         }
     }
     assert_eq!(rows, q.step.len());
+}
+
+/// The tiny scene recording every step, with γ_t ≠ 1 (so F/γ_t differs from F) and
+/// observation noise on the labels (which the drift must not see).
+fn every_step_scene(translational: f64) -> shared::Scene {
+    let mut scene = common::tiny();
+    scene.particles.friction = 2.5;
+    scene.noise.observation_noise = 0.1;
+    scene.noise.translational = translational;
+    scene.time.steps = 40;
+    scene.record.start = 0;
+    scene.record.every = 1;
+    scene.validate().unwrap();
+    scene
+}
+
+/// The row at step n records the step n → n + 1: drift = F/γ_t + u with F = f_int + f_prop
+/// + f_hyd the exact force at state n (not the noisy label f_x), and vx = Δr/dt of that
+/// step; so vx − drift is the Brownian step √(2 D_t/dt) ξ, and with D_t = 0, vx = drift
+/// and r(n + 1) − r(n) = drift(n) dt (minimum image).
+#[test]
+fn the_drift_is_the_noise_free_velocity_of_the_step_that_follows() {
+    let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE);
+    for translational in [0.01, 0.0] {
+        let scene = every_step_scene(translational);
+        let p = simulate(&scene, &RunOptions::default(), &mut |_, _| {}).unwrap().tables.particles;
+        let n = scene.particles.count;
+        let gamma = scene.particles.friction;
+        assert_eq!(p.step.len(), 41 * n);
+        let (mut label_gap, mut max_u) = (0.0f64, 0.0f64);
+        let mut noise = Vec::new();
+        for k in 0..p.step.len() {
+            let f = [p.f_int_x[k] + p.f_prop_x[k] + p.f_hyd_x[k], p.f_int_y[k] + p.f_prop_y[k] + p.f_hyd_y[k]];
+            let (u, drift, v) = ([p.ux[k], p.uy[k]], [p.drift_x[k], p.drift_y[k]], [p.vx[k], p.vy[k]]);
+            for a in 0..2 {
+                let want = f[a] / gamma + u[a];
+                assert!(close(drift[a], want, (f[a] / gamma).abs() + u[a].abs()), "row {k}: {drift:?} vs {want}");
+                noise.push(v[a] - drift[a]);
+                if translational == 0.0 {
+                    assert!(close(v[a], drift[a], drift[a].abs()), "row {k}: v {v:?}, drift {drift:?}");
+                }
+                max_u = max_u.max(u[a].abs());
+            }
+            label_gap = label_gap.max((p.f_x[k] / gamma + u[0] - drift[0]).abs());
+        }
+        // The fluid term and the observation noise are really there (so the checks above see them).
+        assert!(max_u > 0.0, "no fluid velocity at the particles");
+        assert!(label_gap > 1e-3, "the drift follows the noisy label");
+        if translational > 0.0 {
+            // vx − drift is the Brownian step / dt: N(0, 2 D_t/dt) per component.
+            let m = noise.len() as f64;
+            let sd = (noise.iter().map(|z| z * z).sum::<f64>() / m).sqrt();
+            let want = (2.0 * translational / scene.time.dt).sqrt();
+            assert!((sd - want).abs() <= 5.0 * want / (2.0 * m).sqrt(), "sd {sd}, want {want} over {m}");
+        } else {
+            // Which step: vx(n) dt is the displacement from step n to step n + 1 (up to the
+            // rounding of the wrapped positions), and is far from the one from n − 1 to n.
+            let side = scene.domain.side;
+            let tol = 16.0 * f64::EPSILON * side;
+            let image = |d: f64| d - side * (d / side).round();
+            let (mut after, mut before) = (0.0f64, 0.0f64);
+            for k in n..p.step.len() - n {
+                let next = [image(p.x[k + n] - p.x[k]), image(p.y[k + n] - p.y[k])];
+                let prev = [image(p.x[k] - p.x[k - n]), image(p.y[k] - p.y[k - n])];
+                let v = [p.vx[k], p.vy[k]];
+                for a in 0..2 {
+                    after = after.max((next[a] - v[a] * scene.time.dt).abs());
+                    before = before.max((prev[a] - v[a] * scene.time.dt).abs());
+                }
+            }
+            eprintln!("|Δr − v dt|: step after {after:e}, step before {before:e} (tolerance {tol:e})");
+            assert!(after <= tol, "v(n) dt differs from r(n + 1) − r(n) by {after:e}");
+            assert!(before > 1e3 * tol, "v(n) dt also matches r(n) − r(n − 1) ({before:e}): the test cannot tell");
+        }
+    }
 }
 
 #[test]

@@ -52,6 +52,7 @@ fn snapshot_of(tables: &Tables, p0: usize, q0: usize, side: f64) -> Snapshot {
         pair_force: Some((q0..pr.step.len()).map(|k| [pr.fx[k], pr.fy[k]]).collect()),
         force: Some(pick(&t.f_x, &t.f_y)),
         velocity: Some(pick(&t.vx, &t.vy)),
+        drift: Some(pick(&t.drift_x, &t.drift_y)),
         fluid_velocity: Some(pick(&t.ux, &t.uy)),
         stress: Some(pick(&t.sxx, &t.sxy)),
         positions,

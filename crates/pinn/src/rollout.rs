@@ -58,6 +58,7 @@ impl PairForceModel for LearnedForces {
             pair_force: None,
             force: None,
             velocity: None,
+            drift: None,
             fluid_velocity: None,
             stress: Some((0..n).map(|i| [input.sigma[0][i], input.sigma[1][i]]).collect()),
         };

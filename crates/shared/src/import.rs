@@ -5,7 +5,7 @@
 //! theta` (any numeric type; extra columns are ignored), plus the box side from the
 //! command line or a scene. Positions outside `[0, L)` are wrapped into the box and
 //! counted in the [`ImportReport`]. Everything the trajectory does not carry (velocities,
-//! fluid, force labels) is written as null ("not known").
+//! drift velocities, fluid, force labels) is written as null ("not known").
 
 use std::collections::HashSet;
 use std::fs::File;
@@ -99,6 +99,8 @@ fn push_row(t: &mut ParticlesTable, step: u64, id: u32, pos: [f64; 2], theta: f6
     for col in [
         &mut t.vx,
         &mut t.vy,
+        &mut t.drift_x,
+        &mut t.drift_y,
         &mut t.ux,
         &mut t.uy,
         &mut t.sxx,

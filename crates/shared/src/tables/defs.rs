@@ -21,6 +21,11 @@ table! {
         VX vx: f64 | nullable,
         /// Velocity y.
         VY vy: f64 | nullable,
+        /// Noise-free drift velocity F_i/γ_t + u(r_i), x (the deterministic part of the
+        /// step's displacement / dt).
+        DRIFT_X drift_x: f64 | nullable,
+        /// Noise-free drift velocity, y.
+        DRIFT_Y drift_y: f64 | nullable,
         /// Fluid velocity x at the particle's node.
         UX ux: f64 | nullable,
         /// Fluid velocity y.
@@ -310,6 +315,18 @@ table! {
         SPECTRAL_GAP spectral_gap: f64 | nullable,
         /// Mean triangle count of the predicted networks.
         TRIANGLES triangles: f64 | nullable,
+        /// Mean bottleneck distance (L∞ ground metric) between the predicted and the true
+        /// network's H0 diagram (both min-max normalised, as in the persistence table).
+        BOTTLENECK_H0 bottleneck_h0: f64 | nullable,
+        /// The same for H1.
+        BOTTLENECK_H1 bottleneck_h1: f64 | nullable,
+        /// Mean 1-Wasserstein distance (L∞ ground metric) between the predicted and the
+        /// true H0 diagram.
+        WASSERSTEIN_H0 wasserstein_h0: f64 | nullable,
+        /// The same for H1.
+        WASSERSTEIN_H1 wasserstein_h1: f64 | nullable,
+        /// The run's model-selection loss: its best validation data loss (MSE form).
+        VALIDATION_LOSS validation_loss: f64 | nullable,
     }
 }
 

@@ -47,6 +47,15 @@ pub trait Table: Sized + Default + Clone {
     /// Moves rows `at..` into a new table, keeping `..at` (as `Vec::split_off`; panics
     /// if `at` exceeds the length).
     fn split_off(&mut self, at: usize) -> Self;
+    /// A table of row `k` alone (panics if `k` is out of range).
+    fn row(&self, k: usize) -> Self
+    where
+        Self: Clone,
+    {
+        let mut rest = self.clone().split_off(k);
+        rest.split_off(1);
+        rest
+    }
 }
 
 /// Defines a table struct, its column constants, schema and Arrow conversion.
