@@ -94,12 +94,16 @@ pub const TOPOLOGY_METRICS: &[&str] = &[
     "h1_bars_above_eps",
     "spectral_gap",
     "triangles",
+    "bottleneck_h0",
+    "bottleneck_h1",
+    "wasserstein_h0",
+    "wasserstein_h1",
 ];
 
 /// Trains one ablation run.
 ///
 /// `scene` is the resolved scene (the trainer takes its sizes, optimiser and
-/// schedule from `[learning]` and its budget from `ablation.epochs`); `data_dir` holds
+/// fine-tuning schedule from `[learning]`); `data_dir` holds
 /// the `particles`, `pairs`, `fields` and `edges` tables; `run` says the condition, the
 /// strength (λ_topo for the full model) and the seed; `run_dir` exists and is the
 /// run's own folder for anything else it wants to keep (checkpoints, predictions).
@@ -162,23 +166,26 @@ pub struct AblationArgs {
     pub aggregate: Option<PathBuf>,
 }
 
-/// The runs of `scene`, with `seeds` overriding `ablation.seeds`. The full model at
-/// `learning.lambda_topo` must be among them (it is the reference of the paired tests).
+/// The runs of `scene`, with `seeds` overriding `ablation.seeds`. A fixed
+/// `learning.lambda_topo` must be among `ablation.lambdas` (the full model there is the
+/// reference of the paired tests); with `"auto"` the reference is, per seed, the full
+/// model at the λ of lowest validation data loss.
 pub fn plan(scene: &Scene, seeds: Option<usize>) -> Result<Vec<RunSpec>> {
     ensure!(
         scene.learning.split_by == shared::scene::SplitBy::Step,
         "learning.split_by = \"seed\": the ablation trains every run on one simulated data set split by \
          step (its seeds are training seeds); set learning.split_by = \"step\""
     );
-    let reference = scene.learning.lambda_topo;
-    if !scene.ablation.lambdas.contains(&reference) {
+    if let Some(reference) = scene.learning.lambda_topo.fixed()
+        && !scene.ablation.lambdas.contains(&reference)
+    {
         bail!(
             "learning.lambda_topo = {reference} is not in ablation.lambdas {:?}: the full model at it is the \
              reference of the paired tests",
             scene.ablation.lambdas
         );
     }
-    Ok(scene.ablation.runs(scene.seed, seeds.unwrap_or(scene.ablation.seeds))?)
+    Ok(scene.ablation.runs(scene.seed, seeds.unwrap_or(scene.ablation.seeds), scene.topology.loss)?)
 }
 
 fn write_atomic(path: &Path, text: &str) -> Result<()> {
@@ -323,7 +330,7 @@ struct RunKey<'a> {
 pub fn run_provenance(scene: &Scene, inputs: &BTreeMap<String, String>, run: &RunSpec) -> Provenance {
     // The sweep lists only say which runs exist, not how one is trained.
     let mut s = scene.clone();
-    s.ablation = AblationConfig { epochs: scene.ablation.epochs, ..AblationConfig::default() };
+    s.ablation = AblationConfig::default();
     let key = RunKey { scene: s.hash(), condition: run.condition.name(), lambda: run.lambda, seed: run.seed };
     let mut prov = Provenance::new(STAGE, env!("CARGO_PKG_VERSION"), &hash_json(&key), run.seed);
     prov.inputs = inputs.clone();
@@ -598,6 +605,11 @@ pub fn metric_value(t: &MetricsTable, metric: &str, k: usize) -> Option<f64> {
         "h1_bars_above_eps" => &t.h1_bars_above_eps,
         "spectral_gap" => &t.spectral_gap,
         "triangles" => &t.triangles,
+        "bottleneck_h0" => &t.bottleneck_h0,
+        "bottleneck_h1" => &t.bottleneck_h1,
+        "wasserstein_h0" => &t.wasserstein_h0,
+        "wasserstein_h1" => &t.wasserstein_h1,
+        "validation_loss" => &t.validation_loss,
         _ => return None,
     };
     col.get(k).copied()
@@ -699,7 +711,8 @@ pub fn aggregate(out: &Path, timing: Timing) -> Result<Aggregate> {
     let runs = read_manifest(&out.join(MANIFEST))?;
     let scene = Scene::load(out.join("scene.toml"))?;
     let inputs = data_inputs(&out.join(DATA_DIR)).ok();
-    let reference_lambda = scene.learning.lambda_topo;
+    // NaN stands for "chosen per seed on validation" (`lambda_topo = "auto"`).
+    let reference_lambda = scene.learning.lambda_topo.fixed().unwrap_or(f64::NAN);
 
     let mut rows = Vec::new();
     let mut all = MetricsTable::default();
@@ -724,11 +737,36 @@ pub fn aggregate(out: &Path, timing: Timing) -> Result<Aggregate> {
         rows.push((run.clone(), found));
     }
 
+    let mut chosen = BTreeMap::new();
+    if reference_lambda.is_nan() {
+        let mut lambdas: Vec<f64> = groups.iter().filter(|g| g.0 == Condition::Full).map(|g| g.1).collect();
+        lambdas.sort_by(f64::total_cmp);
+        let mut picked: BTreeMap<u64, (f64, MetricsTable)> = BTreeMap::new();
+        for &l in &lambdas {
+            for (seed, t) in values.get(&(Condition::Full, l.to_bits())).into_iter().flatten() {
+                let v = metric_value(t, "validation_loss", 0).unwrap_or(f64::NAN);
+                // Increasing λ, strict improvement: ties go to the smaller λ.
+                let better = picked
+                    .get(seed)
+                    .is_none_or(|(_, best)| v < metric_value(best, "validation_loss", 0).unwrap_or(f64::NAN));
+                if v.is_finite() && better {
+                    picked.insert(*seed, (l, t.clone()));
+                }
+            }
+        }
+        chosen = picked.iter().map(|(s, (l, _))| (*s, *l)).collect();
+        values.insert(
+            (Condition::Full, reference_lambda.to_bits()),
+            picked.into_iter().map(|(s, (_, t))| (s, t)).collect(),
+        );
+        groups.insert(0, (Condition::Full, reference_lambda));
+    }
+    let is_reference = |c: Condition, l: f64| c == Condition::Full && l.to_bits() == reference_lambda.to_bits();
     let reference = values.get(&(Condition::Full, reference_lambda.to_bits())).cloned().unwrap_or_default();
     let mut statistics = Vec::new();
     let sets = [("regression", REGRESSION_METRICS), ("topology", TOPOLOGY_METRICS)];
     for &(condition, lambda) in &groups {
-        let is_reference = condition == Condition::Full && lambda == reference_lambda;
+        let is_reference = is_reference(condition, lambda);
         let by_seed = values.get(&(condition, lambda.to_bits())).cloned().unwrap_or_default();
         for (set, metrics) in sets {
             for &metric in metrics {
@@ -752,7 +790,10 @@ pub fn aggregate(out: &Path, timing: Timing) -> Result<Aggregate> {
 
     table_write(out, &all, &agg_prov)?;
     write_atomic(&out.join(STATISTICS), &statistics_csv(&statistics))?;
-    let report = render_report(&scene, &rows, &groups, &statistics, reference_lambda, timing, out);
+    let verdicts = form_verdicts(&scene, &values, &groups)?;
+    let convergence = convergence(out, &rows);
+    let extra = Extra { chosen: &chosen, verdicts: &verdicts, convergence: &convergence };
+    let report = render_report(&scene, &rows, &groups, &statistics, reference_lambda, &extra, timing, out);
     write_atomic(&out.join(REPORT), &report)?;
     Ok(Aggregate { rows, statistics, report })
 }
@@ -762,29 +803,7 @@ fn table_write(out: &Path, all: &MetricsTable, prov: &Provenance) -> Result<()> 
 }
 
 fn slice_row(t: &MetricsTable, k: usize) -> MetricsTable {
-    MetricsTable {
-        run: vec![t.run[k].clone()],
-        condition: vec![t.condition[k].clone()],
-        seed: vec![t.seed[k]],
-        lambda: vec![t.lambda[k]],
-        split: vec![t.split[k].clone()],
-        mse: vec![t.mse[k]],
-        rmse: vec![t.rmse[k]],
-        mae: vec![t.mae[k]],
-        median_ae: vec![t.median_ae[k]],
-        mape: vec![t.mape[k]],
-        max_error: vec![t.max_error[k]],
-        max_error_x: vec![t.max_error_x[k]],
-        max_error_y: vec![t.max_error_y[k]],
-        r2: vec![t.r2[k]],
-        pair_r2: vec![t.pair_r2[k]],
-        h0_dominant_lifetime: vec![t.h0_dominant_lifetime[k]],
-        h1_mean_lifetime: vec![t.h1_mean_lifetime[k]],
-        h1_median_lifetime: vec![t.h1_median_lifetime[k]],
-        h1_bars_above_eps: vec![t.h1_bars_above_eps[k]],
-        spectral_gap: vec![t.spectral_gap[k]],
-        triangles: vec![t.triangles[k]],
-    }
+    t.row(k)
 }
 
 fn run_records(out: &Path, runs: &[(RunSpec, Found)]) -> Vec<RunRecord> {
@@ -794,12 +813,138 @@ fn run_records(out: &Path, runs: &[(RunSpec, Found)]) -> Vec<RunRecord> {
         .collect()
 }
 
+/// Report sections beyond the statistics.
+struct Extra<'a> {
+    /// Seed → λ chosen on validation (`"auto"`).
+    chosen: &'a BTreeMap<u64, f64>,
+    /// The per-form verdict section.
+    verdicts: &'a str,
+    /// The convergence section.
+    convergence: &'a str,
+}
+
+/// Whether each run converged: its cosine cycle completed (`epochs_done` = its epochs) or
+/// it stopped by patience after its best epoch, read from `training.json` and
+/// `checkpoint/config.json`.
+fn convergence(out: &Path, rows: &[(RunSpec, Found)]) -> String {
+    let (mut done, mut not, mut unknown) = (0usize, Vec::new(), 0usize);
+    let mut start = 0usize;
+    for (r, f) in rows {
+        if *f != Found::Ok {
+            continue;
+        }
+        let dir = out.join(r.dir());
+        let read =
+            |p: PathBuf| -> Option<serde_json::Value> { serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok() };
+        let (Some(state), Some(config)) = (read(dir.join("training.json")), read(dir.join("checkpoint/config.json")))
+        else {
+            unknown += 1;
+            continue;
+        };
+        let n = |v: &serde_json::Value, k: &str| v.get(k).and_then(serde_json::Value::as_u64);
+        let epochs_done = n(&state, "epochs_done");
+        let epochs = n(&config, "epochs");
+        let early = state.get("stopped_early").and_then(serde_json::Value::as_bool) == Some(true);
+        let best = n(&state, "best_epoch");
+        if state.get("best_is_start").and_then(serde_json::Value::as_bool) == Some(true) {
+            start += 1;
+        }
+        let ok = epochs_done.is_some() && (epochs_done == epochs || (early && best < epochs_done));
+        if ok {
+            done += 1;
+        } else {
+            not.push(r.dir());
+        }
+    }
+    let mut s = String::from(
+        "## Convergence
+
+",
+    );
+    let _ = writeln!(
+        s,
+        "Every arm fine-tunes its seed's converged EGNN for the same number of optimizer steps. {done} finished runs \
+         completed their cycle (or stopped by patience after their best epoch); {} did not{}; {unknown} have no \
+         training record. {start} kept the warm start itself (no epoch improved its validation loss).\n",
+        not.len(),
+        if not.is_empty() { format!(": {}", not.join(", ")) } else { String::new() },
+    );
+    s
+}
+
+/// For each topological form: at each non-zero λ, the paired difference against the
+/// refinement without a structural term (`refine`) in R² and in the diagram distances,
+/// and what that says.
+fn form_verdicts(
+    scene: &Scene,
+    values: &BTreeMap<(Condition, u64), BTreeMap<u64, MetricsTable>>,
+    groups: &[(Condition, f64)],
+) -> Result<String> {
+    let mut s = String::from("## Did the topological term help?\n\n");
+    let _ = writeln!(
+        s,
+        "Each form at each λ against `refine` (the same fine-tuning without L_topo), paired over seeds: mean \
+         difference form − refine, `p`, `d_z`. Forces: R² (higher is better). Diagrams: the 1-Wasserstein \
+         distances to the true network's diagram, H0 and H1 (lower is closer). A difference counts at p < 0.05.\n"
+    );
+    let Some(base) = values.get(&(Condition::Refine, 0f64.to_bits())) else {
+        let _ = writeln!(s, "No finished `refine` runs: nothing to compare with.\n");
+        return Ok(s);
+    };
+    let _ = writeln!(
+        s,
+        "| form | λ | ΔR² (p, d_z) | ΔW1 H0 (p, d_z) | ΔW1 H1 (p, d_z) | verdict |\n|---|---|---|---|---|---|"
+    );
+    for &(c, l) in groups {
+        let form = match c {
+            Condition::Full if l.is_finite() && l > 0.0 => scene.topology.loss,
+            Condition::Paper | Condition::Prior | Condition::Match => c.form().expect("a form condition"),
+            _ => continue,
+        };
+        let Some(by_seed) = values.get(&(c, l.to_bits())) else { continue };
+        let mut cells = Vec::new();
+        let mut signs = Vec::new();
+        for (metric, higher_better) in [("r2", true), ("wasserstein_h0", false), ("wasserstein_h1", false)] {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (seed, t) in by_seed {
+                let v = metric_value(t, metric, 0).filter(|v| v.is_finite());
+                let r = base.get(seed).and_then(|t| metric_value(t, metric, 0)).filter(|v| v.is_finite());
+                if let (Some(v), Some(r)) = (v, r) {
+                    a.push(v);
+                    b.push(r);
+                }
+            }
+            match analysis::stats::paired_t_test(&a, &b)? {
+                Some(t) => {
+                    cells.push(format!("{} ({}, {})", sig(t.mean_diff), sig(t.p), sig(t.d_z)));
+                    let better = if higher_better { t.mean_diff > 0.0 } else { t.mean_diff < 0.0 };
+                    signs.push(if t.p < 0.05 { Some(better) } else { None });
+                }
+                None => {
+                    cells.push("–".into());
+                    signs.push(None);
+                }
+            }
+        }
+        let word = |x: Option<bool>, what: &str| match x {
+            Some(true) => format!("{what} better"),
+            Some(false) => format!("{what} worse"),
+            None => format!("{what}: no significant change"),
+        };
+        let verdict = format!("{}; {}", word(signs[0], "forces"), word(signs[1].or(signs[2]), "diagrams"));
+        let _ = writeln!(s, "| {form} | {l} | {} | {} | {} | {verdict} |", cells[0], cells[1], cells[2]);
+    }
+    let _ = writeln!(s);
+    Ok(s)
+}
+
 fn render_report(
     scene: &Scene,
     rows: &[(RunSpec, Found)],
     groups: &[(Condition, f64)],
     statistics: &[Statistic],
     reference_lambda: f64,
+    extra: &Extra<'_>,
     timing: Timing,
     out: &Path,
 ) -> String {
@@ -862,13 +1007,30 @@ fn render_report(
         let _ = writeln!(s);
     }
 
+    let _ = writeln!(s, "{}", extra.convergence);
+    if !extra.chosen.is_empty() {
+        let picks: Vec<String> = extra.chosen.iter().map(|(s, l)| format!("seed {s}: λ {l}")).collect();
+        let _ = writeln!(
+            s,
+            "## λ_topo chosen on validation\n\n`learning.lambda_topo = \"auto\"`: per seed, the full model at the \
+             λ of lowest validation data loss (ties to the smaller λ) is the reference `full λ_topo=auto`: {}.\n",
+            picks.join(", ")
+        );
+    }
+    let _ = writeln!(s, "{}", extra.verdicts);
     let label = |c: Condition, l: f64| match c {
-        Condition::Egnn | Condition::Refine => c.name().to_string(),
-        Condition::Full => format!("full λ_topo={l}"),
+        Condition::Egnn => "egnn (data-only continuation)".to_string(),
+        Condition::Refine => c.name().to_string(),
+        Condition::Full if l.is_nan() => format!("full ({}) λ_topo=auto", scene.topology.loss),
+        Condition::Full => format!("full ({}) λ_topo={l}", scene.topology.loss),
+        Condition::Paper | Condition::Prior | Condition::Match => format!("{c} λ_topo={l}"),
         _ => format!("{c} strength={l}"),
     };
     let find = |c: Condition, l: f64, m: &str| {
-        statistics.iter().find(|st| st.condition == c && st.lambda == l && st.metric == m).expect("every cell computed")
+        statistics
+            .iter()
+            .find(|st| st.condition == c && st.lambda.to_bits() == l.to_bits() && st.metric == m)
+            .expect("every cell computed")
     };
     for (set, metrics) in
         [("Regression (test split)", REGRESSION_METRICS), ("Topology-aware (test split)", TOPOLOGY_METRICS)]
@@ -890,7 +1052,7 @@ fn render_report(
         let _ = writeln!(s);
     }
 
-    let _ = writeln!(s, "## Paired tests: full λ_topo={reference_lambda} against each condition\n");
+    let _ = writeln!(s, "## Paired tests: {} against each condition\n", label(Condition::Full, reference_lambda));
     let _ = writeln!(
         s,
         "Two-sided paired t-test over the seeds both finished (differences full − other, so a negative d_z on an \
@@ -902,7 +1064,7 @@ fn render_report(
         let _ = writeln!(s, "| against | {} |", metrics.join(" | "));
         let _ = writeln!(s, "|---|{}", "---|".repeat(metrics.len()));
         for &(c, l) in groups {
-            if c == Condition::Full && l == reference_lambda {
+            if c == Condition::Full && l.to_bits() == reference_lambda.to_bits() {
                 continue;
             }
             let cells: Vec<String> = metrics

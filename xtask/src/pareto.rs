@@ -688,11 +688,9 @@ pub fn sweep_learning(scene: &Scene, epochs: usize) -> Result<Vec<ParetoPoint>> 
         }
         configs.push(("refinement width", "hidden width", format!("{w}"), c));
     }
-    for (label, lambda, every) in [
-        ("off", 0.0, 1),
-        ("every 4th step", scene.learning.lambda_topo, 4),
-        ("every step", scene.learning.lambda_topo, 1),
-    ] {
+    // With `"auto"` the charts use the study's λ = 0.05.
+    let on = scene.learning.lambda_topo.fixed().unwrap_or(0.05);
+    for (label, lambda, every) in [("off", 0.0, 1), ("every 4th step", on, 4), ("every step", on, 1)] {
         let mut c = PinnConfig::from_scene(scene);
         c.lambda_topo = lambda;
         c.topo_every = every;

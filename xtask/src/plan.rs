@@ -175,10 +175,14 @@ pub fn component_plan(scene: &Scene) -> anyhow::Result<ComponentPlan> {
         },
     });
     let lambda = scene.learning.lambda_topo;
+    let grid = &scene.learning.lambda_grid;
     c.push(Component {
         name: names::PERSISTENCE_TRAINING,
-        runs: lambda > 0.0,
-        why: format!("learning.lambda_topo = {lambda}"),
+        runs: lambda.fixed().map_or(grid.iter().any(|&l| l > 0.0), |l| l > 0.0),
+        why: match lambda.fixed() {
+            Some(l) => format!("learning.lambda_topo = {l}"),
+            None => format!("learning.lambda_topo = \"auto\" over {grid:?}"),
+        },
     });
     c.push(Component {
         name: names::TOPOLOGY_ANALYSIS,

@@ -41,14 +41,31 @@ fn fake_metrics(run: &RunSpec, value: f64) -> MetricsTable {
         h1_median_lifetime: v.clone(),
         h1_bars_above_eps: v.clone(),
         spectral_gap: v.clone(),
-        triangles: v,
+        triangles: v.clone(),
+        bottleneck_h0: v.clone(),
+        bottleneck_h1: v.clone(),
+        wasserstein_h0: v.clone(),
+        wasserstein_h1: v.clone(),
+        validation_loss: v,
     }
 }
 
 /// Made-up value of a run: the condition index plus the seed offset squared, so the
 /// paired differences against the full model vary with the seed.
 fn value(run: &RunSpec, base_seed: u64) -> f64 {
-    let c = Condition::ALL.iter().position(|c| *c == run.condition).unwrap() as f64;
+    // A fixed index per condition (not the report order), so the hand-computed values hold.
+    let order = [
+        Condition::Full,
+        Condition::Egnn,
+        Condition::Refine,
+        Condition::L1,
+        Condition::L0,
+        Condition::Modularity,
+        Condition::Paper,
+        Condition::Prior,
+        Condition::Match,
+    ];
+    let c = order.iter().position(|c| *c == run.condition).unwrap() as f64;
     let k = (run.seed - base_seed) as f64;
     1.0 + c + 10.0 * run.lambda + k * k * (1.0 + c)
 }
@@ -66,9 +83,9 @@ fn fake_data(out: &Path) {
 fn manifest_counts_uniqueness_and_shared_seeds() {
     let paper = Scene::embedded_default();
     let runs = ablation::plan(&paper, None).unwrap();
-    // full × 5 λ + egnn + refine + 3 penalties × 2 strengths, 5 seeds each.
-    assert_eq!(runs.len(), (5 + 1 + 1 + 3 * 2) * 5);
-    assert!(runs.len() >= 55);
+    // full × 5 λ + two other forms × 4 non-zero λ + egnn + refine + 3 penalties × 2
+    // strengths, 5 seeds each.
+    assert_eq!(runs.len(), (5 + 2 * 4 + 1 + 1 + 3 * 2) * 5);
     let dirs: BTreeSet<String> = runs.iter().map(RunSpec::dir).collect();
     assert_eq!(dirs.len(), runs.len(), "every run has its own directory");
     let mut seeds: BTreeMap<(Condition, u64), BTreeSet<u64>> = BTreeMap::new();
@@ -76,18 +93,20 @@ fn manifest_counts_uniqueness_and_shared_seeds() {
         seeds.entry((r.condition, r.lambda.to_bits())).or_default().insert(r.seed);
     }
     let expected: BTreeSet<u64> = (0..5).map(|k| paper.seed + k).collect();
-    assert_eq!(seeds.len(), 13);
+    assert_eq!(seeds.len(), 21);
     assert!(seeds.values().all(|s| *s == expected), "{seeds:?}");
     for c in Condition::ALL {
-        assert!(runs.iter().any(|r| r.condition == c), "{c} present");
+        // The scene's own form is the condition `full`.
+        let present = runs.iter().any(|r| r.condition == c);
+        assert_eq!(present, c.form() != Some(paper.topology.loss), "{c}");
     }
 
     let tiny = scene("tiny.toml");
-    assert_eq!(ablation::plan(&tiny, None).unwrap().len(), 2 * (2 + 1 + 1 + 3));
-    assert_eq!(ablation::plan(&tiny, Some(3)).unwrap().len(), 3 * (2 + 1 + 1 + 3));
+    assert_eq!(ablation::plan(&tiny, None).unwrap().len(), 2 * (2 + 1 + 1 + 1 + 3));
+    assert_eq!(ablation::plan(&tiny, Some(3)).unwrap().len(), 3 * (2 + 1 + 1 + 1 + 3));
 
     let mut bad = tiny.clone();
-    bad.learning.lambda_topo = 0.3;
+    bad.learning.lambda_topo = shared::scene::LambdaTopo::Fixed(0.3);
     let e = ablation::plan(&bad, None).unwrap_err().to_string();
     assert!(e.contains("learning.lambda_topo = 0.3 is not in ablation.lambdas"), "{e}");
 }
@@ -104,8 +123,8 @@ fn manifest_round_trips_and_bad_rows_are_named() {
 
     let text = std::fs::read_to_string(&path).unwrap();
     let cases = [
-        (text.replace("condition=egnn/lambda=0/seed=7", "condition=egnn/lambda=0/seed=8"), "line 6: column `dir`"),
-        (text.replacen("egnn", "gnn", 1), "line 6: column `condition` = `gnn`"),
+        (text.replace("condition=egnn/lambda=0/seed=7", "condition=egnn/lambda=0/seed=8"), "line 8: column `dir`"),
+        (text.replacen("egnn", "gnn", 1), "line 8: column `condition` = `gnn`"),
         (text.replacen("\n1,", "\n2,", 1), "line 3: column `row` = 2, expected 1"),
         (text.replacen("row,", "rows,", 1), "line 1"),
     ];
@@ -188,9 +207,10 @@ fn aggregation_lists_missing_and_failed_runs() {
     let out = dir.path();
     let mut tiny = scene("tiny.toml");
     tiny.ablation.seeds = 3;
+    tiny.learning.lambda_topo = shared::scene::LambdaTopo::Fixed(0.05);
     let base = tiny.seed;
     let runs = ablation::plan(&tiny, None).unwrap();
-    assert_eq!(runs.len(), 3 * 7);
+    assert_eq!(runs.len(), 3 * 8);
     ablation::write_plan(out, &tiny, &runs).unwrap();
     fake_data(out);
     let inputs = ablation::data_inputs(&out.join(ablation::DATA_DIR)).unwrap();
@@ -263,7 +283,7 @@ fn aggregation_lists_missing_and_failed_runs() {
     assert_eq!(stat(Condition::L1, 0.05, "r2").pairs, 2);
 
     let csv = std::fs::read_to_string(out.join(ablation::STATISTICS)).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 7 * 14, "header + 7 groups × 14 metrics");
+    assert_eq!(csv.lines().count(), 1 + 8 * 18, "header + 8 groups × 18 metrics");
     assert!(csv.lines().any(|l| l.starts_with("egnn,0,topology,spectral_gap,2,") && l.contains(",-1.25,1,")), "{csv}");
 }
 
@@ -278,7 +298,7 @@ fn slurm_files_run_every_row_then_aggregate() {
     let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
     assert_eq!(ablation::read_manifest(&dir.path().join(ablation::MANIFEST)).unwrap(), runs);
     let array = read("array.sbatch");
-    assert!(array.contains("#SBATCH --array=0-13\n"), "{array}");
+    assert!(array.contains("#SBATCH --array=0-15\n"), "{array}");
     assert!(
         array.contains(&format!(
             "ablation --run-row \"$SLURM_ARRAY_TASK_ID\" --manifest {}/manifest.csv",
@@ -308,7 +328,7 @@ fn local_ablation_on_tiny_prepares_data_runs_and_aggregates() {
         Ok(fake_metrics(run, value(run, base)))
     };
     let first = ablation::run_local(&trainer, &tiny, None, out, 2).unwrap();
-    assert_eq!(first.outcomes.len(), 14);
+    assert_eq!(first.outcomes.len(), 16);
     assert!(first.outcomes.iter().all(|o| o.status == RunStatus::Ran));
     assert!(first.aggregate.rows.iter().all(|(_, f)| *f == Found::Ok));
     assert!(first.aggregate.report.contains("None: every run of the manifest finished."));
@@ -320,7 +340,7 @@ fn local_ablation_on_tiny_prepares_data_runs_and_aggregates() {
     let mut more = tiny.clone();
     more.ablation.l1_strengths.push(0.5);
     let second = ablation::run_local(&trainer, &more, None, out, 1).unwrap();
-    assert_eq!(second.outcomes.len(), 16);
+    assert_eq!(second.outcomes.len(), 18);
     let ran: Vec<String> = second.outcomes.iter().filter(|o| o.status == RunStatus::Ran).map(|o| o.run.dir()).collect();
     assert_eq!(ran, ["condition=l1/lambda=0.5/seed=7", "condition=l1/lambda=0.5/seed=8"]);
     assert_eq!(shared::provenance::file_hash(&out.join("data/particles.parquet")).unwrap(), data_hash);
@@ -328,23 +348,32 @@ fn local_ablation_on_tiny_prepares_data_runs_and_aggregates() {
 
 #[test]
 fn two_seed_ablation_on_tiny_with_the_real_trainer() {
-    // The tiny scene's [ablation]: 2 seeds, 5 epochs, λ_topo ∈ {0, 0.05}, one strength per
-    // penalty: 14 real trainings, every condition end to end, then the statistics.
+    // The tiny scene's [ablation]: 2 seeds, λ_topo ∈ {0, 0.05} ("auto"), the paper form
+    // beside the scene's, one strength per penalty: 2 base EGNNs and 16 fine-tunings from
+    // them, every condition end to end, then the statistics.
     let dir = tempfile::tempdir().unwrap();
     let tiny = scene("tiny.toml");
     let trainer = ablation::trainer().expect("the pinn trainer is plugged in");
     let run = ablation::run_local(trainer, &tiny, None, dir.path(), 1).unwrap();
-    assert_eq!(run.outcomes.len(), 14);
+    assert_eq!(run.outcomes.len(), 16);
     for o in &run.outcomes {
         assert_eq!(o.status, RunStatus::Ran, "{}: {:?}", o.run.dir(), o);
     }
     assert!(run.aggregate.rows.iter().all(|(_, f)| *f == Found::Ok));
     let all: MetricsTable = read_table(&dir.path().join("metrics.parquet")).unwrap();
     let test: Vec<usize> = (0..all.run.len()).filter(|&r| all.split[r] == "test").collect();
-    assert_eq!(test.len(), 14);
+    assert_eq!(test.len(), 16);
     for &r in &test {
         assert!(all.r2[r].is_finite() && all.rmse[r].is_finite(), "{} has no regression metrics", all.condition[r]);
         assert!(all.h0_dominant_lifetime[r].is_finite(), "{} has no topology metrics", all.condition[r]);
     }
     assert!(run.aggregate.report.contains("d_z"), "{}", run.aggregate.report);
+    let report = &run.aggregate.report;
+    assert!(report.contains("λ_topo chosen on validation") && report.contains("full (match) λ_topo=auto"), "{report}");
+    assert!(report.contains("## Did the topological term help?") && report.contains("| paper | 0.05 |"), "{report}");
+    assert!(report.contains("16 finished runs completed their cycle"), "{report}");
+    assert!(dir.path().join("base/seed=7/best.bpk").exists() && dir.path().join("base/seed=8/best.bpk").exists());
+    for &r in &test {
+        assert!(all.wasserstein_h0[r].is_finite() && all.bottleneck_h1[r].is_finite(), "{}", all.condition[r]);
+    }
 }

@@ -47,7 +47,7 @@ fn without_fluid_no_lattice_is_built_and_the_stress_inputs_are_zero() {
 #[test]
 fn learning_and_topology_switches_and_a_zero_pair_law() {
     let mut scene = paper();
-    scene.learning.lambda_topo = 0.0;
+    scene.learning.lambda_topo = shared::scene::LambdaTopo::Fixed(0.0);
     scene.topology.analyse = false;
     scene.force.epsilon = 0.0;
     scene.force.amplitude = 0.0;

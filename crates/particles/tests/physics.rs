@@ -63,10 +63,10 @@ fn every_step_scene(translational: f64) -> shared::Scene {
     scene
 }
 
-/// The row at step n records the step n → n + 1: drift = F/γ_t + u with F = f_int + f_prop
-/// + f_hyd the exact force at state n (not the noisy label f_x), and vx = Δr/dt of that
-/// step; so vx − drift is the Brownian step √(2 D_t/dt) ξ, and with D_t = 0, vx = drift
-/// and r(n + 1) − r(n) = drift(n) dt (minimum image).
+/// The row at step n records the step n → n + 1: drift = F/γ_t + u with F = f_int +
+/// f_prop + f_hyd the exact force at state n (not the noisy label f_x), and vx = Δr/dt of
+/// that step; so vx − drift is the Brownian step √(2 D_t/dt) ξ, and with D_t = 0,
+/// vx = drift and r(n + 1) − r(n) = drift(n) dt (minimum image).
 #[test]
 fn the_drift_is_the_noise_free_velocity_of_the_step_that_follows() {
     let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE);

@@ -1,7 +1,9 @@
-//! Trains one ablation condition on a run directory's tables and prints its test metrics:
-//! `cargo run --release -p pinn --example condition -- DIR SCENE CONDITION LAMBDA [EPOCHS] [SEED]`
-//! (CONDITION: full, egnn, refine, l1, l0, modularity). Used for the accuracy and timing
-//! tables of the crate docs.
+//! Fine-tunes one ablation condition from the seed's converged EGNN on a run directory's
+//! tables and prints its test metrics:
+//! `cargo run --release -p pinn --example condition -- DIR SCENE CONDITION LAMBDA [FINETUNE_EPOCHS] [SEED]`
+//! (CONDITION: full, paper, prior, match, egnn, refine, l1, l0, modularity). The base EGNN
+//! and the run go under `$WORK` (default a temporary folder), so a second call with the
+//! same `$WORK` and seed reuses the base.
 
 use std::path::PathBuf;
 
@@ -18,14 +20,16 @@ fn main() -> anyhow::Result<()> {
         .ok_or_else(|| anyhow::anyhow!("unknown condition `{}`", args[3]))?;
     let lambda: f64 = args[4].parse()?;
     if let Some(e) = args.get(5) {
-        scene.ablation.epochs = e.parse()?;
-    } else {
-        scene.ablation.epochs = scene.learning.epochs;
+        scene.learning.finetune_epochs = e.parse()?;
     }
     let seed = args.get(6).map(|s| s.parse()).transpose()?.unwrap_or(scene.seed);
     let data = egnn::Dataset::load(&dir)?;
     let run = RunSpec { row: 0, condition, lambda, seed };
-    let out = tempfile_dir()?;
+    let work = std::env::var_os("WORK").map(PathBuf::from);
+    let out = match &work {
+        Some(w) => w.join(run.dir()),
+        None => tempfile_dir()?.join(run.dir()),
+    };
     let started = std::time::Instant::now();
     let trained = pinn::ablation::train_one(&scene, &data, &run, &out)?;
     let wall = started.elapsed().as_secs_f64();
@@ -48,7 +52,9 @@ fn main() -> anyhow::Result<()> {
         t.validation / epochs,
     );
     print!("{}", pinn::predict::markdown_table(&o.metrics));
-    std::fs::remove_dir_all(&out).ok();
+    if work.is_none() {
+        std::fs::remove_dir_all(out.ancestors().nth(3).expect("a run folder")).ok();
+    }
     Ok(())
 }
 

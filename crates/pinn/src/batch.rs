@@ -1,5 +1,6 @@
 //! A training batch: the EGNN's graph tensors plus what the refinement and the physics
-//! loss need (Fourier features, relative velocities, the snapshot of each directed edge).
+//! loss need (Fourier features, relative drift velocities, the snapshot of each directed
+//! edge).
 
 use burn::prelude::*;
 use egnn::{GraphBatch, Scaling, Snapshot};
@@ -10,8 +11,9 @@ use crate::fourier::FourierMap;
 /// Scales of the physics loss, fitted on the training split with the EGNN's [`Scaling`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PhysicsScaling {
-    /// RMS component of v_i − u_i over the training split (1 when unknown or zero): the
-    /// dissipation hinge is divided by it times the force scale.
+    /// RMS component of v_i − u_i over the training split, v_i the recorded noise-free
+    /// drift velocity (1 when unknown or zero): the dissipation hinge is divided by it
+    /// times the force scale.
     #[serde(with = "crate::exact::scalar")]
     pub relative_velocity: f64,
 }
@@ -21,7 +23,7 @@ impl PhysicsScaling {
     pub fn fit<'a>(train: impl IntoIterator<Item = &'a Snapshot>) -> Self {
         let (mut sq, mut n) = (0.0, 0usize);
         for s in train {
-            if let Some(v) = &s.velocity {
+            if let Some(v) = &s.drift {
                 for (i, vi) in v.iter().enumerate() {
                     let u = s.fluid_velocity.as_ref().map_or([0.0, 0.0], |u| u[i]);
                     sq += (vi[0] - u[0]).powi(2) + (vi[1] - u[1]).powi(2);
@@ -41,7 +43,7 @@ pub struct PinnBatch {
     pub graph: GraphBatch,
     /// Fourier features `[N, 2m]` (`None` without a refinement).
     pub features: Option<Tensor<2>>,
-    /// v_i − u_i `[N, 2]` when every snapshot records velocities.
+    /// v_i − u_i `[N, 2]` (v_i the noise-free drift velocity) when every snapshot records it.
     pub relative_velocity: Option<Tensor<2>>,
     /// Snapshot (0..S) of each directed edge `[E]`, for the per-snapshot momentum sum.
     pub edge_snapshot: Tensor<1, Int>,
@@ -64,10 +66,10 @@ impl PinnBatch {
             }
             Tensor::<2>::from_data(TensorData::new(v, [n, map.outputs()]), device)
         });
-        let relative_velocity = snapshots.iter().all(|s| s.velocity.is_some()).then(|| {
+        let relative_velocity = snapshots.iter().all(|s| s.drift.is_some()).then(|| {
             let mut v = Vec::with_capacity(2 * n);
             for s in snapshots {
-                for (i, vi) in s.velocity.iter().flatten().enumerate() {
+                for (i, vi) in s.drift.iter().flatten().enumerate() {
                     let u = s.fluid_velocity.as_ref().map_or([0.0, 0.0], |u| u[i]);
                     v.push((vi[0] - u[0]) as f32);
                     v.push((vi[1] - u[1]) as f32);

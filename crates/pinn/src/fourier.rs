@@ -1,12 +1,15 @@
-//! The refinement network's input map: per particle z = (x, y, θ, σxx, σxy), normalised,
-//! then random Fourier features [sin 2πBz, cos 2πBz] with a fixed Gaussian B (Tancik et
-//! al., "Fourier features let networks learn high frequency functions", NeurIPS 2020).
+//! The refinement network's input map: per particle z, normalised, then random Fourier
+//! features [sin 2πBz, cos 2πBz] with a fixed Gaussian B (Tancik et al., "Fourier features
+//! let networks learn high frequency functions", NeurIPS 2020). With `refine_inputs =
+//! "paper"`, z = (x, y, θ, σxx, σxy); with `"local"`, z = (θ, e·σe, e⊥·σe), the stress
+//! seen along the particle's axis e = (cos θ, sin θ) and across it, e⊥ = (−sin θ, cos θ):
+//! e·σe = σxx cos 2θ + σxy sin 2θ, e⊥·σe = σxy cos 2θ − σxx sin 2θ (σ traceless).
 //!
 //! | coordinate | normalised value ẑ | frequencies (column of B) |
 //! |---|---|---|
-//! | x, y | x/L, y/L in [0, 1) | integers round(s·g): every feature is periodic in the box |
+//! | x, y (paper) | x/L, y/L in [0, 1) | integers round(s·g): every feature is periodic in the box |
 //! | θ | θ/2π | integers round(s·g): periodic in the angle |
-//! | σxx, σxy | (σ − mean)/sd over the training split | real s·g |
+//! | stress pair | (σ − mean)/sd over the training split | real s·g |
 //!
 //! with g standard normal and s = `fourier_scale`. Because the periodic coordinates use
 //! integer frequencies, a particle at x and one at x + L get the same features, as they
@@ -23,6 +26,7 @@ use egnn::Snapshot;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
+use shared::scene::RefineInputs;
 
 /// The fixed Fourier map of one trained model (saved as `fourier.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,6 +36,9 @@ pub struct FourierMap {
     pub side: f64,
     /// Whether the stress coordinates are inputs (false without a fluid).
     pub stress: bool,
+    /// Which coordinates (the study's, or the particle-frame ones).
+    #[serde(default = "paper_inputs")]
+    pub inputs: RefineInputs,
     /// Training-split mean of (σxx, σxy).
     #[serde(with = "crate::exact::pair")]
     pub stress_mean: [f64; 2],
@@ -41,6 +48,21 @@ pub struct FourierMap {
     /// B as rows of `dims()` frequencies, one row per Fourier feature.
     #[serde(with = "crate::exact::rows")]
     pub frequencies: Vec<Vec<f64>>,
+}
+
+fn paper_inputs() -> RefineInputs {
+    RefineInputs::Paper
+}
+
+/// The stress pair the map normalises: (σxx, σxy) or (e·σe, e⊥·σe).
+fn stress_pair(inputs: RefineInputs, sigma: [f64; 2], theta: f64) -> [f64; 2] {
+    match inputs {
+        RefineInputs::Paper => sigma,
+        RefineInputs::Local => {
+            let (s2, c2) = (2.0 * theta).sin_cos();
+            [sigma[0] * c2 + sigma[1] * s2, sigma[1] * c2 - sigma[0] * s2]
+        }
+    }
 }
 
 impl FourierMap {
@@ -54,10 +76,24 @@ impl FourierMap {
         scale: f64,
         seed: u64,
     ) -> Self {
+        Self::fit_inputs(train, side, stress, RefineInputs::Paper, features, scale, seed)
+    }
+
+    /// [`Self::fit`] for the given inputs.
+    pub fn fit_inputs<'a>(
+        train: impl IntoIterator<Item = &'a Snapshot>,
+        side: f64,
+        stress: bool,
+        inputs: RefineInputs,
+        features: usize,
+        scale: f64,
+        seed: u64,
+    ) -> Self {
         let (mut sum, mut sq, mut n) = ([0.0f64; 2], [0.0f64; 2], 0usize);
         if stress {
             for s in train {
-                for v in s.stress.iter().flatten() {
+                for (i, sigma) in s.stress.iter().flatten().enumerate() {
+                    let v = stress_pair(inputs, *sigma, s.theta[i]);
                     for c in 0..2 {
                         sum[c] += v[c];
                         sq[c] += v[c] * v[c];
@@ -75,7 +111,8 @@ impl FourierMap {
                 std[c] = if var > 0.0 { var.sqrt() } else { 1.0 };
             }
         }
-        let dims = if stress { 5 } else { 3 };
+        let periodic = Self::periodic_dims(inputs);
+        let dims = periodic + if stress { 2 } else { 0 };
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_F0E1_7E57_0001);
         let mut normal = move || {
             // Box–Muller on two uniforms in (0, 1].
@@ -88,17 +125,25 @@ impl FourierMap {
                 (0..dims)
                     .map(|d| {
                         let g = scale * normal();
-                        if d < 3 { g.round() } else { g }
+                        if d < periodic { g.round() } else { g }
                     })
                     .collect()
             })
             .collect();
-        Self { side, stress, stress_mean: mean, stress_std: std, frequencies }
+        Self { side, stress, inputs, stress_mean: mean, stress_std: std, frequencies }
     }
 
-    /// Number of input coordinates (5 with stress, 3 without).
+    /// Periodic coordinates first: x, y, θ (paper) or θ (local).
+    fn periodic_dims(inputs: RefineInputs) -> usize {
+        match inputs {
+            RefineInputs::Paper => 3,
+            RefineInputs::Local => 1,
+        }
+    }
+
+    /// Number of input coordinates (the periodic ones, plus 2 with stress).
     pub fn dims(&self) -> usize {
-        if self.stress { 5 } else { 3 }
+        Self::periodic_dims(self.inputs) + if self.stress { 2 } else { 0 }
     }
 
     /// Number of output features, 2 × rows of B.
@@ -110,14 +155,13 @@ impl FourierMap {
     /// snapshot has none).
     pub fn coordinates(&self, s: &Snapshot, i: usize) -> [f64; 5] {
         let p = s.positions[i];
-        let sigma = s.stress.as_ref().map_or([0.0, 0.0], |v| v[i]);
-        [
-            p[0] / self.side,
-            p[1] / self.side,
-            s.theta[i] / TAU,
-            (sigma[0] - self.stress_mean[0]) / self.stress_std[0],
-            (sigma[1] - self.stress_mean[1]) / self.stress_std[1],
-        ]
+        let sigma = stress_pair(self.inputs, s.stress.as_ref().map_or([0.0, 0.0], |v| v[i]), s.theta[i]);
+        let a = (sigma[0] - self.stress_mean[0]) / self.stress_std[0];
+        let b = (sigma[1] - self.stress_mean[1]) / self.stress_std[1];
+        match self.inputs {
+            RefineInputs::Paper => [p[0] / self.side, p[1] / self.side, s.theta[i] / TAU, a, b],
+            RefineInputs::Local => [s.theta[i] / TAU, a, b, 0.0, 0.0],
+        }
     }
 
     /// Appends the features of every particle of `s` to `out` (row-major, `outputs()`

@@ -10,12 +10,18 @@
 //! ```
 //!
 //! s_pair, s_force are the label scales of [`egnn::Scaling`], s_v the RMS relative
-//! velocity of [`crate::batch::PhysicsScaling`]. The EGNN is antisymmetric by
-//! construction, so L_mom and L_anti are zero to rounding for it; they are computed and
-//! reported anyway, because they are what a non-symmetric pair model would be held to.
-//! The recorded velocities include the Brownian displacement, so the ground truth itself
-//! has negative power for some particles: [`ground_truth_dissipation`] reports the
-//! hinge's value on the labels, the floor the term cannot go below on average.
+//! velocity of [`crate::batch::PhysicsScaling`]. v_i is the noise-free drift velocity the
+//! simulation records (`drift_x`, `drift_y`: F_i/γ_t + u_i), not Δr/dt, whose Brownian part
+//! (√(2D_t/dt) per component) would make the truth itself pay the hinge. With it
+//! v_i − u_i = F_i/γ_t, so at the truth the power F_i·F_i/γ_t is never negative: the
+//! term sits at its floor 0 with zero gradient (a test). Without recorded drift the term
+//! is not computed.
+//!
+//! L_mom and L_anti are identically zero for this architecture: the EGNN builds
+//! f̂_ji = −f̂_ij exactly (½(φ(m_ij) + φ(m_ji)) along n_ij), so every edge's two
+//! directions cancel and so does every snapshot's sum. They are computed and reported
+//! anyway (they are zero at the truth too), because they are what a pair model without
+//! built-in antisymmetry would be held to; they give this one no gradient.
 //!
 //! # Topology
 //!
@@ -72,11 +78,22 @@ impl PhysicsTerms {
 
 /// The physics terms of one forward pass (see the module docs).
 pub fn physics(out: &JointOutput, batch: &PinnBatch, scales: &PhysicsScaling) -> PhysicsTerms {
+    physics_of(out.egnn.edge_force.clone(), out.refined.clone(), batch, scales)
+}
+
+/// The physics terms of directed-edge forces `edge_force` `[2P, 2]` (row k and P + k are
+/// the two directions of pair k) and per-particle forces `refined` `[N, 2]`, in force
+/// units.
+pub fn physics_of(
+    edge_force: Tensor<2>,
+    refined: Tensor<2>,
+    batch: &PinnBatch,
+    scales: &PhysicsScaling,
+) -> PhysicsTerms {
     let g = &batch.graph;
     let p = g.num_pairs();
     let device = g.edge_features.device();
     let pair_scale = g.scaling.pair_scale;
-    let edge_force = out.egnn.edge_force.clone();
     let (momentum, antisymmetry) = if p == 0 {
         (Tensor::<1>::zeros([1], &device), Tensor::<1>::zeros([1], &device))
     } else {
@@ -92,18 +109,18 @@ pub fn physics(out: &JointOutput, batch: &PinnBatch, scales: &PhysicsScaling) ->
         (momentum, antisymmetry)
     };
     let dissipation = batch.relative_velocity.as_ref().map(|dv| {
-        let power = (out.refined.clone() * dv.clone()).sum_dim(1);
+        let power = (refined.clone() * dv.clone()).sum_dim(1);
         relu(power.neg()).div_scalar(g.scaling.force_scale * scales.relative_velocity).mean()
     });
     PhysicsTerms { momentum, antisymmetry, dissipation }
 }
 
 /// The dissipation hinge of the *labels*: mean max(0, −F_i·(v_i − u_i)) / (s_force s_v)
-/// over `snapshots` (`None` without labels or velocities).
+/// over `snapshots` (`None` without labels or recorded drift).
 pub fn ground_truth_dissipation(snapshots: &[&Snapshot], force_scale: f64, scales: &PhysicsScaling) -> Option<f64> {
     let (mut sum, mut n) = (0.0, 0usize);
     for s in snapshots {
-        let (f, v) = (s.force.as_ref()?, s.velocity.as_ref()?);
+        let (f, v) = (s.force.as_ref()?, s.drift.as_ref()?);
         for i in 0..s.num_particles() {
             let u = s.fluid_velocity.as_ref().map_or([0.0, 0.0], |u| u[i]);
             let power = f[i][0] * (v[i][0] - u[0]) + f[i][1] * (v[i][1] - u[1]);

@@ -8,9 +8,11 @@
 //! ```
 //!
 //! The output layer starts at zero, so an untrained joint model predicts exactly what its
-//! EGNN predicts and the refinement grows only as far as the data ask. The refinement sees
-//! absolute coordinates, so unlike the EGNN it is not equivariant: it models what the
-//! pair law cannot (the traction κ σ(r_i)·e_i of the local fluid stress, DESIGN §3).
+//! EGNN predicts and the refinement grows only as far as the data ask. It models what the
+//! pair law cannot: the traction κ σ(r_i)·e_i of the local fluid stress (DESIGN §3). With
+//! `refine_inputs = "paper"` it sees absolute coordinates (x, y, θ, σxx, σxy) and answers
+//! in the lab frame; with `"local"` it sees θ and σ·e in the particle's frame and answers
+//! along (e_i, e_i⊥), rotated back: ΔF_i = o₀ e_i + o₁ e_i⊥.
 //!
 //! tanh is evaluated by burn-flex one scalar at a time (STACK.md); at one row per particle
 //! (not per edge) that costs little.
@@ -21,6 +23,7 @@ use burn::tensor::IndexingUpdateOp;
 use burn::tensor::activation::{relu, sigmoid, softmax, tanh};
 use egnn::{Egnn, EgnnConfig, EgnnOutput, GraphBatch};
 use serde::{Deserialize, Serialize};
+use shared::scene::RefineInputs;
 
 /// Sizes of the refinement network.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,6 +36,13 @@ pub struct RefinementConfig {
     pub width: usize,
     /// Residual tanh layers after the input layer (the study's 2).
     pub layers: usize,
+    /// Which inputs it sees, and in which frame it answers.
+    #[serde(default = "paper_inputs")]
+    pub inputs: RefineInputs,
+}
+
+fn paper_inputs() -> RefineInputs {
+    RefineInputs::Paper
 }
 
 impl RefinementConfig {
@@ -43,6 +53,7 @@ impl RefinementConfig {
             input: LinearConfig::new(inputs, w).init(device),
             hidden: (0..self.layers).map(|_| LinearConfig::new(w, w).init(device)).collect(),
             output: LinearConfig::new(w, 2).with_initializer(Initializer::Zeros).init(device),
+            local: self.inputs == RefineInputs::Local,
         }
     }
 }
@@ -53,6 +64,8 @@ pub struct Refinement {
     input: Linear,
     hidden: Vec<Linear>,
     output: Linear,
+    /// Answers in the particle's frame (`refine_inputs = "local"`).
+    local: bool,
 }
 
 impl Refinement {
@@ -66,6 +79,19 @@ impl Refinement {
             h = h.clone() + tanh(layer.forward(h));
         }
         self.output.forward(h)
+    }
+
+    /// ΔF in the lab frame, in units of the force scale: [`Self::forward`], rotated from
+    /// the particle frame by the orientations `e` `[N, 2]` when the inputs are local.
+    pub fn forward_lab(&self, features: Tensor<2>, e: &Tensor<2>) -> Tensor<2> {
+        let o = self.forward(features);
+        if !self.local {
+            return o;
+        }
+        let n = o.dims()[0];
+        let (o0, o1) = (o.clone().slice([0..n, 0..1]), o.slice([0..n, 1..2]));
+        let (ex, ey) = (e.clone().slice([0..n, 0..1]), e.clone().slice([0..n, 1..2]));
+        Tensor::cat(vec![o0.clone() * ex.clone() - o1.clone() * ey.clone(), o0 * ey + o1 * ex], 1)
     }
 }
 
@@ -250,7 +276,9 @@ impl Joint {
         let egnn_seconds = started.elapsed().as_secs_f64();
         let started = std::time::Instant::now();
         let correction = match (&self.refinement, features) {
-            (Some(r), Some(f)) => Some(r.forward(f.clone()).mul_scalar(batch.scaling.force_scale)),
+            (Some(r), Some(f)) => {
+                Some(r.forward_lab(f.clone(), &batch.orientation).mul_scalar(batch.scaling.force_scale))
+            }
             _ => None,
         };
         let refined = match &correction {

@@ -12,6 +12,11 @@
 //! | h1_bars_above_eps | H1 bars with length ≥ ε |
 //! | spectral_gap | second-smallest eigenvalue of the normalised Laplacian weighted by w (analysis crate) |
 //! | triangles | triangles of the predicted network (edges with w > 0) |
+//! | bottleneck_h0/h1 | bottleneck distance to the true network's diagram (true ‖f_ij‖, min-max normalised), per dimension |
+//! | wasserstein_h0/h1 | 1-Wasserstein distance to it (L∞ ground metric, GUDHI's convention) |
+//!
+//! The distances compare every bar, essential ones included (death 0), and are those of
+//! [`topology::distance`]; they are absent (NaN) for snapshots without true pair forces.
 
 use burn::prelude::*;
 use egnn::metrics::RegressionMetrics;
@@ -72,6 +77,15 @@ pub struct TopologyMetrics {
     pub spectral_gap: f64,
     /// Mean triangle count.
     pub triangles: f64,
+    /// Mean bottleneck distance to the true diagram, (H0, H1).
+    pub bottleneck: [f64; 2],
+    /// Mean 1-Wasserstein distance to the true diagram, (H0, H1).
+    pub wasserstein: [f64; 2],
+}
+
+/// The points (birth, death) of dimension `dim`.
+fn points(d: &topology::Diagram, dim: u32) -> Vec<(f64, f64)> {
+    d.dim(dim).map(|b| (b.birth, b.death)).collect()
 }
 
 /// Topology-aware metrics of the predicted networks of `snapshots`.
@@ -85,15 +99,27 @@ pub fn topology_metrics(
     }
     let mut m = TopologyMetrics::default();
     let mut weights = Vec::new();
+    let mut true_weights = Vec::new();
+    let mut compared = 0usize;
     for (s, p) in snapshots.iter().zip(predictions) {
         let raw: Vec<f64> = p.pair_force.iter().map(|f| f[0].hypot(f[1])).collect();
         topology::normalise(&raw, &mut weights)?;
         let i: Vec<u32> = s.pairs.iter().map(|p| p[0]).collect();
         let j: Vec<u32> = s.pairs.iter().map(|p| p[1]).collect();
-        let diagram = topology::persistence(
-            GraphRef::new(s.num_particles(), &i, &j, &weights),
-            &PersistenceOptions { keep_zero_length: false },
-        )?;
+        let options = PersistenceOptions { keep_zero_length: false };
+        let diagram = topology::persistence(GraphRef::new(s.num_particles(), &i, &j, &weights), &options)?;
+        if let Some(f) = &s.pair_force {
+            let raw: Vec<f64> = f.iter().map(|f| f[0].hypot(f[1])).collect();
+            topology::normalise(&raw, &mut true_weights)?;
+            let truth = topology::persistence(GraphRef::new(s.num_particles(), &i, &j, &true_weights), &options)?;
+            for dim in 0..2u32 {
+                let (a, b) = (points(&diagram, dim), points(&truth, dim));
+                m.bottleneck[dim as usize] += topology::distance::bottleneck(&a, &b);
+                m.wasserstein[dim as usize] +=
+                    topology::distance::wasserstein(&a, &b, 1.0, topology::distance::Ground::LInf);
+            }
+            compared += 1;
+        }
         let summary = topology::summarise(&diagram, epsilon, 1);
         m.h0_dominant_lifetime += summary.dominant_h0.unwrap_or(0.0);
         m.h1_mean_lifetime += summary.h1_mean.unwrap_or(0.0);
@@ -116,6 +142,9 @@ pub fn topology_metrics(
         &mut m.triangles,
     ] {
         *v /= k;
+    }
+    for v in m.bottleneck.iter_mut().chain(m.wasserstein.iter_mut()) {
+        *v = if compared == snapshots.len() { *v / k } else { f64::NAN };
     }
     Ok(Some(m))
 }
@@ -157,6 +186,10 @@ pub fn append_row(
         table.h1_bars_above_eps[last] = t.h1_bars_above_eps;
         table.spectral_gap[last] = t.spectral_gap;
         table.triangles[last] = t.triangles;
+        table.bottleneck_h0[last] = t.bottleneck[0];
+        table.bottleneck_h1[last] = t.bottleneck[1];
+        table.wasserstein_h0[last] = t.wasserstein[0];
+        table.wasserstein_h1[last] = t.wasserstein[1];
     }
 }
 
@@ -195,6 +228,8 @@ pub fn predict_all(
         let p: Vec<SnapshotPrediction> = idx.iter().map(|&i| preds[i].clone()).collect();
         let m = evaluate(&s, &p, trained.config.topo_epsilon)?;
         append_row(&mut out.metrics, run, condition, trained.config.seed, lambda, name, &m);
+        let last = out.metrics.run.len() - 1;
+        out.metrics.validation_loss[last] = trained.state.best_validation_loss;
         if name == "test" {
             out.test = Some(m);
         }
@@ -231,11 +266,11 @@ pub fn markdown_table(table: &MetricsTable) -> String {
             g(table.pair_r2[r]),
         );
     }
-    s += "\n| run | dominant H0 lifetime | mean H1 lifetime | median H1 lifetime | H1 bars > ε | spectral gap | triangles |\n\
-          |---|---|---|---|---|---|---|\n";
+    s += "\n| run | dominant H0 lifetime | mean H1 lifetime | median H1 lifetime | H1 bars > ε | spectral gap | triangles | bottleneck H0 | bottleneck H1 | W1 H0 | W1 H1 |\n\
+          |---|---|---|---|---|---|---|---|---|---|---|\n";
     for &r in &rows {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             table.run[r],
             f(table.h0_dominant_lifetime[r]),
             f(table.h1_mean_lifetime[r]),
@@ -243,6 +278,10 @@ pub fn markdown_table(table: &MetricsTable) -> String {
             f(table.h1_bars_above_eps[r]),
             f(table.spectral_gap[r]),
             f(table.triangles[r]),
+            f(table.bottleneck_h0[r]),
+            f(table.bottleneck_h1[r]),
+            f(table.wasserstein_h0[r]),
+            f(table.wasserstein_h1[r]),
         );
     }
     s

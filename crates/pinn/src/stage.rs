@@ -1,7 +1,12 @@
-//! The pipeline stage: trains the EGNN-alone baseline and the full model (EGNN +
-//! refinement, physics and topological losses) on the same split from the same seed,
-//! predicts every snapshot with both and writes the predictions and the metrics rows of
-//! Table 1.
+//! The pipeline stage, two-stage as in the study: trains the EGNN alone to convergence
+//! (run `egnn`), then fine-tunes from it, on the same split and seed, the data-only
+//! continuation of the EGNN (run `continued`, the control for the extra training) and the
+//! full model (EGNN + refinement, physics and topological losses; run `pinn`) with the
+//! same schedule. With `learning.lambda_topo = "auto"` the full model is fine-tuned at
+//! every λ of `learning.lambda_grid` and the one of lowest validation data MSE is kept
+//! (ties to the smaller λ); the curve goes to `pinn/lambda.csv`, and only the chosen
+//! model is evaluated on the test split. Predicts every snapshot with the three runs and
+//! writes the predictions, the metrics rows and Table 1.
 
 use std::path::{Path, PathBuf};
 
@@ -12,7 +17,7 @@ use shared::tables::{PairPredictionsTable, ParticlePredictionsTable, Table};
 
 use crate::error::Result;
 use crate::predict::{Outputs, predict_all};
-use crate::train::{Domain, EpochReport, PinnConfig, TrainOptions, Trained, train};
+use crate::train::{Domain, EpochReport, PinnConfig, TrainOptions, Trained, WarmStart, train};
 
 /// Stage and binary name.
 pub const NAME: &str = "pinn";
@@ -24,6 +29,8 @@ pub const OUTPUTS: &[&str] = &["pair_predictions", "particle_predictions", "metr
 pub const BASELINE: &str = "egnn";
 /// Run label of the full model.
 pub const FULL: &str = "pinn";
+/// Run label of the data-only continuation of the EGNN (the control).
+pub const CONTROL: &str = "continued";
 
 /// The checkpoint folder of run `label` in a run directory.
 pub fn checkpoint_dir(dir: &Path, label: &str) -> PathBuf {
@@ -49,7 +56,8 @@ pub fn on_epoch(bar: &ProgressBar) -> impl FnMut(&EpochReport) + '_ {
     }
 }
 
-/// Trains `config` with a progress bar and its checkpoint under `dir/pinn/<label>`.
+/// Trains `config` with a progress bar and its checkpoint under `dir/pinn/<label>`,
+/// fine-tuning `warm` when given.
 pub fn train_labelled(
     data: &Dataset,
     split: &Split,
@@ -57,8 +65,13 @@ pub fn train_labelled(
     config: &PinnConfig,
     dir: &Path,
     label: &str,
+    warm: Option<&Trained>,
 ) -> Result<Trained> {
-    let options = TrainOptions { checkpoint_dir: Some(checkpoint_dir(dir, label)), trace_steps: false };
+    let options = TrainOptions {
+        checkpoint_dir: Some(checkpoint_dir(dir, label)),
+        trace_steps: false,
+        warm_start: warm.map(WarmStart::of),
+    };
     let bar = epoch_bar(label, config.epochs);
     let trained = train(&data.snapshots, split, domain, config, &options, &mut on_epoch(&bar))?;
     bar.finish_and_clear();
@@ -121,16 +134,98 @@ fn describe(label: &str, t: &Trained, out: &Outputs) -> String {
     )
 }
 
-/// Reads `particles`, `pairs`, `edges`, trains both models, writes the output tables and
-/// returns a one-line summary.
+/// The refined models of one warm start: the full model fine-tuned at each λ to try,
+/// and which one the validation split chose.
+#[derive(Debug)]
+pub struct Refined {
+    /// The chosen model.
+    pub chosen: Trained,
+    /// (λ, best validation data loss) for every λ tried, in increasing λ.
+    pub curve: Vec<(f64, f64)>,
+}
+
+/// The λ values a scene's full model is fine-tuned at: the fixed λ_topo, or the grid for
+/// `"auto"`, in increasing order.
+pub fn lambdas(scene: &shared::Scene) -> Vec<f64> {
+    let mut v = match scene.learning.lambda_topo.fixed() {
+        Some(l) => vec![l],
+        None => scene.learning.lambda_grid.clone(),
+    };
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// The λ of lowest validation loss in `curve` (increasing λ; ties to the smaller λ).
+pub fn choose(curve: &[(f64, f64)]) -> usize {
+    let mut best = 0;
+    for (k, &(_, v)) in curve.iter().enumerate() {
+        if v < curve[best].1 {
+            best = k;
+        }
+    }
+    best
+}
+
+/// Fine-tunes the full model from `egnn` at every λ of [`lambdas`] (checkpoints in
+/// `dir/pinn/<label>` for a fixed λ, `dir/pinn/<label>-lambda=<λ>` otherwise) and keeps the
+/// one [`choose`] picks. Reads only the training and validation snapshots.
+pub fn refine(
+    scene: &shared::Scene,
+    data: &Dataset,
+    split: &Split,
+    dir: &Path,
+    label: &str,
+    egnn: &Trained,
+    config: &PinnConfig,
+) -> Result<Refined> {
+    let grid = lambdas(scene);
+    let mut runs = Vec::with_capacity(grid.len());
+    for &lambda in &grid {
+        let mut c = config.clone();
+        c.lambda_topo = lambda;
+        let name = if grid.len() == 1 { label.to_string() } else { format!("{label}-lambda={lambda}") };
+        runs.push(train_labelled(data, split, Domain::of(scene), &c, dir, &name, Some(egnn))?);
+    }
+    let curve: Vec<(f64, f64)> = grid.iter().zip(&runs).map(|(&l, t)| (l, t.state.best_validation_loss)).collect();
+    let k = choose(&curve);
+    let chosen = runs.swap_remove(k);
+    if grid.len() > 1 {
+        // The chosen checkpoint is also the run's `label` checkpoint (what `pinn predict`
+        // and `pinn rollout` load).
+        let from = checkpoint_dir(dir, &format!("{label}-lambda={}", grid[k]));
+        let to = checkpoint_dir(dir, label);
+        std::fs::create_dir_all(&to).map_err(|e| crate::Error::checkpoint(&to, e))?;
+        for f in ["config.json", "scaling.json", "physics.json", "fourier.json", "split.json", "state.json", "best.bpk"]
+        {
+            shared::io::write_atomic(
+                &to.join(f),
+                &std::fs::read(from.join(f)).map_err(|e| crate::Error::checkpoint(from.join(f), e))?,
+            )?;
+        }
+        let mut csv = String::from("lambda,validation_loss,chosen\n");
+        for (j, (l, v)) in curve.iter().enumerate() {
+            csv += &format!("{l},{v:e},{}\n", j == k);
+        }
+        shared::io::write_atomic(&dir.join(NAME).join("lambda.csv"), csv.as_bytes())?;
+    }
+    Ok(Refined { chosen, curve })
+}
+
+/// Reads `particles`, `pairs`, `edges`, trains the EGNN, its continuation and the full
+/// model, writes the output tables and returns a one-line summary.
 pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
     let data = SplitData::load(scene, dir)?;
     let split = data.split.clone();
-    let full = train_labelled(&data.data, &split, Domain::of(scene), &PinnConfig::from_scene(scene), dir, FULL)?;
-    let lines = baseline_and_outputs(scene, dir, &data, &full)?;
-    let t = &full.state.timings;
+    let domain = Domain::of(scene);
+    let egnn = train_labelled(&data.data, &split, domain, &PinnConfig::egnn_only(scene), dir, BASELINE, None)?;
+    let control =
+        train_labelled(&data.data, &split, domain, &PinnConfig::continuation(scene), dir, CONTROL, Some(&egnn))?;
+    let config = PinnConfig::from_scene(scene).finetuned(scene);
+    let refined = refine(scene, &data.data, &split, dir, FULL, &egnn, &config)?;
+    let lines = outputs(scene, dir, &data, &[(&egnn, BASELINE, "egnn"), (&control, CONTROL, "continued")], &refined)?;
+    let t = &refined.chosen.state.timings;
     Ok(format!(
-        "pinn: {} snapshots{} ({}/{}/{}), test {lines}; persistence {:.1}% of the full model's training",
+        "pinn: {} snapshots{} ({}/{}/{}), test {lines}; persistence {:.1}% of the full model's fine-tuning",
         data.data.snapshots.len(),
         if data.runs.len() > 1 { format!(" from {} simulations", data.runs.len()) } else { String::new() },
         split.train.len(),
@@ -140,22 +235,65 @@ pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, cra
     ))
 }
 
-/// Trains the EGNN-alone baseline on the split of the trained full model, predicts every
-/// snapshot with both, writes the output tables and Table 1; returns both summaries.
-fn baseline_and_outputs(scene: &shared::Scene, dir: &Path, data: &SplitData, full: &Trained) -> Result<String> {
-    let mut out = Outputs::default();
-    let config = PinnConfig::egnn_only(scene);
-    let baseline = train_labelled(&data.data, &full.split, Domain::of(scene), &config, dir, BASELINE)?;
+/// Predicts every snapshot with the `others` (model, run label, condition) and the chosen
+/// full model, writes the output tables and Table 1; returns the summaries.
+fn outputs(
+    scene: &shared::Scene,
+    dir: &Path,
+    data: &SplitData,
+    others: &[(&Trained, &str, &str)],
+    refined: &Refined,
+) -> Result<String> {
     let snapshots = &data.data.snapshots;
-    predict_all(&baseline, snapshots, BASELINE, "egnn", 0.0, &mut out)?;
-    let baseline_line = describe(BASELINE, &baseline, &out);
-    let mut full_out = Outputs::default();
-    predict_all(full, snapshots, FULL, "full", full.config.lambda_topo, &mut full_out)?;
-    let full_line = describe(FULL, full, &full_out);
-    append_outputs(&mut out, full_out);
-    write_table1(dir, &out)?;
+    let mut out = Outputs::default();
+    let mut lines = Vec::new();
+    for (t, label, condition) in others {
+        let mut part = Outputs::default();
+        predict_all(t, snapshots, label, condition, 0.0, &mut part)?;
+        lines.push(describe(label, t, &part));
+        append_outputs(&mut out, part);
+    }
+    let full = &refined.chosen;
+    let mut part = Outputs::default();
+    predict_all(full, snapshots, FULL, "full", full.config.lambda_topo, &mut part)?;
+    lines.insert(0, describe(FULL, full, &part));
+    append_outputs(&mut out, part);
+    let mut notes = vec![format!(
+        "The refined models fine-tune the EGNN for {} epochs (one cosine cycle, topological form `{}`); \
+         each keeps its weights of lowest validation data MSE, the warm start included.",
+        full.config.epochs, full.config.topo_form
+    )];
+    if refined.curve.len() > 1 {
+        let curve: Vec<String> = refined.curve.iter().map(|(l, v)| format!("λ {l}: {v:.6}")).collect();
+        notes.push(format!(
+            "λ_topo chosen on validation: {} (validation data loss {}).",
+            full.config.lambda_topo,
+            curve.join(", ")
+        ));
+    }
+    if let Some(p) = &full.state.topo_prior {
+        let split = &full.split;
+        let truth = |idx: &[usize]| -> Result<f64> {
+            let refs: Vec<&egnn::Snapshot> = idx.iter().map(|&i| &snapshots[i]).collect();
+            p.truth_mean(&refs)
+        };
+        let beta = if p.form == shared::scene::LossForm::Prior {
+            format!(", β* = ({}, {})", p.beta[0], p.beta[1])
+        } else {
+            String::new()
+        };
+        notes.push(format!(
+            "The truth's L_topo ({} form, scale {:.4}{beta}): train {:.4}, validation {:.4}, test {:.4}.",
+            p.form,
+            p.scale,
+            truth(&split.train)?,
+            truth(&split.validation)?,
+            truth(&split.test)?
+        ));
+    }
+    write_table1(dir, &out, &notes)?;
     write_outputs(scene, data, out)?;
-    Ok(format!("{full_line}; {baseline_line}"))
+    Ok(lines.join("; "))
 }
 
 /// Appends the rows of `other` to `out` (keeps `out.test`).
@@ -173,7 +311,8 @@ pub fn append_outputs(out: &mut Outputs, other: Outputs) {
 pub fn run_online(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
     std::fs::create_dir_all(dir).map_err(|e| crate::Error::checkpoint(dir, e))?;
     let full_config = PinnConfig::from_scene(scene);
-    let options = TrainOptions { checkpoint_dir: Some(checkpoint_dir(dir, FULL)), trace_steps: false };
+    let options =
+        TrainOptions { checkpoint_dir: Some(checkpoint_dir(dir, FULL)), trace_steps: false, warm_start: None };
     let bar = epoch_bar(FULL, full_config.epochs);
     let online = crate::online::train_online(scene, &full_config, &options, &mut on_epoch(&bar))?;
     bar.finish_and_clear();
@@ -192,17 +331,22 @@ pub fn run_online(scene: &shared::Scene, dir: &Path) -> std::result::Result<Stri
         split: online.trained.split.clone(),
         runs: vec![egnn::RunSlice { dir: dir.to_path_buf(), set: "all", snapshots: 0..count }],
     };
-    let lines = baseline_and_outputs(scene, dir, &data, &online.trained)?;
+    let egnn_config = PinnConfig::egnn_only(scene);
+    let domain = Domain::of(scene);
+    let egnn = train_labelled(&data.data, &data.split, domain, &egnn_config, dir, BASELINE, None)?;
+    let refined = Refined { chosen: online.trained, curve: Vec::new() };
+    let lines = outputs(scene, dir, &data, &[(&egnn, BASELINE, "egnn")], &refined)?;
+    let online_epochs = online.online_epochs;
     Ok(format!(
         "pinn (online: {} of {} epochs while simulating): test {lines}",
-        online.online_epochs, online.trained.state.epochs_done
+        online_epochs, refined.chosen.state.epochs_done
     ))
 }
 
-fn write_table1(dir: &Path, out: &Outputs) -> Result<()> {
-    let md = dir.join(NAME).join("table1.md");
-    let tmp = md.with_extension("tmp");
-    std::fs::write(&tmp, crate::predict::markdown_table(&out.metrics))
-        .and_then(|_| std::fs::rename(&tmp, &md))
-        .map_err(|e| crate::Error::checkpoint(&md, e))
+fn write_table1(dir: &Path, out: &Outputs, notes: &[String]) -> Result<()> {
+    let mut text = crate::predict::markdown_table(&out.metrics);
+    for n in notes {
+        text += &format!("\n{n}\n");
+    }
+    Ok(shared::io::write_atomic(&dir.join(NAME).join("table1.md"), text.as_bytes())?)
 }

@@ -46,6 +46,9 @@ use crate::error::{Error, Result};
 use crate::fourier::FourierMap;
 use crate::loss::{TopoStats, physics, topo_term};
 use crate::model::{Joint, JointConfig, RefinementConfig};
+use crate::topo::{TopoPrior, fixed_scale_term};
+use shared::scene::LossForm;
+use topology::Diagram;
 
 /// A structural penalty on the predicted force network (ablation conditions (iii)–(v);
 /// definitions in [`crate::loss::structure`]). The persistent-homology term is separate
@@ -133,6 +136,17 @@ pub struct PinnConfig {
     /// topology of the speed–accuracy charts.
     #[serde(default = "one")]
     pub topo_every: usize,
+    /// Form of L_topo (`topology.loss`).
+    #[serde(default = "paper_form")]
+    pub topo_form: LossForm,
+    /// Whether this run fine-tunes a trained EGNN ([`TrainOptions::warm_start`]): the
+    /// warm start itself is then the first candidate of the model selection.
+    #[serde(default)]
+    pub finetune: bool,
+}
+
+fn paper_form() -> LossForm {
+    LossForm::Paper
 }
 
 fn one() -> usize {
@@ -140,7 +154,9 @@ fn one() -> usize {
 }
 
 impl PinnConfig {
-    /// The full model of a scene: EGNN + refinement, λ_phys and λ_topo from `[learning]`.
+    /// The full model of a scene: EGNN + refinement, λ_phys and λ_topo from `[learning]`
+    /// (a fixed λ_topo; `"auto"` gives the first value of `learning.lambda_grid`, the
+    /// caller sweeps the grid), trained from a random start with the EGNN's schedule.
     pub fn from_scene(scene: &shared::Scene) -> Self {
         let l = &scene.learning;
         Self {
@@ -152,6 +168,7 @@ impl PinnConfig {
                     fourier_scale: l.fourier_scale,
                     width: l.pinn_width,
                     layers: 2,
+                    inputs: l.refine_inputs,
                 }),
                 gates: false,
                 communities: false,
@@ -172,12 +189,35 @@ impl PinnConfig {
             pair_weight: 1.0,
             force_weight: 1.0,
             lambda_phys: l.lambda_phys,
-            lambda_topo: l.lambda_topo,
+            lambda_topo: l.lambda_topo.fixed().unwrap_or(l.lambda_grid[0]),
             topo_epsilon: scene.topology.epsilon,
             seed: scene.seed,
             structure: Structure::None,
             topo_every: 1,
+            topo_form: scene.topology.loss,
+            finetune: false,
         }
+    }
+
+    /// The fine-tuning schedule of a scene applied to `self`: `learning.finetune_epochs`
+    /// epochs in one cosine cycle from `learning.finetune_learning_rate`, the MSE form of
+    /// the data loss throughout, no early stop (every arm takes the same number of
+    /// optimizer steps), started from a trained EGNN.
+    pub fn finetuned(mut self, scene: &shared::Scene) -> Self {
+        let l = &scene.learning;
+        self.epochs = l.finetune_epochs;
+        self.restart_period = l.finetune_epochs;
+        self.learning_rate = l.finetune_learning_rate;
+        self.huber_epochs = 0;
+        self.patience = 0;
+        self.finetune = true;
+        self
+    }
+
+    /// The data-only continuation of the EGNN under the fine-tuning schedule: the control
+    /// for the extra training the refined models get.
+    pub fn continuation(scene: &shared::Scene) -> Self {
+        Self::egnn_only(scene).finetuned(scene)
     }
 
     /// The EGNN-alone baseline of the same scene: no refinement, data loss only; every
@@ -379,6 +419,15 @@ pub struct TrainingState {
     pub timings: Timings,
     /// Dissipation hinge of the labels on the training split (the floor of L_diss).
     pub label_dissipation: Option<f64>,
+    /// Validation data loss of the warm start, before any step (fine-tuning runs).
+    #[serde(default)]
+    pub start_validation_loss: Option<f64>,
+    /// Whether the selected weights are the warm start itself (no epoch improved on it).
+    #[serde(default)]
+    pub best_is_start: bool,
+    /// The fixed scale and β* of the `prior` / `match` forms (when λ_topo > 0).
+    #[serde(default)]
+    pub topo_prior: Option<TopoPrior>,
     /// One report per completed epoch.
     pub history: Vec<EpochReport>,
 }
@@ -390,6 +439,32 @@ pub struct TrainOptions {
     pub checkpoint_dir: Option<PathBuf>,
     /// Record every optimizer step in [`Trained::trace`].
     pub trace_steps: bool,
+    /// The trained EGNN a fine-tuning run starts from: its weights and input scaling
+    /// replace the seeded ones (the refinement's output layer starts at zero, so before
+    /// the first step the model predicts exactly the EGNN's forces).
+    pub warm_start: Option<WarmStart>,
+}
+
+/// A trained EGNN to fine-tune from (see [`TrainOptions::warm_start`]).
+#[derive(Debug, Clone)]
+pub struct WarmStart {
+    /// The EGNN's weights.
+    pub egnn: egnn::Egnn,
+    /// The scaling it was trained with.
+    pub scaling: Scaling,
+    /// Its width and layers (checked against the run's).
+    pub sizes: (usize, usize),
+}
+
+impl WarmStart {
+    /// The EGNN part of a trained model.
+    pub fn of(trained: &Trained) -> Self {
+        Self {
+            egnn: trained.model.egnn.clone(),
+            scaling: trained.scaling.clone(),
+            sizes: (trained.config.model.width, trained.config.model.layers),
+        }
+    }
 }
 
 /// A trained model ready to predict.
@@ -471,6 +546,7 @@ fn batch_loss(
     refs: &[&Snapshot],
     config: &PinnConfig,
     scales: &PhysicsScaling,
+    topo: (Option<&TopoPrior>, &[&Diagram]),
     huber: bool,
     step: usize,
     t: &mut Timings,
@@ -512,15 +588,21 @@ fn batch_loss(
         let diss = terms.dissipation.clone().unwrap_or_else(|| Tensor::<1>::full([1], f32::NAN, &device));
         phys = Some([terms.momentum, terms.antisymmetry, diss]);
     }
+    let (prior, truths) = topo;
     let mut topo = None;
     if config.lambda_topo > 0.0 && step.is_multiple_of(config.topo_every.max(1)) {
         let t0 = Instant::now();
         let p = g.num_pairs();
         let w = out.egnn.pair_magnitude.clone().abs().reshape([p]);
-        let nodes: Vec<usize> = refs.iter().map(|s| s.num_particles()).collect();
-        let pairs: Vec<&[[u32; 2]]> = refs.iter().map(|s| s.pairs.as_slice()).collect();
-        let cfg = LossConfig { epsilon: config.topo_epsilon, ..LossConfig::default() };
-        let (value, stats) = topo_term(w, &nodes, &pairs, &g.pair_offsets, &cfg)?;
+        let (value, stats) = match prior {
+            Some(prior) => fixed_scale_term(w, prior, refs, &g.pair_offsets, truths)?,
+            None => {
+                let nodes: Vec<usize> = refs.iter().map(|s| s.num_particles()).collect();
+                let pairs: Vec<&[[u32; 2]]> = refs.iter().map(|s| s.pairs.as_slice()).collect();
+                let cfg = LossConfig { epsilon: config.topo_epsilon, ..LossConfig::default() };
+                topo_term(w, &nodes, &pairs, &g.pair_offsets, &cfg)?
+            }
+        };
         t.persistence += t0.elapsed().as_secs_f64();
         t.diagrams += stats.diagrams;
         total = total + value.clone().mul_scalar(config.lambda_topo);
@@ -612,6 +694,8 @@ pub(crate) struct Session<'o> {
     best: Joint,
     best_saved: bool,
     trace: Vec<StepTrace>,
+    /// True diagrams of the training snapshots (`match` form), by snapshot index.
+    truths: std::collections::HashMap<usize, Diagram>,
 }
 
 impl<'o> Session<'o> {
@@ -634,20 +718,39 @@ impl<'o> Session<'o> {
         }
         let base = device();
         let ad = base.clone().autodiff();
-        let scaling = Scaling::fit(train_refs.iter().copied());
+        let scaling = match &options.warm_start {
+            Some(w) => w.scaling.clone(),
+            None => Scaling::fit(train_refs.iter().copied()),
+        };
         let scales = PhysicsScaling::fit(train_refs.iter().copied());
         let fourier = config.model.refinement.as_ref().map(|r| {
-            FourierMap::fit(
+            FourierMap::fit_inputs(
                 train_refs.iter().copied(),
                 domain.side,
                 domain.fluid,
+                r.inputs,
                 r.fourier_features,
                 r.fourier_scale,
                 config.seed,
             )
         });
         let features = fourier.as_ref().map_or(0, FourierMap::outputs);
-        let model = egnn::train::seeded_init(&ad, config.seed, || config.model.init(features, &ad));
+        let mut model = egnn::train::seeded_init(&ad, config.seed, || config.model.init(features, &ad));
+        if let Some(w) = &options.warm_start {
+            if w.sizes != (config.model.width, config.model.layers) {
+                return Err(Error::config(
+                    "model.width, model.layers",
+                    format!("{}, {}", config.model.width, config.model.layers),
+                    format!("must match the warm-start EGNN's {}, {}", w.sizes.0, w.sizes.1),
+                ));
+            }
+            model.egnn = w.egnn.clone().fork(&ad).train();
+        }
+        let topo_prior = if config.lambda_topo > 0.0 && config.topo_form != LossForm::Paper {
+            Some(TopoPrior::fit(config.topo_form, train_refs, config.topo_epsilon)?)
+        } else {
+            None
+        };
         let state = TrainingState {
             epochs_done: 0,
             steps: 0,
@@ -656,6 +759,9 @@ impl<'o> Session<'o> {
             stopped_early: false,
             timings: Timings::default(),
             label_dissipation: crate::loss::ground_truth_dissipation(train_refs, scaling.force_scale, &scales),
+            start_validation_loss: None,
+            best_is_start: false,
+            topo_prior,
             history: Vec::new(),
         };
         if let Some(dir) = &options.checkpoint_dir {
@@ -687,7 +793,30 @@ impl<'o> Session<'o> {
             state,
             best_saved: false,
             trace: Vec::new(),
+            truths: std::collections::HashMap::new(),
         })
+    }
+
+    /// For a fine-tuning run: the warm start is the first candidate of the selection (its
+    /// validation loss is recorded and its weights saved as `best.bpk`).
+    pub(crate) fn select_start(&mut self, validation: &[(PinnBatch, Vec<usize>)]) -> Result<()> {
+        if !self.config.finetune {
+            return Ok(());
+        }
+        let valid = self.model().valid();
+        let loss = evaluate(&valid, validation, &self.config);
+        if !loss.is_finite() {
+            return Err(self.diverged("validation", loss));
+        }
+        self.state.start_validation_loss = Some(loss);
+        self.state.best_validation_loss = loss;
+        self.state.best_is_start = true;
+        self.best = valid;
+        if let Some(dir) = &self.options.checkpoint_dir {
+            save_best(dir, &self.best)?;
+            self.best_saved = true;
+        }
+        Ok(())
     }
 
     fn model(&self) -> &Joint {
@@ -749,7 +878,26 @@ impl<'o> Session<'o> {
             let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
             let batch = PinnBatch::new(&refs, &self.scaling, self.fourier.as_ref(), &self.ad);
             t.batches += t0.elapsed().as_secs_f64();
-            let loss = batch_loss(self.model(), &batch, &refs, &config, &self.scales, huber, self.state.steps, &mut t)?;
+            let prior = self.state.topo_prior.clone();
+            if let Some(p) = prior.as_ref().filter(|p| p.form == LossForm::Match) {
+                for &i in chunk {
+                    if let std::collections::hash_map::Entry::Vacant(e) = self.truths.entry(i) {
+                        e.insert(p.truth_diagram(&snapshots[i])?);
+                    }
+                }
+            }
+            let truths: Vec<&Diagram> = chunk.iter().filter_map(|i| self.truths.get(i)).collect();
+            let loss = batch_loss(
+                self.model(),
+                &batch,
+                &refs,
+                &config,
+                &self.scales,
+                (prior.as_ref(), &truths),
+                huber,
+                self.state.steps,
+                &mut t,
+            )?;
             let t0 = Instant::now();
             let value = scalar(&loss.total);
             let data = scalar(&loss.data);
@@ -821,6 +969,7 @@ impl<'o> Session<'o> {
         if validation_loss < self.state.best_validation_loss {
             self.state.best_validation_loss = validation_loss;
             self.state.best_epoch = epoch;
+            self.state.best_is_start = false;
             self.best = valid;
             if let Some(dir) = &self.options.checkpoint_dir {
                 save_best(dir, &self.best)?;
@@ -893,10 +1042,27 @@ pub fn train(
     let mut session = Session::start(&train_refs, split, domain, config, options, steps_per_epoch)?;
     let validation_idx = if split.validation.is_empty() { &split.train } else { &split.validation };
     let validation = session.batches(snapshots, validation_idx);
+    session.select_start(&validation)?;
     while session.running() {
         let report = session.epoch(snapshots, &split.train, &validation)?;
         progress(&report);
     }
+    Ok(session.finish(split))
+}
+
+/// The model a run of [`train`] starts from, before its first optimizer step (the seeded
+/// weights, or the warm start's EGNN with the refinement's zero output layer). Writes no
+/// checkpoint.
+pub fn initial(
+    snapshots: &[Snapshot],
+    split: &Split,
+    domain: Domain,
+    config: &PinnConfig,
+    options: &TrainOptions,
+) -> Result<Trained> {
+    let train_refs: Vec<&Snapshot> = split.train.iter().map(|&i| &snapshots[i]).collect();
+    let options = TrainOptions { checkpoint_dir: None, ..options.clone() };
+    let session = Session::start(&train_refs, split, domain, config, &options, 1)?;
     Ok(session.finish(split))
 }
 

@@ -27,6 +27,7 @@ fn config(scene: &shared::Scene, epochs: usize) -> PinnConfig {
     c.epochs = epochs;
     c.batch_size = 2;
     c.patience = 0;
+    c.lambda_topo = 0.05; // the tiny scene's λ_topo is "auto"
     c
 }
 
@@ -88,7 +89,7 @@ fn huber_switches_to_mse_and_restarts_reset_the_optimizer() {
     c.huber_epochs = 3;
     c.restart_period = 1; // cycles of 1, 2, 4 epochs: restarts at the start of epochs 1 and 3
     c.lambda_topo = 0.0;
-    let options = TrainOptions { checkpoint_dir: None, trace_steps: true };
+    let options = TrainOptions { checkpoint_dir: None, trace_steps: true, warm_start: None };
     let t = train(&data, &split, Domain::of(&scene), &c, &options, &mut |_| {}).unwrap();
     let forms: Vec<&str> = t.state.history.iter().map(|r| r.loss_form.as_str()).collect();
     assert_eq!(forms, ["huber", "huber", "huber", "mse", "mse", "mse", "mse"]);
@@ -115,7 +116,8 @@ fn same_seed_same_checkpoint_and_metrics_and_no_persistence_without_topology() {
     assert!(c.lambda_topo > 0.0);
     let run = |c: &PinnConfig| {
         let dir = tempfile::tempdir().unwrap();
-        let options = TrainOptions { checkpoint_dir: Some(dir.path().to_path_buf()), trace_steps: false };
+        let options =
+            TrainOptions { checkpoint_dir: Some(dir.path().to_path_buf()), trace_steps: false, warm_start: None };
         let t = train(&data, &split, Domain::of(&scene), c, &options, &mut |_| {}).unwrap();
         assert!(dir.path().join("best.bpk").exists());
         let mut out = Outputs::default();
@@ -155,7 +157,7 @@ fn divergence_stops_with_a_message_and_keeps_the_best_checkpoint() {
     c.grad_clip = 0.0;
     c.restart_period = 40;
     let dir = tempfile::tempdir().unwrap();
-    let options = TrainOptions { checkpoint_dir: Some(dir.path().to_path_buf()), trace_steps: false };
+    let options = TrainOptions { checkpoint_dir: Some(dir.path().to_path_buf()), trace_steps: false, warm_start: None };
     let err = train(&data, &split, Domain::of(&scene), &c, &options, &mut |_| {}).unwrap_err();
     let msg = err.to_string();
     eprintln!("{msg}");

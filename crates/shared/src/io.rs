@@ -80,6 +80,15 @@ impl Drop for StagedFile {
     }
 }
 
+/// Writes `bytes` to `path` atomically: a temporary file, fsync, rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    use std::io::Write as _;
+    let (staged, mut file) = StagedFile::create(path)?;
+    file.write_all(bytes).and_then(|_| file.sync_all()).map_err(|e| Error::io(staged.tmp(), e))?;
+    drop(file);
+    staged.commit()
+}
+
 /// Commits staged files in order. Each rename is atomic; all are staged (written and
 /// synced) before the first rename, so a failed write earlier leaves no table at all.
 pub fn commit_all(files: Vec<StagedFile>) -> Result<()> {

@@ -289,7 +289,8 @@ pub(super) fn figures(run: &RunData, set: &mut FigureSet) -> Result<()> {
         set.omit("ablation_lambda", why);
         return Ok(());
     };
-    let lambda_full = run.scene.as_ref().map_or(0.05, |s| s.learning.lambda_topo);
+    // With `"auto"` the bar of `full` is its λ = 0.05 rows (the study's λ).
+    let lambda_full = run.scene.as_ref().map_or(0.05, |s| s.learning.lambda_topo.fixed().unwrap_or(0.05));
     let groups = bar_groups(t, lambda_full);
     let runs = groups.iter().map(|g| g.rows.len()).sum::<usize>();
     if groups.is_empty() {

@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use egnn::SplitData;
 use pinn::predict::{Outputs, markdown_table, predict_all};
-use pinn::stage::{BASELINE, FULL, checkpoint_dir, write_outputs};
+use pinn::stage::{BASELINE, CONTROL, FULL, checkpoint_dir, write_outputs};
 
 #[derive(Parser)]
 #[command(name = "pinn", about = "Train the EGNN and the stress-aware refinement jointly; predict refined forces")]
@@ -27,8 +27,9 @@ struct Common {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Train the EGNN-alone baseline and the full model (checkpoints in <out>/pinn/), then
-    /// write predictions, metrics and <out>/pinn/table1.md.
+    /// Train the EGNN to convergence, then fine-tune from it its data-only continuation and
+    /// the full model (checkpoints in <out>/pinn/), then write predictions, metrics and
+    /// <out>/pinn/table1.md.
     Train {
         #[command(flatten)]
         common: Common,
@@ -88,8 +89,12 @@ fn run() -> Result<String> {
             let scene = load_scene(&common.scene)?;
             let data = SplitData::load(&scene, &common.out)?;
             let mut out = Outputs::default();
-            for (label, condition) in [(BASELINE, "egnn"), (FULL, "full")] {
-                let trained = pinn::train::load(&checkpoint_dir(&common.out, label))?;
+            for (label, condition) in [(BASELINE, "egnn"), (CONTROL, "continued"), (FULL, "full")] {
+                let dir = checkpoint_dir(&common.out, label);
+                if label == CONTROL && !dir.exists() {
+                    continue; // online runs train no continuation
+                }
+                let trained = pinn::train::load(&dir)?;
                 let lambda = trained.config.lambda_topo;
                 let mut part = Outputs::default();
                 predict_all(&trained, &data.data.snapshots, label, condition, lambda, &mut part)?;

@@ -1,14 +1,17 @@
 //! `[ablation]`: the conditions × seeds × strengths study of DESIGN §8.
 //!
 //! `cargo xtask ablation` expands these keys into one training run per (condition,
-//! strength, seed): the full model at every `lambdas` value, the EGNN alone, the EGNN
-//! with the refinement network and no structural term, and the refinement with each
-//! alternative structural penalty at every strength of its list, all with the same
-//! seeds `seed`, `seed + 1`, …, `seed + seeds − 1`. With the defaults that is
-//! 5 × 5 + 5 + 5 + 3 × 2 × 5 = 65 runs.
+//! strength, seed): the full model (the scene's `topology.loss`) at every `lambdas`
+//! value, the full model with each other form of `forms` at every non-zero λ, the EGNN
+//! alone, the EGNN with the refinement network and no structural term, and the
+//! refinement with each alternative structural penalty at every strength of its list,
+//! all with the same seeds `seed`, `seed + 1`, …, `seed + seeds − 1`. Every run
+//! fine-tunes the same per-seed converged EGNN. With the defaults that is
+//! 5 × 5 + 2 × 4 × 5 + 5 + 5 + 3 × 2 × 5 = 105 runs.
 
 use serde::{Deserialize, Serialize};
 
+use super::topology::LossForm;
 use crate::error::{Error, Result};
 
 /// Seeds and sweeps of the ablation.
@@ -17,13 +20,15 @@ use crate::error::{Error, Result};
 pub struct AblationConfig {
     /// Number of training seeds per condition. Default 5.
     pub seeds: usize,
-    /// λ_topo values swept for the full model. Must contain `learning.lambda_topo`
-    /// (the full model there is the reference of the paired tests). Default
+    /// λ_topo values swept for the full model. A fixed `learning.lambda_topo` must be
+    /// among them (the full model there is the reference of the paired tests); with
+    /// `"auto"` the reference is, per seed, the λ of lowest validation data MSE. Default
     /// [0, 0.01, 0.05, 0.1, 0.5].
     pub lambdas: Vec<f64>,
-    /// Training epochs per ablation run (a smaller budget than `learning.epochs`).
-    /// Default 60.
-    pub epochs: usize,
+    /// Topological-loss forms compared; those other than `topology.loss` become the
+    /// conditions `paper`, `prior`, `match` at every non-zero λ of `lambdas`. Default all
+    /// three.
+    pub forms: Vec<LossForm>,
     /// Strengths of the L1 penalty on the predicted edge weights, condition (iii).
     /// Default [0.01, 0.1]: a decade either side of the default λ_topo = 0.05.
     /// An empty list leaves the condition out.
@@ -41,7 +46,7 @@ impl Default for AblationConfig {
         Self {
             seeds: 5,
             lambdas: vec![0.0, 0.01, 0.05, 0.1, 0.5],
-            epochs: 60,
+            forms: LossForm::ALL.to_vec(),
             l1_strengths: vec![0.01, 0.1],
             l0_strengths: vec![0.01, 0.1],
             modularity_strengths: vec![0.01, 0.1],
@@ -74,9 +79,6 @@ impl AblationConfig {
         if self.seeds == 0 {
             return Err(Error::invalid("ablation.seeds", self.seeds, "must be >= 1"));
         }
-        if self.epochs == 0 {
-            return Err(Error::invalid("ablation.epochs", self.epochs, "must be >= 1"));
-        }
         check_list("lambdas", &self.lambdas, true)?;
         // A zero-strength penalty is condition (ii) again.
         check_list("l1_strengths", &self.l1_strengths, false)?;
@@ -102,12 +104,27 @@ pub enum Condition {
     L0,
     /// (v) refinement + soft modularity penalty, over `modularity_strengths`.
     Modularity,
+    /// The full model with the study's form of L_topo (when it is not the scene's).
+    Paper,
+    /// The full model with the `prior` form (when it is not the scene's).
+    Prior,
+    /// The full model with the `match` form (when it is not the scene's).
+    Match,
 }
 
 impl Condition {
     /// Every condition, in manifest and report order.
-    pub const ALL: [Condition; 6] =
-        [Condition::Full, Condition::Egnn, Condition::Refine, Condition::L1, Condition::L0, Condition::Modularity];
+    pub const ALL: [Condition; 9] = [
+        Condition::Full,
+        Condition::Paper,
+        Condition::Prior,
+        Condition::Match,
+        Condition::Egnn,
+        Condition::Refine,
+        Condition::L1,
+        Condition::L0,
+        Condition::Modularity,
+    ];
 
     /// The name used in manifests, directories and the `metrics` table.
     pub fn name(self) -> &'static str {
@@ -118,6 +135,20 @@ impl Condition {
             Condition::L1 => "l1",
             Condition::L0 => "l0",
             Condition::Modularity => "modularity",
+            Condition::Paper => "paper",
+            Condition::Prior => "prior",
+            Condition::Match => "match",
+        }
+    }
+
+    /// The topological form of a form condition (`None` for the others; [`Condition::Full`]
+    /// takes the scene's).
+    pub fn form(self) -> Option<LossForm> {
+        match self {
+            Condition::Paper => Some(LossForm::Paper),
+            Condition::Prior => Some(LossForm::Prior),
+            Condition::Match => Some(LossForm::Match),
+            _ => None,
         }
     }
 
@@ -140,7 +171,7 @@ pub struct RunSpec {
     pub row: usize,
     /// The condition.
     pub condition: Condition,
-    /// λ_topo for [`Condition::Full`], the penalty strength for L1, L0 and
+    /// λ_topo for [`Condition::Full`] and the form conditions, the penalty strength for L1, L0 and
     /// modularity, 0 for EGNN-only and refinement-only.
     pub lambda: f64,
     /// Training seed (the scene seed + k).
@@ -157,10 +188,19 @@ impl RunSpec {
 }
 
 impl AblationConfig {
-    /// The strengths swept for `condition` (`[0]` for the two without a term).
-    pub fn strengths(&self, condition: Condition) -> Vec<f64> {
+    /// The strengths swept for `condition` (`[0]` for the two without a term) when the
+    /// scene's topological form is `form`.
+    pub fn strengths(&self, condition: Condition, form: LossForm) -> Vec<f64> {
         match condition {
             Condition::Full => self.lambdas.clone(),
+            Condition::Paper | Condition::Prior | Condition::Match => {
+                let own = condition.form().expect("a form condition");
+                if own == form || !self.forms.contains(&own) {
+                    Vec::new()
+                } else {
+                    self.lambdas.iter().copied().filter(|&l| l != 0.0).collect()
+                }
+            }
             Condition::Egnn | Condition::Refine => vec![0.0],
             Condition::L1 => self.l1_strengths.clone(),
             Condition::L0 => self.l0_strengths.clone(),
@@ -171,8 +211,9 @@ impl AblationConfig {
     /// Every run: each condition over its strengths, each with the seeds
     /// `base_seed + k` for `k < seeds` (the same seeds for every condition), in the
     /// order condition, strength, seed. `seeds` overrides `self.seeds` (the command's
-    /// `--seeds`); it must be ≥ 1 and the seeds must fit in u64.
-    pub fn runs(&self, base_seed: u64, seeds: usize) -> Result<Vec<RunSpec>> {
+    /// `--seeds`); it must be ≥ 1 and the seeds must fit in u64. `form` is the scene's
+    /// `topology.loss`.
+    pub fn runs(&self, base_seed: u64, seeds: usize, form: LossForm) -> Result<Vec<RunSpec>> {
         if seeds == 0 {
             return Err(Error::invalid("ablation.seeds", seeds, "must be >= 1"));
         }
@@ -181,7 +222,7 @@ impl AblationConfig {
         }
         let mut runs = Vec::new();
         for condition in Condition::ALL {
-            for lambda in self.strengths(condition) {
+            for lambda in self.strengths(condition, form) {
                 // -0.0 would print as "-0" in the directory name.
                 let lambda = if lambda == 0.0 { 0.0 } else { lambda };
                 for k in 0..seeds as u64 {
@@ -203,20 +244,22 @@ mod tests {
     }
 
     #[test]
-    fn default_expansion_has_65_runs() {
-        let runs = AblationConfig::default().runs(20261212, 5).unwrap();
-        assert_eq!(runs.len(), 5 * 5 + 5 + 5 + 3 * 2 * 5);
+    fn default_expansion_has_105_runs() {
+        let runs = AblationConfig::default().runs(20261212, 5, LossForm::Match).unwrap();
+        assert_eq!(runs.len(), 5 * 5 + 2 * 4 * 5 + 5 + 5 + 3 * 2 * 5);
         assert!(runs.iter().enumerate().all(|(k, r)| r.row == k));
         assert_eq!(runs[0].dir(), "condition=full/lambda=0/seed=20261212");
         assert_eq!(runs[24].dir(), "condition=full/lambda=0.5/seed=20261216");
-        assert_eq!(runs[64].dir(), "condition=modularity/lambda=0.1/seed=20261216");
+        assert_eq!(runs[25].dir(), "condition=paper/lambda=0.01/seed=20261212");
+        assert!(runs.iter().all(|r| r.condition != Condition::Match));
+        assert_eq!(runs[104].dir(), "condition=modularity/lambda=0.1/seed=20261216");
         for c in Condition::ALL {
             assert_eq!(Condition::from_name(c.name()), Some(c));
         }
         assert_eq!(Condition::from_name("L1"), None);
-        let e = AblationConfig::default().runs(u64::MAX - 2, 5).unwrap_err().to_string();
+        let e = AblationConfig::default().runs(u64::MAX - 2, 5, LossForm::Match).unwrap_err().to_string();
         assert!(e.contains("overflows"), "{e}");
-        assert!(AblationConfig::default().runs(1, 0).is_err());
+        assert!(AblationConfig::default().runs(1, 0, LossForm::Match).is_err());
     }
 
     #[test]

@@ -18,6 +18,85 @@ pub enum SplitBy {
     Seed,
 }
 
+/// λ_topo: a fixed weight, or `"auto"`: every value of `learning.lambda_grid` is trained
+/// from the same warm start and the one with the lowest validation data MSE is kept
+/// (ties to the smaller λ); the test split is evaluated once, for that λ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LambdaTopo {
+    /// This weight (0: no persistence is computed in training).
+    Fixed(f64),
+    /// Chosen on the validation split from `learning.lambda_grid`.
+    Auto,
+}
+
+impl LambdaTopo {
+    /// The fixed value, `None` for `"auto"`.
+    pub fn fixed(self) -> Option<f64> {
+        match self {
+            LambdaTopo::Fixed(v) => Some(v),
+            LambdaTopo::Auto => None,
+        }
+    }
+}
+
+impl std::fmt::Display for LambdaTopo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LambdaTopo::Fixed(v) => write!(f, "{v}"),
+            LambdaTopo::Auto => f.write_str("auto"),
+        }
+    }
+}
+
+impl Serialize for LambdaTopo {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            LambdaTopo::Fixed(v) => s.serialize_f64(*v),
+            LambdaTopo::Auto => s.serialize_str("auto"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for LambdaTopo {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = LambdaTopo;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number >= 0 or \"auto\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<LambdaTopo, E> {
+                Ok(LambdaTopo::Fixed(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<LambdaTopo, E> {
+                Ok(LambdaTopo::Fixed(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<LambdaTopo, E> {
+                Ok(LambdaTopo::Fixed(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<LambdaTopo, E> {
+                if v == "auto" {
+                    Ok(LambdaTopo::Auto)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The refinement network's inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RefineInputs {
+    /// The study's (x, y, θ, σxx, σxy), output in the lab frame.
+    Paper,
+    /// θ and σ·e in the particle's frame (e·σe, e⊥·σe), no absolute position; the
+    /// output is taken in the particle's frame (along e and e⊥) and rotated back.
+    Local,
+}
+
 /// Network sizes, optimiser and schedule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -50,9 +129,18 @@ pub struct LearningConfig {
     pub patience: usize,
     /// Weight λ_phys of the physics loss. Default 0.1.
     pub lambda_phys: f64,
-    /// Weight λ_topo of the topological loss; 0 computes no persistence in training.
-    /// Default 0.05.
-    pub lambda_topo: f64,
+    /// Weight λ_topo of the topological loss, or `"auto"` ([`LambdaTopo`]); 0 computes
+    /// no persistence in training. Default `"auto"`.
+    pub lambda_topo: LambdaTopo,
+    /// The λ_topo values `"auto"` tries (0 included). Default [0, 0.01, 0.05, 0.1, 0.5].
+    pub lambda_grid: Vec<f64>,
+    /// Fine-tuning epochs of every refined model, started from the converged EGNN: one
+    /// cosine cycle from `finetune_learning_rate` down, no early stop. Default 40.
+    pub finetune_epochs: usize,
+    /// Peak learning rate of the fine-tuning cycle. Default 1e-3.
+    pub finetune_learning_rate: f64,
+    /// Inputs of the refinement network ([`RefineInputs`]). Default `local`.
+    pub refine_inputs: RefineInputs,
     /// Split rule. Default `step`.
     pub split_by: SplitBy,
     /// Fraction of snapshots for training (`split_by = "step"`). Default 0.6.
@@ -79,7 +167,11 @@ impl Default for LearningConfig {
             huber_delta: 1.0,
             patience: 40,
             lambda_phys: 0.1,
-            lambda_topo: 0.05,
+            lambda_topo: LambdaTopo::Auto,
+            lambda_grid: vec![0.0, 0.01, 0.05, 0.1, 0.5],
+            finetune_epochs: 40,
+            finetune_learning_rate: 1e-3,
+            refine_inputs: RefineInputs::Local,
             split_by: SplitBy::Step,
             train_fraction: 0.6,
             validation_fraction: 0.2,
@@ -97,12 +189,17 @@ impl LearningConfig {
             ("learning.pinn_width", self.pinn_width),
             ("learning.epochs", self.epochs),
             ("learning.restart_period", self.restart_period),
+            ("learning.finetune_epochs", self.finetune_epochs),
         ] {
             if v == 0 {
                 return Err(Error::invalid(key, v, "must be >= 1"));
             }
         }
-        for (key, v) in [("learning.learning_rate", self.learning_rate), ("learning.huber_delta", self.huber_delta)] {
+        for (key, v) in [
+            ("learning.learning_rate", self.learning_rate),
+            ("learning.huber_delta", self.huber_delta),
+            ("learning.finetune_learning_rate", self.finetune_learning_rate),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::invalid(key, v, "must be finite and > 0"));
             }
@@ -112,10 +209,25 @@ impl LearningConfig {
             ("learning.weight_decay", self.weight_decay),
             ("learning.grad_clip", self.grad_clip),
             ("learning.lambda_phys", self.lambda_phys),
-            ("learning.lambda_topo", self.lambda_topo),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::invalid(key, v, "must be finite and >= 0"));
+            }
+        }
+        if let LambdaTopo::Fixed(v) = self.lambda_topo
+            && !(v.is_finite() && v >= 0.0)
+        {
+            return Err(Error::invalid("learning.lambda_topo", v, "must be finite and >= 0, or \"auto\""));
+        }
+        if self.lambda_grid.is_empty() {
+            return Err(Error::invalid("learning.lambda_grid", "[]", "must hold at least one value"));
+        }
+        for (k, v) in self.lambda_grid.iter().enumerate() {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(Error::invalid(format!("learning.lambda_grid[{k}]"), v, "must be finite and >= 0"));
+            }
+            if self.lambda_grid[..k].contains(v) {
+                return Err(Error::invalid(format!("learning.lambda_grid[{k}]"), v, "repeats an earlier value"));
             }
         }
         if !(self.train_fraction > 0.0 && self.train_fraction < 1.0) {

@@ -29,12 +29,12 @@ pub use domain::BoxConfig;
 pub use fluid::{Collision, Flow, FluidConfig, LatticeUnits, Precision};
 pub use force::ForceConfig;
 pub use graph::{GraphConfig, NeighbourMethod};
-pub use learning::{LearningConfig, SplitBy};
+pub use learning::{LambdaTopo, LearningConfig, RefineInputs, SplitBy};
 pub use noise::NoiseConfig;
 pub use particles::ParticlesConfig;
 pub use record::RecordConfig;
 pub use time::TimeConfig;
-pub use topology::TopologyConfig;
+pub use topology::{LossForm, TopologyConfig};
 
 use std::path::Path;
 
