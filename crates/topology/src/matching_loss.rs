@@ -13,7 +13,9 @@
 //! * **H0**: every H0 bar is born at 1, so the predicted and true bars are both sorted by
 //!   death, decreasing, and the k-th is matched to the k-th; the surplus bars of the longer
 //!   list go to the diagonal. (This is the order-preserving matching of the deaths, not
-//!   necessarily the cost-minimising one when the counts differ.)
+//!   necessarily the cost-minimising one when the counts differ.) Pass diagrams computed
+//!   with zero-length H0 bars kept: then every connected network has N − 1 finite H0 bars,
+//!   and a bar that shrinks to length 0 does not shift the pairing of all those after it.
 //! * **H1**: the optimal matching of [`crate::distance::optimal_matching`] with order 2 and
 //!   [`Ground::L2`], so `h1` is W2² of the two H1 diagrams (GUDHI's `wasserstein_distance`
 //!   with `order=2, internal_p=2`, squared).
