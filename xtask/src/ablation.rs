@@ -931,7 +931,12 @@ fn form_verdicts(
             Some(false) => format!("{what} worse"),
             None => format!("{what}: no significant change"),
         };
-        let verdict = format!("{}; {}", word(signs[0], "forces"), word(signs[1].or(signs[2]), "diagrams"));
+        let verdict = format!(
+            "{}; {}; {}",
+            word(signs[0], "forces"),
+            word(signs[1], "H0 diagrams"),
+            word(signs[2], "H1 diagrams")
+        );
         let _ = writeln!(s, "| {form} | {l} | {} | {} | {} | {verdict} |", cells[0], cells[1], cells[2]);
     }
     let _ = writeln!(s);
