@@ -163,6 +163,22 @@ pub fn read_table<T: Table>(path: &Path) -> Result<T> {
     Ok(table)
 }
 
+/// True when the Parquet file at `path` has exactly the columns (names, types,
+/// nullability) of the table called `table`; false for an unknown table name or an
+/// unreadable file. A file written before a column was added is not current.
+pub fn has_current_schema(path: &Path, table: &str) -> bool {
+    let Some(expected) = crate::tables::schema_of(table) else { return false };
+    let Ok(file) = File::open(path) else { return false };
+    let Ok(builder) = ParquetRecordBatchReaderBuilder::try_new(file) else { return false };
+    let found = builder.schema();
+    found.fields().len() == expected.fields().len()
+        && found
+            .fields()
+            .iter()
+            .zip(expected.fields())
+            .all(|(a, b)| a.name() == b.name() && a.data_type() == b.data_type() && a.is_nullable() == b.is_nullable())
+}
+
 /// Reads the provenance stored in a table's footer, if any.
 pub fn read_provenance(path: &Path) -> Result<Option<Provenance>> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;

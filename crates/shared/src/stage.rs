@@ -49,16 +49,33 @@ fn seed_run_key(path: &Path) -> Option<String> {
 pub const SEEDS_DIR: &str = "seeds";
 
 /// True when every output exists and carries provenance from `stage` with the current
-/// scene hash and the current hashes of `inputs`. Any unreadable file counts as stale.
+/// scene hash and the current hashes of `inputs`, and every table output has the
+/// current schema (so a run directory written before a column was added is redone).
+/// Any unreadable file counts as stale.
 pub fn is_up_to_date(stage: &str, scene: &Scene, inputs: &[&Path], outputs: &[&Path]) -> bool {
     if outputs.is_empty() {
         return false;
     }
     let Ok(expected) = provenance(stage, "", scene, inputs) else { return false };
     outputs.iter().all(|out| match crate::io::read_provenance(out) {
-        Ok(Some(p)) => p.stage == expected.stage && p.scene_hash == expected.scene_hash && p.inputs == expected.inputs,
+        Ok(Some(p)) => {
+            p.stage == expected.stage
+                && p.scene_hash == expected.scene_hash
+                && p.inputs == expected.inputs
+                && schema_is_current(out)
+        }
         _ => false,
     })
+}
+
+/// A table output (`<name>.parquet` with a known table name) must have the current
+/// schema; other outputs pass.
+fn schema_is_current(path: &Path) -> bool {
+    let Some(name) = path.file_stem().and_then(|s| s.to_str()) else { return true };
+    if crate::tables::schema_of(name).is_none() {
+        return true;
+    }
+    crate::io::has_current_schema(path, name)
 }
 
 /// Hash of an input file, re-exported for stages that record non-table inputs.
@@ -142,5 +159,24 @@ mod tests {
         scene.seed = u64::MAX - 1;
         let e = seed_runs(&scene, dir).unwrap_err().to_string();
         assert!(e.contains("seed") && e.contains("u64"), "{e}");
+    }
+
+    #[test]
+    fn an_output_with_an_older_schema_is_not_up_to_date() {
+        use crate::tables::{PairsTable, ParticlesTable};
+        let dir = tempfile::tempdir().unwrap();
+        let scene = Scene::embedded_default();
+        let path = dir.path().join("particles.parquet");
+        let prov = provenance("simulate", "0", &scene, &[]).unwrap();
+        crate::io::write_table(&path, &ParticlesTable::default(), &prov).unwrap();
+        assert!(is_up_to_date("simulate", &scene, &[], &[&path]));
+        // The same provenance over other columns (as a file from before a column was
+        // added would have) is stale.
+        crate::io::write_table(&path, &PairsTable::default(), &prov).unwrap();
+        assert!(!is_up_to_date("simulate", &scene, &[], &[&path]));
+        // Files that are not tables are judged by their provenance alone.
+        let other = dir.path().join("notes.parquet");
+        crate::io::write_table(&other, &PairsTable::default(), &prov).unwrap();
+        assert!(is_up_to_date("simulate", &scene, &[], &[&other]));
     }
 }

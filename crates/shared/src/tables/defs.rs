@@ -330,6 +330,25 @@ table! {
     }
 }
 
+/// The Arrow schema of the table called `name` (as in [`TABLE_NAMES`]).
+pub fn schema_of(name: &str) -> Option<arrow::datatypes::SchemaRef> {
+    use super::Table;
+    Some(match name {
+        "particles" => ParticlesTable::schema(),
+        "pairs" => PairsTable::schema(),
+        "fields" => FieldsTable::schema(),
+        "edges" => EdgesTable::schema(),
+        "pair_predictions" => PairPredictionsTable::schema(),
+        "particle_predictions" => ParticlePredictionsTable::schema(),
+        "persistence" => PersistenceTable::schema(),
+        "descriptors" => DescriptorsTable::schema(),
+        "node_metrics" => NodeMetricsTable::schema(),
+        "edge_metrics" => EdgeMetricsTable::schema(),
+        "metrics" => MetricsTable::schema(),
+        _ => return None,
+    })
+}
+
 /// All table names, in DESIGN §4 order.
 pub const TABLE_NAMES: &[&str] = &[
     "particles",
