@@ -131,6 +131,12 @@ pub fn ground_truth_dissipation(snapshots: &[&Snapshot], force_scale: f64, scale
     (n > 0).then(|| sum / n as f64 / (force_scale * scales.relative_velocity))
 }
 
+/// The values of a `[P]` tensor on the CPU, in f64 (the weights persistence reads).
+pub(crate) fn host_values(w: &Tensor<1>) -> Vec<f64> {
+    let v: Vec<f32> = w.clone().into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 data");
+    v.into_iter().map(f64::from).collect()
+}
+
 /// What the persistence part of a batch cost and gave.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TopoStats {
@@ -161,15 +167,7 @@ pub fn topo_term(
     let device = w.device();
     let total = *pair_offsets.last().unwrap_or(&0);
     let s_count = nodes.len();
-    let raw: Vec<f64> = w
-        .clone()
-        .into_data()
-        .convert::<f32>()
-        .try_to_vec::<f32>()
-        .expect("f32 data")
-        .iter()
-        .map(|&x| x as f64)
-        .collect();
+    let raw = host_values(&w);
     let started = Instant::now();
     let ends: Vec<(Vec<u32>, Vec<u32>)> =
         pairs.iter().map(|ps| (ps.iter().map(|p| p[0]).collect(), ps.iter().map(|p| p[1]).collect())).collect();

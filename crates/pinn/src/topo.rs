@@ -186,15 +186,7 @@ pub fn fixed_scale_term(
 ) -> Result<(Tensor<1>, TopoStats)> {
     let device = w.device();
     let total = *pair_offsets.last().unwrap_or(&0);
-    let raw: Vec<f64> = w
-        .clone()
-        .into_data()
-        .convert::<f32>()
-        .try_to_vec::<f32>()
-        .expect("f32 data")
-        .iter()
-        .map(|&x| x as f64)
-        .collect();
+    let raw = crate::loss::host_values(&w);
     let started = std::time::Instant::now();
     let (one, zero) = (total as i64, total as i64 + 1);
     let mut terms: Vec<Term> = Vec::new();
