@@ -111,21 +111,25 @@ pub struct LearningConfig {
     pub fourier_scale: f64,
     /// Hidden width of the refinement MLP. Default 64.
     pub pinn_width: usize,
-    /// Training epochs (passes over the training snapshots). Default 200.
+    /// Maximum epochs (passes over the training snapshots) of the first stage, the EGNN
+    /// trained alone to convergence. Default 200.
     pub epochs: usize,
-    /// Peak learning rate of AdamW. Default 3e-3.
+    /// Peak learning rate of AdamW in the first stage. Default 3e-3.
     pub learning_rate: f64,
     /// AdamW weight decay. Default 1e-4.
     pub weight_decay: f64,
     /// Global gradient-norm clipping threshold; 0 disables clipping. Default 1.
     pub grad_clip: f64,
-    /// Length of the first cosine cycle in epochs (warm restarts, doubling). Default 50.
+    /// Length of the first cosine cycle of the first stage in epochs (warm restarts,
+    /// doubling). Default 50.
     pub restart_period: usize,
-    /// Epoch at which the data loss switches from Huber to MSE. Default 20.
+    /// Epoch at which the first stage's data loss switches from Huber to MSE (fine-tuning
+    /// uses MSE throughout). Default 20.
     pub huber_epochs: usize,
     /// Huber transition δ, in units of the label standard deviation. Default 1.
     pub huber_delta: f64,
-    /// Early-stopping patience in epochs on the validation loss; 0 disables. Default 40.
+    /// Early-stopping patience of the first stage in epochs on the validation loss; 0
+    /// disables (fine-tuning never stops early). Default 40.
     pub patience: usize,
     /// Weight λ_phys of the physics loss. Default 0.1.
     pub lambda_phys: f64,
