@@ -51,7 +51,6 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -61,7 +60,7 @@ use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use shared::Scene;
 use shared::Table;
-use shared::io::{StagedFile, read_provenance, read_table, write_table};
+use shared::io::{read_provenance, read_table, write_table};
 use shared::provenance::{Provenance, file_hash, hash_json};
 use shared::scene::{AblationConfig, Condition, RunSpec};
 use shared::stage::table_path;
@@ -189,12 +188,7 @@ pub fn plan(scene: &Scene, seeds: Option<usize>) -> Result<Vec<RunSpec>> {
 }
 
 fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let (staged, mut file) = StagedFile::create(path)?;
-    file.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    file.sync_all().with_context(|| format!("writing {}", path.display()))?;
-    drop(file);
-    staged.commit()?;
-    Ok(())
+    Ok(shared::io::write_atomic(path, text.as_bytes())?)
 }
 
 /// The manifest as CSV text.
@@ -867,7 +861,7 @@ fn convergence(out: &Path, rows: &[(RunSpec, Found)]) -> String {
          completed their cycle (or stopped by patience after their best epoch); {} did not{}; {unknown} have no \
          training record. {start} kept the warm start itself (no epoch improved its validation loss).\n",
         not.len(),
-        if not.is_empty() { format!(": {}", not.join(", ")) } else { String::new() },
+        if not.is_empty() { String::new() } else { format!(": {}", not.join(", ")) },
     );
     s
 }

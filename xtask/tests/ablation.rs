@@ -372,6 +372,7 @@ fn two_seed_ablation_on_tiny_with_the_real_trainer() {
     assert!(report.contains("λ_topo chosen on validation") && report.contains("full (match) λ_topo=auto"), "{report}");
     assert!(report.contains("## Did the topological term help?") && report.contains("| paper | 0.05 |"), "{report}");
     assert!(report.contains("16 finished runs completed their cycle"), "{report}");
+    assert!(report.contains("0 did not; 0 have no training record"), "{report}");
     assert!(dir.path().join("base/seed=7/best.bpk").exists() && dir.path().join("base/seed=8/best.bpk").exists());
     for &r in &test {
         assert!(all.wasserstein_h0[r].is_finite() && all.bottleneck_h1[r].is_finite(), "{}", all.condition[r]);

@@ -652,15 +652,9 @@ pub fn evaluate(model: &Joint, batches: &[(PinnBatch, Vec<usize>)], config: &Pin
     if weight > 0.0 { total / weight } else { f64::NAN }
 }
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| Error::checkpoint(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::checkpoint(path, e))
-}
-
 fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(|e| Error::checkpoint(path, e))?;
-    write_atomic(path, text.as_bytes())
+    Ok(shared::io::write_atomic(path, text.as_bytes())?)
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
@@ -809,8 +803,15 @@ impl<'o> Session<'o> {
             return Err(self.diverged("validation", loss));
         }
         self.state.start_validation_loss = Some(loss);
+        self.keep_best(valid, loss, 0, true)
+    }
+
+    /// Makes `valid` the selected weights (validation loss `loss`, from `epoch`, or the
+    /// warm start) and saves them as `best.bpk`.
+    fn keep_best(&mut self, valid: Joint, loss: f64, epoch: usize, is_start: bool) -> Result<()> {
         self.state.best_validation_loss = loss;
-        self.state.best_is_start = true;
+        self.state.best_epoch = epoch;
+        self.state.best_is_start = is_start;
         self.best = valid;
         if let Some(dir) = &self.options.checkpoint_dir {
             save_best(dir, &self.best)?;
@@ -967,14 +968,7 @@ impl<'o> Session<'o> {
             return Err(self.diverged("validation", validation_loss));
         }
         if validation_loss < self.state.best_validation_loss {
-            self.state.best_validation_loss = validation_loss;
-            self.state.best_epoch = epoch;
-            self.state.best_is_start = false;
-            self.best = valid;
-            if let Some(dir) = &self.options.checkpoint_dir {
-                save_best(dir, &self.best)?;
-                self.best_saved = true;
-            }
+            self.keep_best(valid, validation_loss, epoch, false)?;
         } else if config.patience > 0 && epoch - self.state.best_epoch >= config.patience {
             self.state.stopped_early = true;
         }
