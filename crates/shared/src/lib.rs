@@ -9,6 +9,8 @@
 //! * [`io`] — atomic writes (temporary file, fsync, rename) and schema-checked reads.
 //! * [`provenance`] — the `activeforce.provenance` footer JSON.
 //! * [`stage`] — run-directory layout, stage provenance and the up-to-date check.
+//! * [`cli`] — the binaries' shared arguments, error line and progress bars.
+//! * [`rng`] — SplitMix64 for seeded test inputs, generators and shuffles.
 //! * [`import`] — external trajectories (`step, id, x, y, theta`) into `particles`.
 //!
 //! arrow and parquet are the Apache reference implementations in Rust, so every table
@@ -17,10 +19,12 @@
 
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod error;
 pub mod import;
 pub mod io;
 pub mod provenance;
+pub mod rng;
 pub mod scene;
 pub mod stage;
 pub mod tables;

@@ -29,8 +29,9 @@ pub enum Precision {
 
 /// The flow a fluid-only run starts from (the `lbm` CLI and the stability sweep); the
 /// coupled `simulate` stage starts the fluid at rest whatever this says.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
+#[value(rename_all = "snake_case")]
 pub enum Flow {
     /// ρ = ρ0, u = 0.
     Rest,

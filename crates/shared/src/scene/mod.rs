@@ -114,6 +114,15 @@ impl Scene {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
+    /// The scene at `path`, or the embedded default scene when there is none: what every
+    /// binary's `--scene` means.
+    pub fn load_or_default(path: Option<&Path>) -> Result<Self> {
+        match path {
+            Some(path) => Self::load(path),
+            None => Ok(Self::embedded_default()),
+        }
+    }
+
     /// The embedded default scene (`data/scenes/paper.toml`).
     pub fn embedded_default() -> Self {
         Self::from_toml_str(DEFAULT_SCENE_TOML, "<embedded paper.toml>")

@@ -1,0 +1,106 @@
+//! The command-line convention of every activeforce binary: `--scene FILE` (default: the
+//! embedded paper scene) and `--out DIR` (default: `out/<scene name>`, where
+//! `cargo xtask pipeline` writes), `--version`, enumerations as clap value enums, progress
+//! bars on stderr, and one `error: …` line naming every cause once with a non-zero exit
+//! code.
+
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::Scene;
+
+/// `--scene` and `--out`, flattened into each binary's arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SceneArgs {
+    /// Scene file (default: the embedded paper scene, data/scenes/paper.toml).
+    #[arg(long, global = true)]
+    pub scene: Option<PathBuf>,
+    /// Run directory (default: out/<scene name>, as `cargo xtask pipeline` uses).
+    #[arg(long, global = true)]
+    pub out: Option<PathBuf>,
+}
+
+impl SceneArgs {
+    /// The scene and the run directory these arguments name.
+    pub fn resolve(&self) -> crate::Result<(Scene, PathBuf)> {
+        let scene = Scene::load_or_default(self.scene.as_deref())?;
+        let out = self.out.clone().unwrap_or_else(|| default_out(&scene));
+        Ok((scene, out))
+    }
+}
+
+/// `out/<scene name>`: the run directory of a scene when none is given.
+pub fn default_out(scene: &Scene) -> PathBuf {
+    Path::new("out").join(&scene.name)
+}
+
+/// Runs a binary's body: prints what it returns (unless empty) on stdout and exits 0, or
+/// prints [`error_line`] on stderr and exits 1.
+pub fn main<T: Display>(body: impl FnOnce() -> anyhow::Result<T>) -> ExitCode {
+    match body() {
+        Ok(value) => {
+            let text = value.to_string();
+            if !text.is_empty() {
+                println!("{text}");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {}", error_line(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// An error and its causes on one line, joined by `: `, each cause once (a cause whose
+/// text already appears, because an outer error prints its source, is not repeated).
+pub fn error_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain().map(|c| c.to_string().replace('\n', " ")) {
+        if !line.contains(cause.trim()) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(cause.trim());
+        }
+    }
+    line
+}
+
+/// A progress bar on stderr over `len` items, labelled `what`, with elapsed time and ETA;
+/// hidden when stderr is not a terminal.
+pub fn progress(what: &str, len: u64) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} [{elapsed} < {eta}]")
+        .expect("a valid template")
+        .progress_chars("=> ");
+    bar.set_style(style);
+    bar.set_message(what.to_string());
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_error_line_names_each_cause_once() {
+        let inner = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let e = anyhow::Error::new(inner).context("reading a.csv: no such file").context("stage graph");
+        assert_eq!(error_line(&e), "stage graph: reading a.csv: no such file");
+        let e = anyhow::anyhow!("line one\nline two").context("outer");
+        assert_eq!(error_line(&e), "outer: line one line two");
+    }
+
+    #[test]
+    fn the_default_run_directory_is_out_and_the_scene_name() {
+        let args = SceneArgs { scene: None, out: None };
+        let (scene, out) = args.resolve().unwrap();
+        assert_eq!(out, Path::new("out").join(&scene.name));
+        let args = SceneArgs { scene: Some("/nonexistent/scene.toml".into()), out: None };
+        assert!(args.resolve().unwrap_err().to_string().contains("/nonexistent/scene.toml"));
+    }
+}
