@@ -32,9 +32,10 @@ fn main() -> anyhow::Result<()> {
         writeln!(f, "{},{:e},{:e},{}", b.dim, b.birth, b.death, b.essential as u8)?;
     }
     println!(
-        "{{\"n\": {n}, \"edges\": {}, \"seconds\": {secs}, \"bars\": {}, \"phases\": {phases:?}, \"stats\": \"{:?}\"}}",
+        "{{\"n\": {n}, \"edges\": {}, \"seconds\": {secs}, \"bars\": {}, \"phases\": {:?}, \"stats\": \"{:?}\"}}",
         g.w.len(),
         d.bars.len(),
+        phases.to_array(),
         d.stats
     );
     Ok(())

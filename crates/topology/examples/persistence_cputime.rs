@@ -1,15 +1,14 @@
 //! CPU seconds per persistence computation on the benchmark graphs (random geometric
 //! graphs in a periodic box, mean degree 28), one thread. CPU time rather than wall time
 //! so that numbers taken on a shared, loaded machine compare with the reference tools'
-//! `time.process_time()`, which reads the same clock as this: the process's CPU-time
-//! clock, `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)` (Linux). The thread's
-//! /proc/thread-self/schedstat, read before, is brought up to date only at the scheduler's
-//! 4 ms ticks (and by such a clock read), so blocks of one call at N = 20,000 measured
-//! whole ticks: medians of 43.999 and 41.999 ms smooth, 161.990 and 159.971 uniform.
+//! `time.process_time()`, which reads the same clock: the process's CPU-time clock,
+//! `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)` (Linux), read around blocks of calls (a
+//! thread's schedstat would move only at the scheduler's ticks).
 //!
 //! `cargo run --release -p topology --example persistence_cputime -- [N,N,...] [SEED]`
 
-use topology::generate::{WeightKind, random_geometric_graph};
+mod common;
+
 use topology::{PersistenceOptions, Workspace};
 
 fn cpu_ns() -> u64 {
@@ -22,15 +21,12 @@ fn cpu_ns() -> u64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let sizes: Vec<usize> = args
-        .get(1)
-        .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
-        .unwrap_or_else(|| vec![120, 1_000, 20_000, 100_000]);
+    let sizes = common::sizes(args.get(1));
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(7);
     println!("n,kind,edges,triangles,blocks,median_cpu_ms,min_cpu_ms");
     for &n in &sizes {
-        for (kind, name) in [(WeightKind::Smooth, "smooth"), (WeightKind::Uniform, "uniform")] {
-            let g = random_geometric_graph(n, 28.0, kind, seed);
+        for (kind, name) in common::KINDS {
+            let g = common::graph(n, kind, seed);
             let mut ws = Workspace::new();
             let opts = PersistenceOptions::default();
             let d = ws.compute(g.as_ref(), &opts).expect("valid graph");

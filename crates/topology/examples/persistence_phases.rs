@@ -1,4 +1,4 @@
-//! Seconds per step of the persistence computation (load, H0, triangles, H1 reduction) on
+//! Seconds per step of the persistence computation (load, H0, pairs, H1 reduction) on
 //! the benchmark graphs, one thread, minimum over repeats of the wall clock, with the
 //! counts of the computation and a hash of every bar (creator, destroyer, values, edges),
 //! so that a faster route can be checked to give the very same diagrams.
@@ -6,9 +6,10 @@
 //! `cargo run --release -p topology --example persistence_phases -- [N,N,...] [REPEATS] [SEED] [KINDS]`
 //! (KINDS: `smooth`, `uniform` or `smooth,uniform`, the default).
 
+mod common;
+
 use std::hash::{Hash, Hasher};
 
-use topology::generate::{WeightKind, random_geometric_graph};
 use topology::{Diagram, PersistenceOptions, Workspace};
 
 /// SipHash (fixed keys) of every field of every bar, in order.
@@ -23,26 +24,23 @@ fn bars_hash(d: &Diagram) -> u64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let sizes: Vec<usize> = args
-        .get(1)
-        .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
-        .unwrap_or_else(|| vec![120, 1_000, 20_000, 100_000]);
+    let sizes = common::sizes(args.get(1));
     let repeats: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
     let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(7);
     let kinds = args.get(4).map_or("smooth,uniform", String::as_str);
     for &n in &sizes {
-        for (kind, name) in [(WeightKind::Smooth, "smooth"), (WeightKind::Uniform, "uniform")] {
+        for (kind, name) in common::KINDS {
             if !kinds.split(',').any(|k| k == name) {
                 continue;
             }
-            let g = random_geometric_graph(n, 28.0, kind, seed);
+            let g = common::graph(n, kind, seed);
             let mut ws = Workspace::new();
             let opts = PersistenceOptions::default();
             let mut best = [f64::INFINITY; 4];
             let mut last = None;
             for _ in 0..repeats {
                 let (d, t) = ws.compute_timed(g.as_ref(), &opts).expect("valid graph");
-                for (b, x) in best.iter_mut().zip(t) {
+                for (b, x) in best.iter_mut().zip(t.to_array()) {
                     *b = b.min(x);
                 }
                 last = Some(d);

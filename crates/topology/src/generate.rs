@@ -1,36 +1,9 @@
 //! Seeded test graphs: random geometric graphs in a periodic box and periodic triangular
 //! lattices. Used by the tests and benchmarks (the pipeline's graphs come from the `graph`
-//! crate); a self-contained SplitMix64 stream keeps them reproducible without a dependency.
+//! crate); the seeded SplitMix64 stream of `shared::rng` keeps them reproducible.
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed seeded stream.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A stream from `seed`.
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1) with 53 random bits.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform integer in 0..n (n > 0).
-    pub fn below(&mut self, n: u64) -> u64 {
-        ((self.next_u64() as u128 * n as u128) >> 64) as u64
-    }
-}
+/// The seeded stream the generators draw from (SplitMix64, from `shared::rng`).
+pub use shared::rng::SplitMix64;
 
 /// How edge weights depend on the geometry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

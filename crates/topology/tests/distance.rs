@@ -4,7 +4,7 @@
 mod common;
 
 use common::random_graph;
-use topology::generate::SplitMix64;
+use shared::rng::SplitMix64;
 use topology::{GraphRef, Ground, PersistenceOptions, bottleneck, optimal_matching, persistence, wasserstein};
 
 type Points = Vec<(f64, f64)>;

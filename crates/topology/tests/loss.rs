@@ -3,7 +3,8 @@
 mod common;
 
 use common::random_graph;
-use topology::generate::{SplitMix64, WeightKind, random_geometric_graph};
+use shared::rng::SplitMix64;
+use topology::generate::{WeightKind, random_geometric_graph};
 use topology::{GraphRef, LossConfig, PersistenceOptions, loss_of_diagram, persistence, topo_loss, topo_loss_batch};
 
 fn loss_value(nodes: usize, i: &[u32], j: &[u32], w: &[f64], cfg: &LossConfig) -> f64 {

@@ -4,7 +4,7 @@
 mod common;
 
 use common::random_graph;
-use topology::generate::SplitMix64;
+use shared::rng::SplitMix64;
 use topology::{
     Bar, Diagram, GraphRef, Ground, MatchTerm, PersistenceOptions, Simplex, match_gradient, match_loss, persistence,
     wasserstein,

@@ -4,7 +4,8 @@
 mod common;
 
 use common::{bottleneck, key, random_graph, reference, tied};
-use topology::generate::{SplitMix64, WeightKind, random_geometric_graph, triangular_torus};
+use shared::rng::SplitMix64;
+use topology::generate::{WeightKind, random_geometric_graph, triangular_torus};
 use topology::{Diagram, GraphRef, PersistenceOptions, Simplex, persistence, persistence_batch};
 
 const KEEP: PersistenceOptions = PersistenceOptions { keep_zero_length: true };

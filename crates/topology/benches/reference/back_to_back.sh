@@ -1,6 +1,6 @@
 #!/bin/bash
-# Ours and the references, alternately, on the benchmark graphs (the crate docs'
-# performance table): for each N, ours (`persistence_cputime`), then compare.py (giotto-ph,
+# Ours and the references, alternately, on the benchmark graphs (the measured figures of
+# docs/performance.md): for each N, ours (`persistence_cputime`), then compare.py (giotto-ph,
 # ripser.py and GUDHI; median of 15 calls each at N = 120, 5 at N = 1,000, 1 above) on
 # each weight kind, three times (once at N >= 100,000), then ours again.
 #

@@ -14,11 +14,13 @@
 
 use std::arch::x86_64::*;
 
+use super::apparent::{clear_marks, mark_arcs};
+
 /// Lanes of a step: a step loads eight entries from anywhere in a row (the lanes past the
 /// row's end are masked), so a row needs that many readable entries past its end, which
 /// the rows' padding gives.
 const LANES: usize = 8;
-const _: () = assert!(super::ROW_PAD >= LANES);
+const _: () = assert!(super::adjacency::ROW_PAD >= LANES);
 
 /// Whether this processor has the instructions used here.
 pub(super) fn available() -> bool {
@@ -190,11 +192,10 @@ pub(super) fn sort_by_order(keys: &mut [u64], order: &mut Vec<u32>) {
     keys.copy_from_slice(&sorted[..n]);
 }
 
-/// The walk of [`super::Workspace::apparent_pairs`] over every edge, its steps taken eight
-/// at a time: the arcs' ranks split into a vector, the neighbours' marks loaded into
-/// another (eight loads: faster here than a gather, builds alternated, pass at N = 20,000
-/// smooth 7.72 -> 6.98 ms, five rounds, uniform 7.43 -> 7.47; N = 100,000 52.3 -> 44.5 and
-/// 48.4 -> 46.4, two rounds), the smallest maximum found across the lanes. A block of steps
+/// The walk for the apparent pairs (`super::apparent`) over every edge, its steps taken
+/// eight at a time: the arcs' ranks split into a vector, the neighbours' marks loaded
+/// into another (eight scalar loads, which beat a gather, microcoded on some processors),
+/// the smallest maximum found across the lanes. A block of steps
 /// may take arcs whose rank is past the point where the scalar walk stops (at or after the
 /// best maximum so far, or r); their maxima are no smaller than that point, so the result
 /// is the same. Sets `by_rank_best[r]` for every edge r and returns the number of apparent
@@ -214,7 +215,7 @@ pub(super) unsafe fn apparent_walk(
     mark: &mut [u32],
     by_rank_best: &mut [u32],
 ) -> usize {
-    const _: () = assert!(super::WALK_STEPS == LANES);
+    const _: () = assert!(super::apparent::WALK_STEPS == LANES);
     // The arcs' order in the lanes after the split below.
     let lane_arc = _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7);
     let sign = _mm256_set1_epi32(i32::MIN);
@@ -243,14 +244,12 @@ pub(super) unsafe fn apparent_walk(
         let v = _mm256_min_epu32(v, _mm256_shuffle_epi32(v, 0b10_11_00_01));
         _mm256_cvtsi256_si32(v) as u32
     };
-    // The frame of this loop repeats the scalar walk's: the scalar walk in a function
-    // shared with this one ran slower (N = 20,000 smooth pass 8.85 -> 9.47 ms).
+    // The frame of this loop repeats the scalar walk's, which ran slower in a function
+    // shared with this one.
     let mut apparent_pairs = 0;
     for q in 0..start.len() - 1 {
         let (sq, eq) = (start[q] as usize, start[q + 1] as usize);
-        for &arc in &packed[sq..eq] {
-            mark[(arc >> 32) as usize] = arc as u32;
-        }
+        mark_arcs(mark, &packed[sq..eq]);
         for a in sq..fwd[q] as usize {
             let (p, r) = (nbr[a] as usize, arank[a]);
             let (row, len) = (start[p] as usize, (start[p + 1] - start[p]) as usize);
@@ -265,9 +264,7 @@ pub(super) unsafe fn apparent_walk(
             by_rank_best[r as usize] = best;
             apparent_pairs += (best != super::NONE) as usize;
         }
-        for &arc in &packed[sq..eq] {
-            mark[(arc >> 32) as usize] = super::NONE;
-        }
+        clear_marks(mark, &packed[sq..eq]);
     }
     apparent_pairs
 }

@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use topology::generate::SplitMix64;
+use shared::rng::SplitMix64;
 use topology::{Bar, Simplex};
 
 /// One pair of the reference reduction, in the crate's terms.
