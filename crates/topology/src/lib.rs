@@ -64,6 +64,7 @@
 //!   distances and the optimal matching; [`summary`]: Betti curves and lifetimes.
 //! * [`io`]: edge lists (CSV/Parquet) in, the `persistence` table out; [`stage`]: the
 //!   pipeline stage (`pairs`, `edges` → `persistence`); [`generate`]: seeded test graphs.
+//! * [`cli`]: the `topology` command's arguments and body (the binary calls it).
 //!
 //! # Invariants
 //!
@@ -81,6 +82,7 @@
 
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod distance;
 pub mod error;
 pub mod generate;
