@@ -5,7 +5,6 @@ pub mod ci;
 pub mod codegen;
 pub mod figures;
 pub mod pareto;
-pub mod pareto_chart;
 pub mod pipeline;
 pub mod plan;
 pub mod report;

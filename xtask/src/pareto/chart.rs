@@ -9,9 +9,9 @@ use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::pareto::{ParetoPoint, StericRow};
+use super::{ParetoPoint, StericRow};
 
-const FONT: &[u8] = include_bytes!("../../crates/lbm/assets/DejaVuSansMono.ttf");
+const FONT: &[u8] = include_bytes!("../../../crates/lbm/assets/DejaVuSansMono.ttf");
 const FAMILY: &str = "sans-serif";
 
 fn register() -> Result<()> {
