@@ -1,6 +1,7 @@
 //! Library half of `cargo xtask`, so end-to-end tests call the same code as the command.
 
 pub mod ablation;
+pub mod bench_report;
 pub mod ci;
 pub mod codegen;
 pub mod figures;

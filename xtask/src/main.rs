@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "xtask", about = "activeforce project automation")]
+#[command(name = "xtask", version, about = "activeforce project automation")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -17,12 +17,8 @@ enum Command {
     /// Run every stage in order on a scene (the embedded paper scene by default),
     /// skipping stages whose outputs are up to date.
     Pipeline {
-        /// Scene file; default: the embedded `data/scenes/paper.toml`.
-        #[arg(long)]
-        scene: Option<PathBuf>,
-        /// Run directory for the tables. Default `out/<scene name>`.
-        #[arg(long)]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: shared::cli::SceneArgs,
         /// Rerun every stage even when its outputs are up to date.
         #[arg(long)]
         force: bool,
@@ -58,6 +54,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write docs/performance.md from the criterion and reference-script results
+    /// (`--run` measures first); `--check` names the sections older than their code.
+    BenchReport {
+        /// Run the criterion benchmarks first (release build).
+        #[arg(long)]
+        run: bool,
+        /// With --run: criterion's quick mode.
+        #[arg(long, requires = "run")]
+        quick: bool,
+        /// Only this crate's benchmarks (repeatable).
+        #[arg(long = "crate", value_name = "CRATE")]
+        crates: Vec<String>,
+        /// Check docs/performance.md instead of writing it.
+        #[arg(long, conflicts_with_all = ["run", "quick", "crates"])]
+        check: bool,
+    },
     /// fmt check, clippy with warnings denied, the tests, the docs, the codegen check.
     Ci,
     /// Render generated files (docs/schema.md) from the code.
@@ -69,21 +81,22 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Pipeline { scene, out, force } => xtask::pipeline::run(scene.as_deref(), out.as_deref(), force),
+    shared::cli::main(|| run(Cli::parse()).map(|()| ""))
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Pipeline { common, force } => {
+            xtask::pipeline::run(common.scene.as_deref(), common.out.as_deref(), force)
+        }
         Command::Ablation(args) => xtask::ablation::run(&args),
         Command::Figures { run, step } => xtask::figures::run(run.as_deref(), step),
         Command::Report { run, step } => xtask::report::run(run.as_deref(), step),
         Command::Pareto { scene, out } => xtask::pareto::run(scene.as_deref(), out.as_deref()),
+        Command::BenchReport { run, quick, crates, check } => {
+            xtask::bench_report::run(&xtask::bench_report::Options { run, quick, crates, check })
+        }
         Command::Ci => xtask::ci::run(),
         Command::Codegen { check } => xtask::codegen::run(check),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
-            ExitCode::FAILURE
-        }
     }
 }

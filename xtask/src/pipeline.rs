@@ -143,11 +143,8 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
 
 /// The command: loads the scene (or the embedded default) and runs every stage.
 pub fn run(scene_path: Option<&Path>, out: Option<&Path>, force: bool) -> Result<()> {
-    let scene = match scene_path {
-        Some(p) => Scene::load(p)?,
-        None => Scene::embedded_default(),
-    };
-    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+    let scene = Scene::load_or_default(scene_path)?;
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| shared::cli::default_out(&scene));
     if stages().is_empty() {
         bail!("no stages are built yet");
     }

@@ -154,10 +154,7 @@ impl AblationArgs {
 impl PlanArgs {
     /// The scene (the embedded paper scene by default) and its runs.
     fn resolve(&self) -> Result<(Scene, Vec<RunSpec>)> {
-        let scene = match &self.scene {
-            Some(p) => Scene::load(p)?,
-            None => Scene::embedded_default(),
-        };
+        let scene = Scene::load_or_default(self.scene.as_deref())?;
         let runs = plan(&scene, self.seeds)?;
         Ok((scene, runs))
     }

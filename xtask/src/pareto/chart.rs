@@ -1,7 +1,7 @@
 //! Charts of `cargo xtask pareto`: one speed–accuracy chart per (family, error) with the
 //! front marked on both cost axes, and the steric stability map. PNG and SVG; text in
-//! DejaVu Sans Mono, the font file the lbm crate ships (`crates/lbm/assets`, Bitstream
-//! Vera licence), embedded so the charts render the same everywhere.
+//! DejaVu Sans, the font file the lbm crate ships (`crates/lbm/assets`, Bitstream Vera
+//! licence), embedded so the charts render the same everywhere.
 
 use std::path::{Path, PathBuf};
 
@@ -11,7 +11,7 @@ use plotters::prelude::*;
 
 use super::{ParetoPoint, StericRow};
 
-const FONT: &[u8] = include_bytes!("../../../crates/lbm/assets/DejaVuSansMono.ttf");
+const FONT: &[u8] = include_bytes!("../../../crates/lbm/assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 fn register() -> Result<()> {
@@ -171,7 +171,8 @@ where
     Ok(())
 }
 
-/// Draws `draw` into `<dir>/<name>.svg` and `.png` via temporary files (renamed at the end).
+/// Draws `draw` into `<dir>/<name>.svg` and `.png` via temporary files, each synced and
+/// renamed at the end.
 fn both(
     dir: &Path,
     name: &str,
@@ -185,6 +186,7 @@ fn both(
     svg(SVGBackend::new(&svg_tmp, size).into_drawing_area()).map_err(|m| anyhow!("{}: {m}", svg_path.display()))?;
     png(BitMapBackend::new(&png_tmp, size).into_drawing_area()).map_err(|m| anyhow!("{}: {m}", png_path.display()))?;
     for (tmp, dest) in [(&svg_tmp, &svg_path), (&png_tmp, &png_path)] {
+        std::fs::File::open(tmp).and_then(|f| f.sync_all()).map_err(|e| anyhow!("{}: {e}", tmp.display()))?;
         std::fs::rename(tmp, dest).map_err(|e| anyhow!("{}: {e}", dest.display()))?;
     }
     Ok(vec![svg_path, png_path])

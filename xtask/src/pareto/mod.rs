@@ -58,7 +58,7 @@ mod output;
 mod plan;
 mod time_step;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::Result;
@@ -75,11 +75,8 @@ pub use time_step::{StericRow, steric_map, sweep_time_step};
 /// `cargo xtask pareto`: sweeps the scene (default: the embedded paper scene) and writes
 /// into `out` (default `out/<scene>/pareto`).
 pub fn run(scene: Option<&Path>, out: Option<&Path>) -> Result<()> {
-    let scene = match scene {
-        Some(p) => Scene::load(p)?,
-        None => Scene::embedded_default(),
-    };
-    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("out").join(&scene.name).join("pareto"));
+    let scene = Scene::load_or_default(scene)?;
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| shared::cli::default_out(&scene).join("pareto"));
     let t = Instant::now();
     let (points, steric) = sweep(&scene, &Settings::default())?;
     let search = time_neighbour_methods(&scene, 201)?;

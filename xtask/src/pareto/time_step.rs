@@ -2,7 +2,7 @@
 //! fluid and without noise ([`sweep_time_step`]), and the map of where it breaks against
 //! the steric diameter ([`steric_map`]).
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -15,7 +15,8 @@ use super::ParetoPoint;
 /// State of a no-noise, no-fluid run at the horizon.
 struct DtRun {
     msd: f64,
-    pairs: HashMap<(u32, u32), [f64; 2]>,
+    /// Pair forces by (i, j), ordered so the error sums in the same order every run.
+    pairs: BTreeMap<(u32, u32), [f64; 2]>,
     secs: f64,
     pair_evaluations: f64,
 }
