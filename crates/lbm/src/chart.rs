@@ -1,6 +1,6 @@
 //! The stability chart: a 3 × 3 grid (flows × operators) of runs in the plane
 //! (log10(τ − ½), lattice Mach), green where the run survived, red where the guard
-//! stopped it. Text uses DejaVu Sans Mono (Bitstream Vera licence, `assets/`), embedded
+//! stopped it. Text uses DejaVu Sans (Bitstream Vera licence, `assets/`), embedded
 //! so that the chart renders the same on every machine.
 
 use std::path::{Path, PathBuf};
@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use crate::error::{Error, Result};
 use crate::stability::StabilityRow;
 
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSansMono.ttf");
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
 
 fn register() -> std::result::Result<(), String> {

@@ -1,8 +1,9 @@
 //! Drawing helpers shared by every figure: the embedded font, colour maps, colour bars,
 //! arrows, segment clipping and the atomic PNG + SVG writer.
 //!
-//! Text uses DejaVu Sans Mono (Bitstream Vera licence), the file the lbm crate ships in
-//! `crates/lbm/assets/`, embedded so a figure renders the same on every machine.
+//! Text uses DejaVu Sans, a proportional sans (Bitstream Vera licence), the file the lbm
+//! crate ships in `crates/lbm/assets/`, embedded so a figure renders the same on every
+//! machine.
 
 use std::path::{Path, PathBuf};
 
@@ -11,7 +12,7 @@ use plotters::prelude::*;
 
 use crate::error::{Error, Result};
 
-const FONT: &[u8] = include_bytes!("../../../lbm/assets/DejaVuSansMono.ttf");
+const FONT: &[u8] = include_bytes!("../../../lbm/assets/DejaVuSans.ttf");
 /// Font family name every figure uses (registered to the embedded font).
 pub const FAMILY: &str = "sans-serif";
 
