@@ -1,4 +1,4 @@
-//! Periodic neighbour search and per-step interaction graphs (DESIGN §1, §4).
+//! Periodic neighbour search and per-step interaction graphs (model.md §1, §4).
 //!
 //! # What it computes
 //!
@@ -13,17 +13,19 @@
 //! with r_c < L/2 so that the nearest image is unique. Lengths are in the scene's
 //! particle units.
 //!
-//! # The API used by the simulator
+//! # Inputs and outputs
 //!
-//! * [`Periodic`] — the box: [`Periodic::displacement`] (minimum image r_a − r_b),
-//!   [`Periodic::wrap`] (into [0, L)), [`Periodic::shift`] (move then wrap). This is the
-//!   one implementation of the geometry in the workspace.
-//! * [`NeighbourSearch`] — built once for (box, cutoff, capacity, [`Method`]);
-//!   [`NeighbourSearch::rebuild`] (`&[f64]` x and y) or
-//!   [`NeighbourSearch::rebuild_points`] (`&[[f64; 2]]`) validates, wraps, builds and
-//!   returns the [`PairList`]. Each [`Pair`] carries `i < j`, the minimum-image
-//!   `dx, dy` = r_i − r_j and `r2` = dx² + dy². Buffers are reused: after the first
-//!   steps a rebuild with the cell list allocates nothing.
+//! * [`Periodic`]: the box, with [`Periodic::displacement`] (minimum image r_a − r_b),
+//!   [`Periodic::wrap`] and [`Periodic::shift`]; the one implementation of the geometry
+//!   in the workspace.
+//! * [`NeighbourSearch`]: built once for (box, cutoff, capacity, [`Method`]);
+//!   [`NeighbourSearch::rebuild`] (x and y slices) or [`NeighbourSearch::rebuild_points`]
+//!   validates, wraps, builds and returns the [`PairList`] of [`Pair`]s `i < j` with the
+//!   minimum-image `dx, dy` = r_i − r_j and `r2` = dx² + dy². Buffers are reused: after
+//!   the first steps a cell-list rebuild allocates nothing.
+//! * The `graph` stage ([`stage`], [`build_edges`]): the `particles` table → the `edges`
+//!   table, one row per pair per step with r_i − r_j, r² and θ_i − θ_j wrapped to (−π, π];
+//!   [`to_petgraph`] turns a step's edges into a petgraph graph for analysis.
 //!
 //! ```
 //! use graph::{Method, NeighbourSearch, Periodic};
@@ -44,78 +46,41 @@
 //! # Ok::<(), graph::Error>(())
 //! ```
 //!
-//! # Order of the pairs
+//! Errors: a cutoff that is not finite, not positive, or not below L/2; NaN or infinite
+//! positions; x and y of different lengths; more than `u32::MAX` particles. Positions
+//! outside the box are wrapped into it and counted ([`NeighbourSearch::wrapped`]).
 //!
-//! Deterministic for given positions, L, r_c and N, and independent of the number of
-//! rayon threads (work is split in fixed chunks whose outputs are concatenated in
-//! order):
+//! # Methods and modules
 //!
-//! * [`Method::Cells`]: cell order (see the `cells` module): row-major cells, each
-//!   cell's particles in ascending index, each followed by its candidates.
-//! * [`Method::Kdtree`] and [`Method::Brute`]: sorted by (i, j).
+//! * `cells`: the cell list, cells of width ≥ r_c, counting sort, half stencil,
+//!   branch-free filtering; O(N) at fixed density. [`Method::Auto`] is the cell list,
+//!   which was the fastest in every regime measured (sparse, dense, clustered); its grid
+//!   is capped at about 2N cells. Measured figures: docs/performance.md.
+//! * `kdtree`: [kiddo](https://docs.rs/kiddo)'s `ImmutableKdTree` over the particles plus
+//!   their periodic images near the edges (as SciPy's cKDTree does with `boxsize`): the
+//!   independent second method.
+//! * `brute`: all N² pairs, the reference the tests compare both against.
+//! * `search`, `pairs`, [`periodic`]: the reusable search, its output, the box geometry.
+//! * [`edges`], [`stage`], [`error`]: the `edges` table and petgraph graphs, the pipeline
+//!   stage, the error type; [`cli`]: the `graph` command (the binary calls it).
 //!
-//! [`PairList::to_sorted_vec`] gives (i, j) order for any method. Every method computes
-//! `dx, dy, r2` with the same arithmetic, so the methods agree bit for bit as sets.
+//! # Invariants
 //!
-//! # Errors
+//! * Every method computes `dx, dy, r2` with the same arithmetic, so all three return the
+//!   same pairs bit for bit (as sets; [`PairList::to_sorted_vec`] gives (i, j) order).
+//! * The pair order is deterministic for given positions, L, r_c and N, and does not
+//!   depend on the rayon thread count (fixed chunks, concatenated in order): cell order
+//!   for [`Method::Cells`] (row-major cells, each cell's particles ascending, each
+//!   followed by its candidates), (i, j) for [`Method::Kdtree`] and [`Method::Brute`].
 //!
-//! A cutoff that is not finite, not positive, or not below L/2 ("the minimum image is
-//! ambiguous"); NaN or infinite positions; x and y of different lengths; more than
-//! `u32::MAX` particles. Positions outside the box are wrapped into it and counted
-//! ([`NeighbourSearch::wrapped`]).
-
-//! # Methods, and which crate does what
-//!
-//! * Cell list (this crate): cells of width ≥ r_c, counting sort, half stencil,
-//!   branch-free filtering into reused buffers. O(N) build and query at fixed density.
-//! * k-d tree: [kiddo](https://docs.rs/kiddo) 6 (`ImmutableKdTree`), the maintained Rust
-//!   k-d tree with SIMD leaves and allocation-free visiting queries; periodic images of
-//!   the particles near the edges are added to the tree, as SciPy's cKDTree does with
-//!   `boxsize`. It serves as the independent second method and cross-check.
-//! * Brute force O(N²): the reference the tests compare both against, bit for bit.
-//! * Graphs for analysis: [petgraph](https://docs.rs/petgraph) ([`to_petgraph`]).
-//!
-//! # Performance (measured)
-//!
-//! `cargo bench -p graph --bench search -- --warm-up-time 1 --measurement-time 3`: build
-//! and query of uniform random positions at mean degree 28 (ρ = 28/(π r_c²), r_c = 3), on
-//! the 2-core development machine while other sessions were compiling (load average
-//! 9–15), run under `nice -n -15`. CPU time per rebuild from `/proc/self/stat` (the
-//! bench's `cpu` lines; the measure least disturbed by the load) and criterion's wall
-//! medians. SciPy 1.17.1 cKDTree (`boxsize`, `query_pairs(r, output_type="ndarray")`)
-//! from `benches/reference/ckdtree.py` in the same session (CPU = `process_time`).
-//!
-//! | N | pairs | cells CPU | k-d tree CPU | cKDTree CPU | cells/cKDTree | cells wall 1 thr | cells wall 2 thr | k-d wall 1 / 2 thr |
-//! |---|---|---|---|---|---|---|---|---|
-//! | 10³ | 13,923 | 0.155 ms | 0.885 ms | 0.848 ms | 5.5× faster | 0.405 ms | 0.414 ms | 2.28 / 1.43 ms |
-//! | 10⁴ | 140,115 | 1.60 ms | 10.3 ms | 8.61 ms | 5.4× | 4.19 ms | 2.73 ms | 28.0 / 26.2 ms |
-//! | 10⁵ | 1,398,058 | 20.0 ms | 136 ms | 106 ms | 5.3× | 50.4 ms | 38.8 ms | 284 / 279 ms |
-//! | 10⁶ | 13,991,084 | 200 ms | 2,455 ms | 1,256 ms | 6.3× | 408 ms | 342 ms | 4.84 / 4.55 s |
-//!
-//! Wall times are inflated by the other processes (wall ≈ 2× CPU even at one thread),
-//! so the two-thread speed-up (1.2–1.5× here) is a lower bound; the total CPU time of a
-//! two-thread rebuild equals the one-thread time (e.g. 200 ms at 10⁶), i.e. splitting
-//! the query costs nothing extra. The cell build (counting sort) is serial.
-//!
-//! Memory per particle (cell list, exact capacities): 40.9 B for the structure
-//! (wrapped positions 16, cell index 4, cell-sorted positions 16 and ids 4, cell heads
-//! about 1) plus the pairs, 32 B each: 448 B at mean degree 28, allocated with 25 %
-//! headroom. The k-d tree holds 65 B per particle outside kiddo's tree (points with
-//! images, image map); the process grew by 621 B per particle at 10⁶ (tree and pairs).
-//!
-//! # The `auto` rule
-//!
-//! [`Method::Auto`] is the cell list. Measured (criterion wall medians, one thread,
-//! same loaded session, `regime` group of the bench), cell list vs k-d tree at
-//! N = 20,000: mean degree 0.5: 2.44 vs 9.68 ms; 4: 3.07 vs 17.7 ms; 28: 8.31 vs
-//! 54.9 ms; 200: 50.8 vs 242 ms; and N = 5,000 clustered in 1 % of the box area (most
-//! cells empty): 5.36 vs 12.2 ms. The cell list won every case by 2.3–6.6×; its grid is
-//! capped at about 2N cells so sparse systems do not pay for empty cells.
+//! References: Allen & Tildesley, *Computer Simulation of Liquids* (2nd ed., OUP 2017)
+//! for cell lists and the minimum image; Bentley, Commun. ACM 18, 509 (1975) for k-d trees.
 
 #![warn(missing_docs)]
 
 mod brute;
 mod cells;
+pub mod cli;
 pub mod edges;
 pub mod error;
 mod kdtree;

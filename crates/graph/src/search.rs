@@ -127,7 +127,7 @@ impl NeighbourSearch {
 
     /// The method [`Method::Auto`] picks for `count` particles: the cell list, which was
     /// faster than the k-d tree in every regime measured (N = 10³..10⁶ at mean degree 28,
-    /// mean degree 0.5 to 200, and a clustered system; table in the crate docs). The
+    /// mean degree 0.5 to 200, and a clustered system; figures in docs/performance.md). The
     /// k-d tree stays available as an independent cross-check.
     pub fn auto_method(&self, count: usize) -> Method {
         let _ = count;

@@ -9,7 +9,7 @@
 //! (plus 9 write-allocate reads of the destination with ordinary stores). The copy's
 //! throughput counts bytes read plus bytes written (2 × the buffer). One iteration is
 //! two steps (both halves of the AA pattern). `benches/reference/mlups_table.py` turns
-//! criterion's estimates into the table of the crate docs.
+//! criterion's estimates into a Markdown table (measured figures: docs/performance.md).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use lbm::{Lattice, LatticeConfig, Operator, Real, Streaming, flows};

@@ -4,7 +4,7 @@
 //! ρu = Σ g_i c_i + F/2 (Guo, Zheng & Shi, Phys. Rev. E 65, 046308, 2002) and the
 //! second-order equilibrium. Storing g instead of f keeps the stored numbers of the order
 //! of u and δρ, so f32 rounding is relative to the perturbation rather than to w_i
-//! (measured in the issue: plain f32 floors the Taylor–Green error near 3e-4).
+//! (unshifted f32 floors the Taylor–Green error near 3e-4).
 //!
 //! * [`Operator::Bgk`]: g' = g − ω (g − g^eq) + (1 − ω/2) S, ω = 1/τ.
 //! * [`Operator::Trt`]: the symmetric and antisymmetric parts relax with ω⁺ = 1/τ and ω⁻

@@ -5,6 +5,8 @@
 
 use std::f64::consts::TAU;
 
+use shared::rng::{GOLDEN_GAMMA, mix64, unit_f64};
+
 /// Taylor–Green vortex u = U(−cos kx sin ky, sin kx cos ky) at the analytic pressure
 /// ρ = 1 − ¾U²(cos 2kx + cos 2ky) (c_s² = 1/3), at node (ix, iy). Returns (ρ, u_x, u_y).
 pub fn taylor_green(n: usize, modes: usize, u0: f64, ix: usize, iy: usize) -> (f64, f64, f64) {
@@ -61,18 +63,12 @@ pub fn double_shear_layer(n: usize, u0: f64, ix: usize, iy: usize) -> (f64, f64,
 /// counter-based hash of (seed, node), so the field does not depend on evaluation order.
 pub fn grid_noise(n: usize, u0: f64, seed: u64, ix: usize, iy: usize) -> (f64, f64, f64) {
     let k = (iy * n + ix) as u64;
-    let a = unit(splitmix(seed ^ splitmix(2 * k)));
-    let b = unit(splitmix(seed ^ splitmix(2 * k + 1)));
+    let a = unit_f64(splitmix(seed ^ splitmix(2 * k)));
+    let b = unit_f64(splitmix(seed ^ splitmix(2 * k + 1)));
     (1.0, u0 * (2.0 * a - 1.0), u0 * (2.0 * b - 1.0))
 }
 
-fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-fn unit(z: u64) -> f64 {
-    (z >> 11) as f64 / (1u64 << 53) as f64
+/// The first SplitMix64 output of state `z`: one golden-ratio increment, then the mix.
+fn splitmix(z: u64) -> u64 {
+    mix64(z.wrapping_add(GOLDEN_GAMMA))
 }

@@ -158,6 +158,25 @@ fn narrow<T: Real>(s: &FluidSnapshot) -> Snapshot<T> {
 
 /// The `[fluid]` of a scene as a running lattice, in scene units. `Clone` is a bit-exact
 /// checkpoint of everything (see also [`Fluid::snapshot`]).
+///
+/// ```
+/// use shared::scene::FluidConfig;
+/// let cfg = FluidConfig { nodes: 16, ..FluidConfig::default() };
+/// let mut fluid = lbm::Fluid::new(&cfg, 4.0, 1e-3).unwrap();
+/// // A force dipole: zero net force, so the total momentum stays zero.
+/// fluid.add_force(2.0, 2.25, 0.5, 0.0).unwrap();
+/// fluid.add_force(2.0, 1.75, -0.5, 0.0).unwrap();
+/// let checkpoint = fluid.clone();
+/// fluid.step().unwrap();
+/// let s = fluid.sample(2.0, 2.0).unwrap();
+/// assert!(s.sxy.is_finite() && s.ux.is_finite());
+/// assert!(fluid.momentum()[0].abs() < 1e-12);
+/// let mut resumed = checkpoint;
+/// resumed.step().unwrap();
+/// assert_eq!(resumed.sample(2.0, 2.0).unwrap(), s);
+/// let table = fluid.fields_table(1);
+/// assert_eq!(table.rho.len(), 16 * 16);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Fluid {
     config: FluidConfig,

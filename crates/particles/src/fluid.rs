@@ -21,7 +21,7 @@ use shared::tables::FieldsTable;
 use crate::checkpoint::{Reader, put_f64s, put_u64};
 use crate::error::{Error, Result};
 
-/// Lattice Mach number |u_lb|·√3 above which a run warns (DESIGN §3): the compressibility
+/// Lattice Mach number |u_lb|·√3 above which a run warns (model.md §3): the compressibility
 /// error of the D2Q9 equilibrium grows as Ma², so results beyond it are less accurate, though
 /// the run goes on (the stability guard stops it only at `fluid.max_mach`).
 pub const MACH_WARNING: f64 = 0.1;

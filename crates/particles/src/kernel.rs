@@ -1,4 +1,4 @@
-//! The pair-force law of DESIGN §3 as one small pure kernel.
+//! The pair-force law of model.md §3 as one small pure kernel.
 //!
 //! ```text
 //! f_ij = [ f_wca(r) + A (a/r) s(r) (1 + β (c_i² + c_j² − 1) + χ e_i·e_j) ] n

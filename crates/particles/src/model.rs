@@ -135,7 +135,7 @@ pub trait PairForceModel {
     fn evaluate(&mut self, input: &StepInput<'_>, out: &mut ModelOutput) -> Result<(), ModelError>;
 }
 
-/// The ground-truth law of DESIGN §3 ([`pair_force`]) as a model: the default.
+/// The ground-truth law of model.md §3 ([`pair_force`]) as a model: the default.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GroundTruth {
     /// The law's parameters.

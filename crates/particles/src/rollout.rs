@@ -193,6 +193,20 @@ pub struct Rollout {
 /// Runs `scene` with `model` (`None`: the ground-truth law) and keeps frames every
 /// `options.every` steps. Errors only for a bad scene or start; instabilities end the
 /// rollout with [`Rollout::instability`] set.
+///
+/// A model rollout against the ground truth, from the same start and noise:
+///
+/// ```
+/// use particles::observables::{CompareOptions, compare};
+/// use particles::rollout::{RolloutOptions, rollout};
+/// let scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/tiny.toml"), "tiny").unwrap();
+/// let options = RolloutOptions { steps: Some(100), every: 20, ..Default::default() };
+/// let truth = rollout(&scene, None, &options).unwrap();
+/// let mut model = particles::model::Scaled { inner: particles::GroundTruth::new(&scene), factor: 1.1 };
+/// let learned = rollout(&scene, Some(&mut model), &options).unwrap();
+/// let c = compare(&truth, &learned, &CompareOptions::for_side(scene.domain.side)).unwrap();
+/// assert!(learned.instability.is_none() && c.rows.len() == 6 && c.last().unwrap().position_rms > 0.0);
+/// ```
 pub fn rollout(scene: &Scene, mut model: Option<&mut dyn PairForceModel>, options: &RolloutOptions) -> Result<Rollout> {
     let t0 = Instant::now();
     let mut sim = match &options.start {

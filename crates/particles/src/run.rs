@@ -63,6 +63,17 @@ pub fn is_recorded(scene: &Scene, n: u64) -> bool {
 }
 
 /// Runs `scene`; `progress(done, total)` is called after every step.
+///
+/// ```
+/// let mut scene = shared::Scene::from_toml_str(include_str!("../../../data/scenes/tiny.toml"), "tiny").unwrap();
+/// scene.time.steps = 30;
+/// scene.record.start = 10;
+/// scene.record.every = 10;
+/// let out = particles::run::simulate(&scene, &Default::default(), &mut |_, _| {}).unwrap();
+/// assert_eq!(out.tables.particles.step.len(), 3 * scene.particles.count); // steps 10, 20, 30
+/// // Newton's third law holds per recorded step because every pair is written once.
+/// assert!(!out.tables.pairs.fx.is_empty());
+/// ```
 pub fn simulate(scene: &Scene, options: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<RunOutput> {
     run_loop(scene, options, None, progress)
 }

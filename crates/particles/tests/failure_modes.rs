@@ -1,5 +1,5 @@
 //! Failure modes of the coupled simulation that the scene can trigger, each with the
-//! message it must print (DESIGN §3, §10): τ ≤ ½ is refused, a lattice Mach number above
+//! message it must print (model.md §3, §10): τ ≤ ½ is refused, a lattice Mach number above
 //! 0.1 warns (and the run goes on), the fluid guard stops a diverging lattice. (The
 //! too-large particle time step is in `physics.rs`, the rollout instabilities in
 //! `rollout.rs`.)
