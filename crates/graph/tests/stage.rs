@@ -17,31 +17,10 @@ fn particles(steps: &[u64], n: u32, side: f64, seed: u64) -> ParticlesTable {
     for &s in steps {
         // Ids in reverse order: the stage must not rely on the row order.
         for id in (0..n).rev() {
-            t.step.push(s);
-            t.id.push(id);
-            t.x.push(rng.random::<f64>() * side);
-            t.y.push(rng.random::<f64>() * side);
-            t.theta.push((rng.random::<f64>() - 0.5) * 20.0);
-            for col in [
-                &mut t.vx,
-                &mut t.vy,
-                &mut t.drift_x,
-                &mut t.drift_y,
-                &mut t.ux,
-                &mut t.uy,
-                &mut t.sxx,
-                &mut t.sxy,
-                &mut t.f_int_x,
-                &mut t.f_int_y,
-                &mut t.f_prop_x,
-                &mut t.f_prop_y,
-                &mut t.f_hyd_x,
-                &mut t.f_hyd_y,
-                &mut t.f_x,
-                &mut t.f_y,
-            ] {
-                col.push(f64::NAN);
-            }
+            let x = rng.random::<f64>() * side;
+            let y = rng.random::<f64>() * side;
+            let theta = (rng.random::<f64>() - 0.5) * 20.0;
+            t.push_pose(s, id, [x, y], theta);
         }
     }
     t

@@ -4,13 +4,14 @@
 //! Every stage depends on this crate and on nothing heavier: it carries no numerics and
 //! no machine-learning stack, so editing it rebuilds only what reads tables.
 //!
-//! * [`Scene`] — the TOML scene (DESIGN §2), validated, with errors naming the key.
-//! * [`tables`] — the tables of DESIGN §4 as struct-of-arrays with Arrow conversion.
+//! * [`Scene`] — the TOML scene (model.md §2), validated, with errors naming the key.
+//! * [`tables`] — the tables of model.md §4 as struct-of-arrays with Arrow conversion.
 //! * [`io`] — atomic writes (temporary file, fsync, rename) and schema-checked reads.
 //! * [`provenance`] — the `activeforce.provenance` footer JSON.
 //! * [`stage`] — run-directory layout, stage provenance and the up-to-date check.
 //! * [`cli`] — the binaries' shared arguments, error line and progress bars.
 //! * [`rng`] — SplitMix64 for seeded test inputs, generators and shuffles.
+//! * [`columns`] — typed columns of user CSV/Parquet tables, for the import readers.
 //! * [`import`] — external trajectories (`step, id, x, y, theta`) into `particles`.
 //!
 //! arrow and parquet are the Apache reference implementations in Rust, so every table
@@ -20,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod columns;
 pub mod error;
 pub mod import;
 pub mod io;

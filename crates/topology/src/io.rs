@@ -6,15 +6,9 @@
 //! order. Without a `nodes` column or an explicit count, a step has max(i, j) + 1 nodes.
 
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::path::Path;
-use std::sync::Arc;
 
-use arrow::array::{Array, ArrayRef, Float64Array, UInt64Array};
-use arrow::compute::cast;
-use arrow::datatypes::DataType;
-use arrow::record_batch::RecordBatch;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use shared::columns::{f64_column, read_batches, u64_column};
 use shared::tables::PersistenceTable;
 
 use crate::error::{Error, Result};
@@ -45,15 +39,14 @@ impl StepGraph {
 /// Reads an edge list (`.parquet`/`.pq` as Parquet, anything else as CSV with a header)
 /// into graphs by increasing step. `nodes` overrides the node count of every step.
 pub fn read_edge_list(path: &Path, nodes: Option<usize>) -> Result<Vec<StepGraph>> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    let batches = if ext == "parquet" || ext == "pq" { read_parquet(path)? } else { read_csv(path)? };
+    let batches = read_batches(path)?;
     let mut steps: BTreeMap<u64, (StepGraph, Option<u64>)> = BTreeMap::new();
     for batch in &batches {
-        let i = column_u64(batch, "i", path)?.ok_or_else(|| missing(path, "i"))?;
-        let j = column_u64(batch, "j", path)?.ok_or_else(|| missing(path, "j"))?;
-        let w = column_f64(batch, "w", path)?;
-        let step = column_u64(batch, "step", path)?;
-        let count = column_u64(batch, "nodes", path)?;
+        let i = checked(u64_column(batch, "i"), path, "i")?.ok_or_else(|| missing(path, "i"))?;
+        let j = checked(u64_column(batch, "j"), path, "j")?.ok_or_else(|| missing(path, "j"))?;
+        let w = checked(f64_column(batch, "w"), path, "w")?.ok_or_else(|| missing(path, "w"))?;
+        let step = checked(u64_column(batch, "step"), path, "step")?;
+        let count = checked(u64_column(batch, "nodes"), path, "nodes")?;
         for k in 0..batch.num_rows() {
             let s = step.as_ref().map_or(0, |c| c.value(k));
             let (g, n) = steps.entry(s).or_insert_with(|| (StepGraph { step: s, ..Default::default() }, None));
@@ -115,55 +108,6 @@ fn bad(path: &Path, column: &str, problem: String) -> Error {
     Error::Input { path: path.into(), column: column.into(), problem }
 }
 
-fn find(batch: &RecordBatch, name: &str) -> Option<ArrayRef> {
-    batch.schema().index_of(name).ok().map(|idx| batch.column(idx).clone())
-}
-
-fn column_u64(batch: &RecordBatch, name: &str, path: &Path) -> Result<Option<UInt64Array>> {
-    let Some(col) = find(batch, name) else { return Ok(None) };
-    if !col.data_type().is_integer() {
-        return Err(bad(path, name, format!("has type {}, expected an integer", col.data_type())));
-    }
-    if col.null_count() > 0 {
-        return Err(bad(path, name, "holds empty values".into()));
-    }
-    let casted = cast(&col, &DataType::UInt64).map_err(|e| bad(path, name, e.to_string()))?;
-    if casted.null_count() > 0 {
-        return Err(bad(path, name, "holds negative values".into()));
-    }
-    Ok(Some(casted.as_any().downcast_ref::<UInt64Array>().expect("cast to UInt64").clone()))
-}
-
-fn column_f64(batch: &RecordBatch, name: &str, path: &Path) -> Result<Float64Array> {
-    let col = find(batch, name).ok_or_else(|| missing(path, name))?;
-    if !col.data_type().is_numeric() {
-        return Err(bad(path, name, format!("has type {}, expected a number", col.data_type())));
-    }
-    let casted = cast(&col, &DataType::Float64).map_err(|e| bad(path, name, e.to_string()))?;
-    if casted.null_count() > 0 {
-        return Err(bad(path, name, "holds empty values".into()));
-    }
-    Ok(casted.as_any().downcast_ref::<Float64Array>().expect("cast to Float64").clone())
-}
-
-fn read_parquet(path: &Path) -> Result<Vec<RecordBatch>> {
-    let file = File::open(path).map_err(|e| shared::Error::io(path, e))?;
-    let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-        .and_then(|b| b.build())
-        .map_err(|e| shared::Error::format(path, e))?;
-    Ok(reader.map(|b| b.map_err(|e| shared::Error::format(path, e))).collect::<Result<_, _>>()?)
-}
-
-fn read_csv(path: &Path) -> Result<Vec<RecordBatch>> {
-    use arrow::csv::ReaderBuilder;
-    use arrow::csv::reader::Format;
-    let format = Format::default().with_header(true);
-    let mut file = File::open(path).map_err(|e| shared::Error::io(path, e))?;
-    let (schema, _) = format.infer_schema(&mut file, None).map_err(|e| shared::Error::format(path, e))?;
-    let file = File::open(path).map_err(|e| shared::Error::io(path, e))?;
-    let reader = ReaderBuilder::new(Arc::new(schema))
-        .with_format(format)
-        .build(file)
-        .map_err(|e| shared::Error::format(path, e))?;
-    Ok(reader.map(|b| b.map_err(|e| shared::Error::format(path, e))).collect::<Result<_, _>>()?)
+fn checked<T>(column: std::result::Result<Option<T>, String>, path: &Path, name: &str) -> Result<Option<T>> {
+    column.map_err(|problem| bad(path, name, problem))
 }

@@ -1,4 +1,4 @@
-//! `[ablation]`: the conditions × seeds × strengths study of DESIGN §8.
+//! `[ablation]`: the conditions × seeds × strengths study of model.md §8.
 //!
 //! `cargo xtask ablation` expands these keys into one training run per (condition,
 //! strength, seed): the full model (the scene's `topology.loss`) at every `lambdas`
@@ -88,7 +88,7 @@ impl AblationConfig {
     }
 }
 
-/// One ablation condition of DESIGN §8.
+/// One ablation condition of model.md §8.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Condition {

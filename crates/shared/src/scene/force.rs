@@ -1,4 +1,4 @@
-//! `[force]`: the pair-force law of DESIGN §3.
+//! `[force]`: the pair-force law of model.md §3.
 //!
 //! ```text
 //! f_ij = [ f_wca(r) + A (a/r) s(r) (1 + β (c_i² + c_j² − 1) + χ e_i·e_j) ] n

@@ -1,4 +1,4 @@
-//! The scene: the single source of truth for a run (DESIGN §2).
+//! The scene: the single source of truth for a run (model.md §2).
 //!
 //! A scene is a TOML file with one table per section. Every key has a documented
 //! default, so an empty file is a valid scene (the study's scale). Unknown keys, wrong

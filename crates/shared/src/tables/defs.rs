@@ -172,7 +172,7 @@ table! {
 }
 
 table! {
-    /// `descriptors`: network descriptors per step (DESIGN §7). A null value is a
+    /// `descriptors`: network descriptors per step (model.md §7). A null value is a
     /// descriptor that is undefined for that graph (the analysis crate documents when).
     DescriptorsTable, "descriptors", DESCRIPTORS_COLUMNS {
         /// Run label.
@@ -271,7 +271,7 @@ table! {
 }
 
 table! {
-    /// `metrics`: regression and topology metrics of one trained run (DESIGN §8).
+    /// `metrics`: regression and topology metrics of one trained run (model.md §8).
     MetricsTable, "metrics", METRICS_COLUMNS {
         /// Run label.
         RUN run: String,
@@ -349,7 +349,7 @@ pub fn schema_of(name: &str) -> Option<arrow::datatypes::SchemaRef> {
     })
 }
 
-/// All table names, in DESIGN §4 order.
+/// All table names, in model.md §4 order.
 pub const TABLE_NAMES: &[&str] = &[
     "particles",
     "pairs",

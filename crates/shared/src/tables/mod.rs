@@ -1,4 +1,4 @@
-//! Every Parquet table of DESIGN §4, defined once.
+//! Every Parquet table of model.md §4, defined once.
 //!
 //! Each table is a struct of column vectors (struct-of-arrays, one row per index) with
 //! its column names as associated constants, its Arrow schema, and typed conversion to
