@@ -25,18 +25,8 @@ pub type Vec2 = [f64; 2];
 /// Precomputed parameters of the pair law, built once from a [`ForceConfig`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairParams {
-    /// Steric diameter a.
-    pub diameter: f64,
-    /// WCA energy ε.
-    pub epsilon: f64,
-    /// Amplitude A of the orientation-dependent term.
-    pub amplitude: f64,
-    /// β, weight of c_i² + c_j² − 1.
-    pub beta: f64,
-    /// χ, weight of e_i·e_j.
-    pub chi: f64,
-    /// Cutoff r_c.
-    pub cutoff: f64,
+    /// The scene's `[force]` parameters: a, ε, A, β, χ, r_c.
+    pub law: ForceConfig,
     cutoff2: f64,
     diameter2: f64,
     /// Squared WCA range (2^(1/6) a)² = 2^(1/3) a².
@@ -48,12 +38,7 @@ impl PairParams {
     pub fn new(force: &ForceConfig) -> Self {
         let a = force.diameter;
         Self {
-            diameter: a,
-            epsilon: force.epsilon,
-            amplitude: force.amplitude,
-            beta: force.beta,
-            chi: force.chi,
-            cutoff: force.cutoff,
+            law: *force,
             cutoff2: force.cutoff * force.cutoff,
             diameter2: a * a,
             wca_range2: 2f64.powf(1.0 / 3.0) * a * a,
@@ -62,7 +47,7 @@ impl PairParams {
 
     /// True when the law is identically zero (ε = 0 and A = 0): no neighbour search is needed.
     pub fn is_zero(&self) -> bool {
-        self.epsilon == 0.0 && self.amplitude == 0.0
+        self.law.epsilon == 0.0 && self.law.amplitude == 0.0
     }
 
     /// Squared cutoff r_c².
@@ -87,12 +72,12 @@ pub fn pair_force(r_ij: Vec2, e_i: Vec2, e_j: Vec2, p: &PairParams) -> Vec2 {
     let e_ij = e_i[0] * e_j[0] + e_i[1] * e_j[1];
     let t = 1.0 - r2 / p.cutoff2;
     let s = t * t;
-    let angular = 1.0 + p.beta * (c_i * c_i + c_j * c_j - 1.0) + p.chi * e_ij;
-    let mut magnitude = p.amplitude * p.diameter * inv_r * s * angular;
+    let angular = 1.0 + p.law.beta * (c_i * c_i + c_j * c_j - 1.0) + p.law.chi * e_ij;
+    let mut magnitude = p.law.amplitude * p.law.diameter * inv_r * s * angular;
     if r2 < p.wca_range2 {
         let ar2 = p.diameter2 / r2;
         let ar6 = ar2 * ar2 * ar2;
-        magnitude += 24.0 * p.epsilon * inv_r * (2.0 * ar6 * ar6 - ar6);
+        magnitude += 24.0 * p.law.epsilon * inv_r * (2.0 * ar6 * ar6 - ar6);
     }
     [magnitude * n[0], magnitude * n[1]]
 }
@@ -102,8 +87,8 @@ pub fn wca_force(r: f64, p: &PairParams) -> f64 {
     if r * r >= p.wca_range2 {
         return 0.0;
     }
-    let ar6 = (p.diameter / r).powi(6);
-    24.0 * p.epsilon / r * (2.0 * ar6 * ar6 - ar6)
+    let ar6 = (p.law.diameter / r).powi(6);
+    24.0 * p.law.epsilon / r * (2.0 * ar6 * ar6 - ar6)
 }
 
 /// Stiffness −d f_wca / dr of the WCA core at distance r (force / length).
@@ -111,8 +96,8 @@ pub fn wca_stiffness(r: f64, p: &PairParams) -> f64 {
     if r * r >= p.wca_range2 {
         return 0.0;
     }
-    let ar6 = (p.diameter / r).powi(6);
-    24.0 * p.epsilon / (r * r) * (26.0 * ar6 * ar6 - 7.0 * ar6)
+    let ar6 = (p.law.diameter / r).powi(6);
+    24.0 * p.law.epsilon / (r * r) * (26.0 * ar6 * ar6 - 7.0 * ar6)
 }
 
 /// The time-step bound of the steric core.
@@ -124,12 +109,13 @@ pub fn wca_stiffness(r: f64, p: &PairParams) -> f64 {
 /// particle by a small fraction of the core's range per step. Returns `None` when the
 /// law has no steric core (ε = 0).
 pub fn steric_time_step(p: &PairParams, friction: f64, v0: f64) -> Option<StericBound> {
-    if p.epsilon <= 0.0 {
+    if p.law.epsilon <= 0.0 {
         return None;
     }
-    let drive = (friction * v0 + p.amplitude.abs() * (1.0 + p.beta.abs() + p.chi.abs())).max(p.epsilon / p.diameter);
+    let drive = (friction * v0 + p.law.amplitude.abs() * (1.0 + p.law.beta.abs() + p.law.chi.abs()))
+        .max(p.law.epsilon / p.law.diameter);
     // f_wca decreases monotonically from +∞ at r → 0 to 0 at 2^(1/6) a: bisect.
-    let (mut lo, mut hi) = (0.5 * p.diameter, p.wca_range2.sqrt());
+    let (mut lo, mut hi) = (0.5 * p.law.diameter, p.wca_range2.sqrt());
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
         if wca_force(mid, p) > drive {
@@ -175,8 +161,8 @@ mod tests {
     fn wca_force_is_minus_the_potential_gradient() {
         let p = params();
         let u = |r: f64| {
-            let ar6 = (p.diameter / r).powi(6);
-            4.0 * p.epsilon * (ar6 * ar6 - ar6) + p.epsilon
+            let ar6 = (p.law.diameter / r).powi(6);
+            4.0 * p.law.epsilon * (ar6 * ar6 - ar6) + p.law.epsilon
         };
         for r in [0.45, 0.5, 0.53, 0.555] {
             let h = 1e-6;
@@ -186,7 +172,7 @@ mod tests {
             assert!((wca_stiffness(r, &p) - kd).abs() < 1e-4 * kd.abs().max(1.0), "r = {r}");
         }
         // The core ends where the potential has its minimum, 2^(1/6) a, with f = 0.
-        let rm = 2f64.powf(1.0 / 6.0) * p.diameter;
+        let rm = 2f64.powf(1.0 / 6.0) * p.law.diameter;
         assert!(wca_force(rm * (1.0 - 1e-12), &p).abs() < 1e-9);
         assert_eq!(wca_force(rm * (1.0 + 1e-12), &p), 0.0);
     }

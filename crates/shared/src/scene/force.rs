@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 
 /// Parameters of the pair-force law. The force cutoff is also the graph cutoff, so the
 /// interaction graph's edges are exactly the interacting pairs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ForceConfig {
     /// Steric diameter a (length). Default 0.5: area fraction near 0.2 at density 1.
