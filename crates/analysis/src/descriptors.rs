@@ -1,4 +1,4 @@
-//! One step's analysis: every descriptor of DESIGN §7, the per-node centralities and
+//! One step's analysis: every descriptor of model.md §7, the per-node centralities and
 //! the per-edge curvature, each with the convention written on its field.
 
 use rayon::prelude::*;

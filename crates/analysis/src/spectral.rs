@@ -28,6 +28,7 @@
 //! a disconnected graph, as NetworkX's `algebraic_connectivity` does).
 
 use faer::{Mat, Side};
+use shared::rng::{GOLDEN_GAMMA, SplitMix64};
 
 use crate::error::{Error, Result};
 use crate::graph::Graph;
@@ -45,7 +46,7 @@ const MAX_BASIS: usize = 96;
 const CHECK_EVERY: usize = 16;
 
 /// Which eigen-solver to use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Solver {
     /// Dense for n ≤ [`DENSE_MAX`], sparse above.
     #[default]
@@ -119,19 +120,11 @@ fn inv_sqrt_degrees(g: &Graph, weighted: bool) -> (Vec<f64>, Vec<f64>) {
     (d, dinv)
 }
 
-/// A deterministic start vector with no special structure (SplitMix64 → [−1, 1]).
+/// A deterministic start vector with no special structure: SplitMix64 seeded with its
+/// own increment, each output z mapped to (z >> 11) / 2⁵² − 1 ∈ [−1, 1).
 fn start_vector(n: usize) -> Vec<f64> {
-    let mut s = 0x9E37_79B9_7F4A_7C15u64;
-    (0..n)
-        .map(|_| {
-            s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = s;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        })
-        .collect()
+    let mut rng = SplitMix64::new(GOLDEN_GAMMA);
+    (0..n).map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0).collect()
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

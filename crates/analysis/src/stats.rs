@@ -1,4 +1,4 @@
-//! Summary statistics and paired tests for the ablation (DESIGN §8).
+//! Summary statistics and paired tests for the ablation (model.md §8).
 //!
 //! * [`mean_sd`]: mean and sample standard deviation (divisor n − 1).
 //! * [`paired_t_test`]: two-sided paired t-test of `a` against `b` on the differences

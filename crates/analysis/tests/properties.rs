@@ -15,14 +15,14 @@ use proptest::prelude::*;
 /// (0.05, 1.05).
 fn random_graph() -> impl Strategy<Value = Graph> {
     (2usize..24, 0.05f64..0.6, any::<u64>()).prop_map(|(n, p, seed)| {
-        let mut rng = Rng(seed);
+        let mut rng = SplitMix64::new(seed);
         let mut edges = Vec::new();
         let mut w = Vec::new();
         for i in 0..n as u32 {
             for j in i + 1..n as u32 {
-                if rng.unit() < p {
+                if rng.uniform() < p {
                     edges.push((i, j));
-                    w.push(0.05 + rng.unit());
+                    w.push(0.05 + rng.uniform());
                 }
             }
         }
@@ -31,10 +31,10 @@ fn random_graph() -> impl Strategy<Value = Graph> {
 }
 
 fn permutation(n: usize, seed: u64) -> Vec<u32> {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut p: Vec<u32> = (0..n as u32).collect();
     for i in (1..n).rev() {
-        p.swap(i, (rng.next() % (i as u64 + 1)) as usize);
+        p.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
     }
     p
 }
@@ -108,8 +108,8 @@ proptest! {
     #[test]
     fn modularity_matches_its_definition(g in random_graph(), k in 1u32..5, seed in any::<u64>(), gamma in 0.5f64..2.0) {
         let n = g.node_count();
-        let mut rng = Rng(seed);
-        let labels: Vec<u32> = (0..n).map(|_| (rng.next() % k as u64) as u32).collect();
+        let mut rng = SplitMix64::new(seed);
+        let labels: Vec<u32> = (0..n).map(|_| (rng.next_u64() % k as u64) as u32).collect();
         for weighted in [false, true] {
             // Q = 1/(2m) Σ_ij [A_ij − γ k_i k_j / (2m)] δ(c_i, c_j), straight from the matrix.
             let mut a = vec![vec![0.0; n]; n];
@@ -181,14 +181,14 @@ proptest! {
 
     #[test]
     fn transport_is_certified_by_duality(m in 1usize..9, n in 1usize..9, seed in any::<u64>(), hop in any::<bool>()) {
-        let mut rng = Rng(seed);
-        let mut a: Vec<f64> = (0..m).map(|_| 0.01 + rng.unit()).collect();
-        let mut b: Vec<f64> = (0..n).map(|_| 0.01 + rng.unit()).collect();
+        let mut rng = SplitMix64::new(seed);
+        let mut a: Vec<f64> = (0..m).map(|_| 0.01 + rng.uniform()).collect();
+        let mut b: Vec<f64> = (0..n).map(|_| 0.01 + rng.uniform()).collect();
         let (sa, sb): (f64, f64) = (a.iter().sum(), b.iter().sum());
         a.iter_mut().for_each(|x| *x /= sa);
         b.iter_mut().for_each(|x| *x /= sb);
         // Hop-like costs 1..=3, or any costs 0..=20.
-        let c: Vec<u8> = (0..m * n).map(|_| if hop { 1 + (rng.next() % 3) as u8 } else { (rng.next() % 21) as u8 }).collect();
+        let c: Vec<u8> = (0..m * n).map(|_| if hop { 1 + (rng.next_u64() % 3) as u8 } else { (rng.next_u64() % 21) as u8 }).collect();
         let t = solve_full(&a, &b, &c, 10_000, &mut TransportWorkspace::default()).unwrap();
         // Primal feasibility.
         let mut rows = vec![0.0; m];
@@ -220,14 +220,15 @@ fn large_transport_problems_are_certified_by_duality() {
     let mut ws = TransportWorkspace::default();
     for (case, (m, n)) in [(70usize, 5usize), (5, 70), (130, 129), (64, 65), (200, 3)].into_iter().enumerate() {
         for hop in [true, false] {
-            let mut rng = Rng(1000 + case as u64);
-            let mut a: Vec<f64> = (0..m).map(|_| 0.01 + rng.unit()).collect();
-            let mut b: Vec<f64> = (0..n).map(|_| 0.01 + rng.unit()).collect();
+            let mut rng = SplitMix64::new(1000 + case as u64);
+            let mut a: Vec<f64> = (0..m).map(|_| 0.01 + rng.uniform()).collect();
+            let mut b: Vec<f64> = (0..n).map(|_| 0.01 + rng.uniform()).collect();
             let (sa, sb): (f64, f64) = (a.iter().sum(), b.iter().sum());
             a.iter_mut().for_each(|x| *x /= sa);
             b.iter_mut().for_each(|x| *x /= sb);
-            let c: Vec<u8> =
-                (0..m * n).map(|_| if hop { 1 + (rng.next() % 3) as u8 } else { (rng.next() % 40) as u8 }).collect();
+            let c: Vec<u8> = (0..m * n)
+                .map(|_| if hop { 1 + (rng.next_u64() % 3) as u8 } else { (rng.next_u64() % 40) as u8 })
+                .collect();
             let t = solve_full(&a, &b, &c, 10_000, &mut ws).unwrap();
             let mut rows = vec![0.0; m];
             let mut cols = vec![0.0; n];

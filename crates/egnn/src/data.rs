@@ -10,7 +10,7 @@
 //! A [`GraphBatch`] is the disjoint union of several snapshots as tensors: node indices are
 //! offset per snapshot; each pair k becomes two directed edges, k (receiver i, sender j)
 //! and P + k (receiver j, sender i), so the two halves of every edge tensor are the two
-//! directions of the same pairs. Edge features are the invariants of DESIGN §5, one row
+//! directions of the same pairs. Edge features are the invariants of model.md §5, one row
 //! per directed edge (receiver r, sender s, n = (r_r − r_s)/|r_r − r_s|):
 //!
 //! | column | feature |

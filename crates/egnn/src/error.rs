@@ -67,11 +67,13 @@ pub enum Error {
 }
 
 impl Error {
-    pub(crate) fn checkpoint(path: impl Into<PathBuf>, message: impl std::fmt::Display) -> Self {
+    /// A [`Error::Checkpoint`] for `path` (the pinn crate's checkpoints use it too).
+    pub fn checkpoint(path: impl Into<PathBuf>, message: impl std::fmt::Display) -> Self {
         Self::Checkpoint { path: path.into(), message: message.to_string() }
     }
 
-    pub(crate) fn config(key: &'static str, value: impl std::fmt::Display, limit: impl Into<String>) -> Self {
+    /// A [`Error::Config`] for `key` (the pinn crate's configuration uses it too).
+    pub fn config(key: &'static str, value: impl std::fmt::Display, limit: impl Into<String>) -> Self {
         Self::Config { key, value: value.to_string(), limit: limit.into() }
     }
 }

@@ -1,4 +1,4 @@
-//! Regression metrics of DESIGN §8 for 2-D vector targets (forces), burn-free so any crate
+//! Regression metrics of model.md §8 for 2-D vector targets (forces), burn-free so any crate
 //! (the refinement network in `pinn`, the analysis stage) can reuse them on plain slices.
 //!
 //! For predictions ŷ and targets y, each a list of 2-D vectors (one per particle or pair),

@@ -1,4 +1,4 @@
-//! Inference on snapshots, prediction tables and the regression metrics of DESIGN §8.
+//! Inference on snapshots, prediction tables and the regression metrics of model.md §8.
 
 use burn::prelude::*;
 use shared::tables::{MetricsTable, PairPredictionsTable, ParticlePredictionsTable, Table};
@@ -21,6 +21,7 @@ pub struct SnapshotPrediction {
     pub interaction: Vec<[f64; 2]>,
 }
 
+/// The rows of a `[rows, 2]` tensor as `[f64; 2]`.
 fn rows(t: Tensor<2>) -> Vec<[f64; 2]> {
     let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 data");
     v.chunks_exact(2).map(|c| [c[0] as f64, c[1] as f64]).collect()
@@ -38,21 +39,34 @@ pub fn predict(
     for chunk in snapshots.chunks(batch_size.max(1)) {
         let batch = GraphBatch::new(chunk, scaling, &device);
         let o = model.forward(&batch);
-        let pair = rows(o.pair_force);
-        let force = rows(o.force);
-        let inter = rows(o.interaction);
-        for (s, snap) in chunk.iter().enumerate() {
-            let (n0, n1) = (batch.node_offsets[s], batch.node_offsets[s + 1]);
-            let (p0, p1) = (batch.pair_offsets[s], batch.pair_offsets[s + 1]);
-            out.push(SnapshotPrediction {
-                step: snap.step,
-                pair_force: pair[p0..p1].to_vec(),
-                force: force[n0..n1].to_vec(),
-                interaction: inter[n0..n1].to_vec(),
-            });
-        }
+        push_predictions(&batch, chunk, [o.pair_force, o.force, o.interaction], &mut out);
     }
     out
+}
+
+/// Cuts the stacked outputs of one batch of `chunk` — pair forces `[P, 2]`, per-particle
+/// forces `[N, 2]` and interactions `[N, 2]`, in force units — into one prediction per
+/// snapshot (rows `pair_offsets[s]..pair_offsets[s + 1]` and
+/// `node_offsets[s]..node_offsets[s + 1]` of snapshot s), appended to `out`.
+pub fn push_predictions(
+    batch: &GraphBatch,
+    chunk: &[&Snapshot],
+    [pair_force, force, interaction]: [Tensor<2>; 3],
+    out: &mut Vec<SnapshotPrediction>,
+) {
+    let pair = rows(pair_force);
+    let force = rows(force);
+    let inter = rows(interaction);
+    for (s, snap) in chunk.iter().enumerate() {
+        let (n0, n1) = (batch.node_offsets[s], batch.node_offsets[s + 1]);
+        let (p0, p1) = (batch.pair_offsets[s], batch.pair_offsets[s + 1]);
+        out.push(SnapshotPrediction {
+            step: snap.step,
+            pair_force: pair[p0..p1].to_vec(),
+            force: force[n0..n1].to_vec(),
+            interaction: inter[n0..n1].to_vec(),
+        });
+    }
 }
 
 /// Per-particle and pair metrics of `predictions` against the labels of `snapshots`
@@ -133,24 +147,36 @@ pub fn split_by_run(
     parts
 }
 
+/// What a `metrics` row is about: the run label, the condition, the seed, λ_topo and the
+/// split (`validation` or `test`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowLabel<'a> {
+    /// Run label.
+    pub run: &'a str,
+    /// Condition.
+    pub condition: &'a str,
+    /// Seed.
+    pub seed: u64,
+    /// λ_topo.
+    pub lambda: f64,
+    /// Split.
+    pub split: &'a str,
+}
+
 /// Appends one `metrics` row (regression columns only; topology columns null).
 pub fn append_metrics_row(
     table: &mut MetricsTable,
-    run: &str,
-    condition: &str,
-    seed: u64,
-    lambda: f64,
-    split: &str,
+    label: RowLabel<'_>,
     force: Option<&RegressionMetrics>,
     pair_r2: Option<f64>,
 ) {
     let nan = f64::NAN;
     let f = |g: fn(&RegressionMetrics) -> f64| force.map_or(nan, g);
-    table.run.push(run.into());
-    table.condition.push(condition.into());
-    table.seed.push(seed);
-    table.lambda.push(lambda);
-    table.split.push(split.into());
+    table.run.push(label.run.into());
+    table.condition.push(label.condition.into());
+    table.seed.push(label.seed);
+    table.lambda.push(label.lambda);
+    table.split.push(label.split.into());
     table.mse.push(f(|m| m.mse));
     table.rmse.push(f(|m| m.rmse));
     table.mae.push(f(|m| m.mae));
@@ -207,7 +233,8 @@ pub fn predict_all(trained: &TrainedModel, snapshots: &[Snapshot], run: &str) ->
         let s: Vec<&Snapshot> = idx.iter().filter_map(|&i| snapshots.get(i)).collect();
         let p: Vec<SnapshotPrediction> = idx.iter().filter_map(|&i| preds.get(i).cloned()).collect();
         let (force, pair) = evaluate(&s, &p);
-        append_metrics_row(&mut out.metrics, run, "egnn", trained.config.seed, 0.0, name, force.as_ref(), pair);
+        let label = RowLabel { run, condition: "egnn", seed: trained.config.seed, lambda: 0.0, split: name };
+        append_metrics_row(&mut out.metrics, label, force.as_ref(), pair);
         if name == "test" {
             out.test = force;
             out.test_pair_r2 = pair;

@@ -1,5 +1,5 @@
 //! Synthetic labelled snapshots for tests and benchmarks: uniform random positions with a
-//! minimum separation, random orientations, and the pair law of DESIGN §3 evaluated
+//! minimum separation, random orientations, and the pair law of model.md §3 evaluated
 //! exactly, so a model can be checked without running the simulator.
 //!
 //! ```text
@@ -12,31 +12,29 @@
 //! one); it carries no fluid, so F_i has no hydrodynamic term.
 
 use shared::Scene;
+use shared::rng::SplitMix64;
 
 use crate::data::Snapshot;
 
-/// SplitMix64: a tiny, seedable generator (deterministic across platforms).
+/// The SplitMix64 stream of this module: [`shared::rng::SplitMix64`] seeded with
+/// `seed ^ 0x6A09_E667_F3BC_C909`.
 #[derive(Debug, Clone)]
-pub struct SplitMix(u64);
+pub struct SplitMix(SplitMix64);
 
 impl SplitMix {
     /// Seeds the generator.
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x6A09_E667_F3BC_C909)
+        Self(SplitMix64::new(seed ^ 0x6A09_E667_F3BC_C909))
     }
 
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
-    /// Uniform in [0, 1).
+    /// Uniform in [0, 1) with 53 random bits.
     pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform()
     }
 }
 

@@ -1,5 +1,5 @@
 //! E(2) equivariance, permutation equivariance, box-shift invariance and exact
-//! antisymmetry of an untrained EGNN on random inputs (DESIGN §5).
+//! antisymmetry of an untrained EGNN on random inputs (model.md §5).
 
 use egnn::data::{GraphBatch, Scaling, Snapshot};
 use egnn::synthetic::SplitMix;

@@ -1,4 +1,4 @@
-//! One run of the ablation study (DESIGN §8): the configuration of each condition,
+//! One run of the ablation study (model.md §8): the configuration of each condition,
 //! fine-tuned from the seed's converged EGNN on the simulated tables of a data directory
 //! and evaluated on the test split.
 //!

@@ -8,7 +8,9 @@ pub enum Error {
     /// Reading or writing a table, or the scene, failed.
     #[error(transparent)]
     Shared(#[from] shared::Error),
-    /// The EGNN crate (data loading, split) failed.
+    /// The EGNN crate failed (data loading, the split), or a checkpoint file or a
+    /// configuration value (its [`egnn::Error::Checkpoint`] and [`egnn::Error::Config`],
+    /// which this crate's training shares).
     #[error(transparent)]
     Egnn(#[from] egnn::Error),
     /// Persistence of a predicted network failed.
@@ -17,24 +19,6 @@ pub enum Error {
     /// A descriptor of a predicted network failed.
     #[error("topology-aware metrics: {0}")]
     Analysis(#[from] analysis::Error),
-    /// A checkpoint file could not be read or written.
-    #[error("{path}: {message}")]
-    Checkpoint {
-        /// The file involved.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// A configuration value is out of range.
-    #[error("config `{key}` = {value}: {limit}")]
-    Config {
-        /// The key.
-        key: &'static str,
-        /// The offending value.
-        value: String,
-        /// The limit it breaks.
-        limit: String,
-    },
     /// The inputs lack something the configuration needs.
     #[error("{0}")]
     MissingInput(String),
@@ -68,11 +52,11 @@ fn kept_message(best_epoch: usize, kept: &Option<PathBuf>) -> String {
 
 impl Error {
     pub(crate) fn checkpoint(path: impl Into<PathBuf>, message: impl std::fmt::Display) -> Self {
-        Self::Checkpoint { path: path.into(), message: message.to_string() }
+        egnn::Error::checkpoint(path, message).into()
     }
 
     pub(crate) fn config(key: &'static str, value: impl std::fmt::Display, limit: impl Into<String>) -> Self {
-        Self::Config { key, value: value.to_string(), limit: limit.into() }
+        egnn::Error::config(key, value, limit).into()
     }
 }
 

@@ -2,74 +2,84 @@
 //! losses, fine-tuned from a converged EGNN
 //!
 //! The `pinn` stage refines the EGNN's per-particle forces with a small network that sees
-//! the particle's orientation and the local fluid stress (DESIGN §5, §6, §8):
+//! the particle's orientation and the local fluid stress, trained with physics terms in
+//! the loss in the manner of physics-informed neural networks (Raissi, Perdikaris &
+//! Karniadakis, J. Comput. Phys. 378, 2019) and a topological term (model.md §5, §6, §8):
 //!
 //! ```text
 //! F̃_i = Σ_j f̂_ij + propulsion_i + ΔF_i,     ΔF_i = MLP(Fourier(z_i))
-//! L   = L_data + λ_phys L_phys + λ_topo L_topo
+//! L   = L_data + λ_phys (L_mom + L_anti + L_diss) + λ_topo L_topo
 //! ```
 //!
-//! Training is two-stage, as in the study: the EGNN alone is trained to convergence
-//! (`learning.epochs`, early stop after `learning.patience`), then every refined model
-//! starts from its weights and scaling and fine-tunes for `learning.finetune_epochs`
-//! epochs in one cosine cycle, with no early stop, so every arm takes the same optimizer
-//! steps. The refinement's output layer starts at zero, so before the first step the
-//! refined model predicts exactly the EGNN's forces (a test); each run keeps its weights
-//! of lowest validation data MSE, the warm start included. The data-only continuation of
-//! the EGNN under the same schedule is the control for the extra training. With
-//! `learning.lambda_topo = "auto"` each λ of `learning.lambda_grid` is fine-tuned from the
+//! z_i is (x, y, θ, σxx, σxy) or θ and σ·e in the particle's frame (`refine_inputs`); the
+//! Fourier map is [sin 2πBz, cos 2πBz] with a fixed Gaussian B (Tancik et al., NeurIPS
+//! 2020). L_data is the EGNN's data loss on f̂ and F̃; L_mom, L_anti and L_diss are the
+//! momentum balance, the antisymmetry f̂_ji = −f̂_ij and the dissipation hinge
+//! max(0, −F̃_i·(v_i − u_i)) ([`loss`]); L_topo compares the persistence of the predicted
+//! force network with its target in one of three forms (`topology.loss`): `paper`
+//! (β* = (1, 0), per-snapshot min-max), `prior` (a fixed scale, β* fitted to the training
+//! truth) or `match` (squared 2-Wasserstein distance to the true diagram).
+//!
+//! ## Training
+//!
+//! Two-stage, as in the study: the EGNN alone is trained to convergence
+//! (`learning.epochs`, early stop after `learning.patience`); every refined model then
+//! starts from its weights and scaling and fine-tunes for `learning.finetune_epochs` in
+//! one cosine cycle with no early stop, so every arm takes the same optimizer steps, and
+//! keeps its weights of lowest validation data MSE, the warm start included. The
+//! data-only continuation of the EGNN under the same schedule is the control. With
+//! `learning.lambda_topo = "auto"` every λ of `learning.lambda_grid` is fine-tuned from the
 //! same warm start and the lowest validation loss wins (ties to the smaller λ); the test
-//! split is read only to evaluate the chosen model (a test poisons it).
+//! split is read only to evaluate the chosen model.
 //!
-//! Every loss term is checked at the ground truth (tests/two_stage.rs): the data terms,
-//! the physics terms and the `match` form are zero with zero gradient there. The
-//! dissipation hinge uses the recorded noise-free drift velocity (`drift_x`, `drift_y`),
-//! with which the truth never has negative power. The momentum and antisymmetry residuals
-//! are identically zero for this architecture (f̂_ji = −f̂_ij by construction): they are
-//! reported and give no gradient. Of the topological forms (`topology.loss`), `paper`
-//! (the study's: β* = (1, 0), per-snapshot min-max, summed) is far from its floor at the
-//! truth and is kept for the record; `prior` (per-bar means, a fixed scale, β* fitted to
-//! the training truth) is near its floor but not stationary; `match` (squared
-//! 2-Wasserstein to the true diagram) is exact at the truth.
+//! ## Inputs and outputs
 //!
-//! * [`fourier`]: the refinement's inputs (`refine_inputs`: the study's (x, y, θ, σxx, σxy),
-//!   or θ and σ·e in the particle's frame) and the fixed Gaussian Fourier map.
+//! Reads `particles`, `pairs` and `edges` (through [`egnn::Dataset`]); writes
+//! `pair_predictions`, `particle_predictions` and `metrics` rows for the runs `egnn`,
+//! `continued` and `pinn`, `pinn/table1.md` and `pinn/lambda.csv` ([`stage`]).
+//!
+//! ## Module map
+//!
+//! * [`fourier`]: the refinement's inputs and the fixed Fourier map; [`batch`]: batches
+//!   with those features and the physics scaling.
 //! * [`model`]: the residual tanh MLP ([`model::Refinement`]) and the joint model
-//!   ([`model::Joint`]: an [`egnn::Egnn`] plus an optional refinement).
-//! * [`loss`]: momentum balance, dissipation, and the `paper` topological loss assembled in
-//!   burn from the topology crate's pairing (equal to its analytic gradient: a test).
-//! * [`topo`]: the `prior` and `match` forms on a fixed training-split scale.
-//! * [`mod@train`]: AdamW, global clipping, SGDR with optimizer resets, Huber→MSE switch,
-//!   early stopping, the warm start, divergence detection that names the term and keeps
-//!   the best checkpoint, and per-part timings.
-//! * [`predict`]: prediction tables, the regression metrics, and the topology metrics
-//!   including the bottleneck and 1-Wasserstein distances to the true diagrams.
-//! * [`online`]: training while the simulation records, `pinn train --online`.
-//! * [`rollout`]: the trained model as the simulator's force law, `pinn rollout`.
+//!   ([`model::Joint`]: an [`egnn::Egnn`] plus an optional refinement, edge gates and a
+//!   community head for the ablation).
+//! * [`loss`]: the physics terms and the `paper` topological loss assembled in burn from
+//!   the topology crate's pairing; [`topo`]: the `prior` and `match` forms.
+//! * [`mod@train`]: configuration, the objective of a step, the epoch loop (AdamW, global
+//!   clipping, SGDR with optimizer resets, Huber→MSE, early stopping, the warm start,
+//!   divergence detection) and the checkpoint.
+//! * [`predict`]: prediction tables, regression metrics and the topology metrics,
+//!   including bottleneck and 1-Wasserstein distances to the true diagrams.
+//! * [`online`]: training while the simulation records; [`rollout`]: the trained model
+//!   as the simulator's force law; [`exact`]: f64 as exact decimal strings in JSON.
 //! * [`ablation`]: every ablation condition, fine-tuned from the seed's converged EGNN.
-//! * [`stage`]: the EGNN (run `egnn`), its continuation (`continued`) and the full model
-//!   (`pinn`) on one split and seed; `pinn/table1.md` and `pinn/lambda.csv`.
+//! * [`stage`]: the three runs on one split and seed; [`cli`]: the `pinn` command.
 //!
-//! ## Which crates and why
+//! ## Invariants
 //!
-//! burn 0.22.1 on its flex CPU backend, as in the egnn crate (STACK.md): the only
-//! maintained Rust deep-learning stack here that builds offline with autodiff and is
-//! deterministic. Persistence and diagram matching are the topology crate's exact
-//! algorithms (no autodiff needed: each bar's endpoints are edge weights, so the losses
-//! are rebuilt in burn by gathering them). The Fourier matrix is drawn with rand_chacha
-//! (ChaCha8), the reviewed generator the particles crate also uses.
+//! * Every loss term is at its floor at the ground truth (tests/two_stage.rs): the data
+//!   and physics terms and the `match` form are zero with zero gradient there (L_diss
+//!   uses the recorded noise-free drift `drift_x`, `drift_y`). L_mom and L_anti are
+//!   identically zero for this architecture; they are reported and give no gradient.
+//! * The `paper` loss through burn equals the topology crate's value and analytic
+//!   gradient (a test). λ_topo = 0 builds no persistence diagram; without a `[fluid]` the
+//!   refinement sees no stress; λ_phys = 0 computes no physics terms.
+//! * Before the first step the refined model predicts exactly the EGNN's forces (the
+//!   refinement's output layer starts at zero). Same seed ⇒ same weights, bit for bit.
+//! * A non-finite loss, term or gradient norm stops training with an error naming the
+//!   term; the best checkpoint so far is kept.
 //!
-//! ## Model no more than the scene needs
-//!
-//! λ_topo = 0 builds no persistence diagram during training (counted in
-//! [`train::Timings::diagrams`]; a test); without a `[fluid]` the refinement sees no
-//! stress; λ_phys = 0 computes no physics terms; without recorded drift there is no
-//! dissipation term.
+//! burn on its flex CPU backend, as in the egnn crate (STACK.md); persistence and diagram
+//! matching are the topology crate's exact algorithms, rebuilt in burn by gathering the
+//! edge weights at each bar's endpoints; B is drawn with rand_chacha (ChaCha8).
 
 #![warn(missing_docs)]
 
 pub mod ablation;
 pub mod batch;
+pub mod cli;
 pub mod error;
 pub mod exact;
 pub mod fourier;

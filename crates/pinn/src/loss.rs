@@ -1,5 +1,5 @@
 //! The loss terms beyond the data loss: physics (momentum balance and dissipation) and the
-//! topological loss of DESIGN §6 assembled in burn.
+//! topological loss of model.md §6 assembled in burn.
 //!
 //! # Physics, L_phys = L_mom + L_anti + L_diss
 //!
@@ -236,7 +236,7 @@ pub fn topo_term(
     Ok((value, stats))
 }
 
-/// Structural penalties of the ablation (conditions (iii)–(v) of DESIGN §8).
+/// Structural penalties of the ablation (conditions (iii)–(v) of model.md §8).
 ///
 /// ```text
 /// L_L1  = mean_(i<j) ‖f̂_ij‖ / s_pair

@@ -9,7 +9,7 @@
 //!
 //! The output layer starts at zero, so an untrained joint model predicts exactly what its
 //! EGNN predicts and the refinement grows only as far as the data ask. It models what the
-//! pair law cannot: the traction κ σ(r_i)·e_i of the local fluid stress (DESIGN §3). With
+//! pair law cannot: the traction κ σ(r_i)·e_i of the local fluid stress (model.md §3). With
 //! `refine_inputs = "paper"` it sees absolute coordinates (x, y, θ, σxx, σxy) and answers
 //! in the lab frame; with `"local"` it sees θ and σ·e in the particle's frame and answers
 //! along (e_i, e_i⊥), rotated back: ΔF_i = o₀ e_i + o₁ e_i⊥.

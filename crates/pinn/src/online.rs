@@ -30,7 +30,7 @@ use particles::record::{Recorder, Tables};
 use particles::run::is_recorded;
 
 use crate::error::{Error, Result};
-use crate::train::{Domain, EpochReport, PinnConfig, Session, TrainOptions, Trained};
+use crate::train::{Domain, EpochReport, PinnConfig, TrainOptions, Trained, Trainer};
 
 /// Number of steps the scene records.
 pub fn recorded_steps(scene: &shared::Scene) -> usize {
@@ -136,13 +136,13 @@ pub fn train_online(
             }
             let steps_per_epoch = split.train.len().div_ceil(config.batch_size.max(1));
             let refs: Vec<&Snapshot> = snapshots.iter().collect();
-            let mut session = Session::start(&refs, &split, domain, config, options, steps_per_epoch)?;
+            let mut trainer = Trainer::start(&refs, &split, domain, config, options, steps_per_epoch)?;
             let (mut validation_key, mut validation) = (usize::MAX, Vec::new());
             let mut online_epochs = 0;
-            while session.running() {
+            while trainer.running() {
                 // One new snapshot per online epoch (blocking), so the run does not depend
                 // on how fast the simulation is relative to training: same seed, same model.
-                if !done && session.state.epochs_done > 0 {
+                if !done && trainer.state.epochs_done > 0 {
                     match rx.recv() {
                         Ok(s) => snapshots.push(s),
                         Err(_) => done = true,
@@ -154,14 +154,14 @@ pub fn train_online(
                 let val = if val.is_empty() { train.clone() } else { val };
                 let key = val.len() + if split.validation.iter().any(|&i| i < have) { 0 } else { 1 << 32 };
                 if key != validation_key {
-                    validation = session.batches(&snapshots, &val);
-                    session.reset_selection();
+                    validation = trainer.batches(&snapshots, &val);
+                    trainer.reset_selection();
                     validation_key = key;
                 }
                 if !done {
                     online_epochs += 1;
                 }
-                let report = session.epoch(&snapshots, &train, &validation)?;
+                let report = trainer.epoch(&snapshots, &train, &validation)?;
                 progress(&report);
             }
             // The epoch budget may end before the simulation: collect the rest.
@@ -171,7 +171,7 @@ pub fn train_online(
                     Err(_) => done = true,
                 }
             }
-            Ok((session.finish(&split), snapshots, online_epochs))
+            Ok((trainer.finish(&split), snapshots, online_epochs))
         })();
         drop(rx);
         let tables = sim.join().map_err(|_| Error::MissingInput("the simulation thread panicked".into()))?;

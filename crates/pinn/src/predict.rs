@@ -1,4 +1,4 @@
-//! Inference, prediction tables and the metrics of DESIGN §8 for a trained joint model.
+//! Inference, prediction tables and the metrics of model.md §8 for a trained joint model.
 //!
 //! Regression metrics are [`egnn::metrics::RegressionMetrics`] on the refined per-particle
 //! forces F̃ (MAPE leaves out components below 1% of the RMS target; see that module).
@@ -18,21 +18,15 @@
 //! The distances compare every bar, essential ones included (death 0), and are those of
 //! [`topology::distance`]; they are absent (NaN) for snapshots without true pair forces.
 
-use burn::prelude::*;
+use egnn::Snapshot;
 use egnn::metrics::RegressionMetrics;
-use egnn::predict::{SnapshotPrediction, append_metrics_row, append_tables};
-use egnn::{GraphBatch, Snapshot};
+use egnn::predict::{RowLabel, SnapshotPrediction, append_metrics_row, append_tables, push_predictions};
 use shared::tables::{MetricsTable, PairPredictionsTable, ParticlePredictionsTable};
 use topology::{GraphRef, PersistenceOptions};
 
 use crate::batch::PinnBatch;
 use crate::error::Result;
 use crate::train::{Trained, device};
-
-fn rows(t: Tensor<2>) -> Vec<[f64; 2]> {
-    let v: Vec<f32> = t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 data");
-    v.chunks_exact(2).map(|c| [c[0] as f64, c[1] as f64]).collect()
-}
 
 /// Runs the model on `snapshots`, `batch_size` at a time. The predictions are the egnn
 /// crate's type, with `force` the refined F̃ and `interaction` Σ_j f̂_ij, so its table and
@@ -43,20 +37,7 @@ pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPredic
     for chunk in snapshots.chunks(trained.config.batch_size.max(1)) {
         let batch = PinnBatch::new(chunk, &trained.scaling, trained.fourier.as_ref(), &device);
         let o = trained.model.forward(&batch.graph, batch.features.as_ref());
-        let pair = rows(o.egnn.pair_force);
-        let force = rows(o.refined);
-        let interaction = rows(o.egnn.interaction);
-        let g: &GraphBatch = &batch.graph;
-        for (s, snap) in chunk.iter().enumerate() {
-            let (n0, n1) = (g.node_offsets[s], g.node_offsets[s + 1]);
-            let (p0, p1) = (g.pair_offsets[s], g.pair_offsets[s + 1]);
-            out.push(SnapshotPrediction {
-                step: snap.step,
-                pair_force: pair[p0..p1].to_vec(),
-                force: force[n0..n1].to_vec(),
-                interaction: interaction[n0..n1].to_vec(),
-            });
-        }
+        push_predictions(&batch.graph, chunk, [o.egnn.pair_force, o.refined, o.egnn.interaction], &mut out);
     }
     out
 }
@@ -168,16 +149,8 @@ pub fn evaluate(snapshots: &[&Snapshot], predictions: &[SnapshotPrediction], eps
 }
 
 /// Appends a `metrics` row with the regression and topology columns.
-pub fn append_row(
-    table: &mut MetricsTable,
-    run: &str,
-    condition: &str,
-    seed: u64,
-    lambda: f64,
-    split: &str,
-    m: &SplitMetrics,
-) {
-    append_metrics_row(table, run, condition, seed, lambda, split, m.force.as_ref(), m.pair_r2);
+pub fn append_row(table: &mut MetricsTable, label: RowLabel<'_>, m: &SplitMetrics) {
+    append_metrics_row(table, label, m.force.as_ref(), m.pair_r2);
     if let Some(t) = &m.topology {
         let last = table.run.len() - 1;
         table.h0_dominant_lifetime[last] = t.h0_dominant_lifetime;
@@ -227,7 +200,7 @@ pub fn predict_all(
         let s: Vec<&Snapshot> = idx.iter().map(|&i| &snapshots[i]).collect();
         let p: Vec<SnapshotPrediction> = idx.iter().map(|&i| preds[i].clone()).collect();
         let m = evaluate(&s, &p, trained.config.topo_epsilon)?;
-        append_row(&mut out.metrics, run, condition, trained.config.seed, lambda, name, &m);
+        append_row(&mut out.metrics, RowLabel { run, condition, seed: trained.config.seed, lambda, split: name }, &m);
         let last = out.metrics.run.len() - 1;
         out.metrics.validation_loss[last] = trained.state.best_validation_loss;
         if name == "test" {
@@ -243,46 +216,73 @@ pub fn predict_all(
 pub fn markdown_table(table: &MetricsTable) -> String {
     let f = |v: f64| if v.is_finite() { format!("{v:.4}") } else { "—".to_string() };
     let g = |v: f64| if v.is_finite() { format!("{v:.6}") } else { "—".to_string() };
-    let mut s = String::from(
-        "| run | condition | λ_topo | MSE | RMSE | MAE | median AE | MAPE % | max err | max err x | max err y | R² | pair R² |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    let t = table;
+    let rows: Vec<usize> = (0..t.run.len()).filter(|&r| t.split[r] == "test").collect();
+    let regression = markdown(
+        &[
+            "run",
+            "condition",
+            "λ_topo",
+            "MSE",
+            "RMSE",
+            "MAE",
+            "median AE",
+            "MAPE %",
+            "max err",
+            "max err x",
+            "max err y",
+            "R²",
+            "pair R²",
+        ],
+        rows.iter().map(|&r| {
+            let mut cells = vec![t.run[r].clone(), t.condition[r].clone(), t.lambda[r].to_string(), g(t.mse[r])];
+            for v in
+                [t.rmse[r], t.mae[r], t.median_ae[r], t.mape[r], t.max_error[r], t.max_error_x[r], t.max_error_y[r]]
+            {
+                cells.push(f(v));
+            }
+            cells.extend([g(t.r2[r]), g(t.pair_r2[r])]);
+            cells
+        }),
     );
-    let rows: Vec<usize> = (0..table.run.len()).filter(|&r| table.split[r] == "test").collect();
-    for &r in &rows {
-        s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            table.run[r],
-            table.condition[r],
-            table.lambda[r],
-            g(table.mse[r]),
-            f(table.rmse[r]),
-            f(table.mae[r]),
-            f(table.median_ae[r]),
-            f(table.mape[r]),
-            f(table.max_error[r]),
-            f(table.max_error_x[r]),
-            f(table.max_error_y[r]),
-            g(table.r2[r]),
-            g(table.pair_r2[r]),
-        );
-    }
-    s += "\n| run | dominant H0 lifetime | mean H1 lifetime | median H1 lifetime | H1 bars > ε | spectral gap | triangles | bottleneck H0 | bottleneck H1 | W1 H0 | W1 H1 |\n\
-          |---|---|---|---|---|---|---|---|---|---|---|\n";
-    for &r in &rows {
-        s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            table.run[r],
-            f(table.h0_dominant_lifetime[r]),
-            f(table.h1_mean_lifetime[r]),
-            f(table.h1_median_lifetime[r]),
-            f(table.h1_bars_above_eps[r]),
-            f(table.spectral_gap[r]),
-            f(table.triangles[r]),
-            f(table.bottleneck_h0[r]),
-            f(table.bottleneck_h1[r]),
-            f(table.wasserstein_h0[r]),
-            f(table.wasserstein_h1[r]),
-        );
+    let topology = markdown(
+        &[
+            "run",
+            "dominant H0 lifetime",
+            "mean H1 lifetime",
+            "median H1 lifetime",
+            "H1 bars > ε",
+            "spectral gap",
+            "triangles",
+            "bottleneck H0",
+            "bottleneck H1",
+            "W1 H0",
+            "W1 H1",
+        ],
+        rows.iter().map(|&r| {
+            let values = [
+                t.h0_dominant_lifetime[r],
+                t.h1_mean_lifetime[r],
+                t.h1_median_lifetime[r],
+                t.h1_bars_above_eps[r],
+                t.spectral_gap[r],
+                t.triangles[r],
+                t.bottleneck_h0[r],
+                t.bottleneck_h1[r],
+                t.wasserstein_h0[r],
+                t.wasserstein_h1[r],
+            ];
+            std::iter::once(t.run[r].clone()).chain(values.map(f)).collect()
+        }),
+    );
+    regression + "\n" + &topology
+}
+
+/// A Markdown table: the header row, the separator and one row per item of `rows`.
+fn markdown(header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> String {
+    let mut s = format!("| {} |\n|{}\n", header.join(" | "), "---|".repeat(header.len()));
+    for cells in rows {
+        s += &format!("| {} |\n", cells.join(" | "));
     }
     s
 }

@@ -1,4 +1,4 @@
-//! The `prior` and `match` forms of the topological loss (DESIGN §6; `topology.loss`).
+//! The `prior` and `match` forms of the topological loss (model.md §6; `topology.loss`).
 //!
 //! Both see the weights on a fixed scale instead of the study's per-snapshot min-max:
 //!

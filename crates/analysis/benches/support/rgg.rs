@@ -2,26 +2,15 @@
 //! periodic random geometric graphs at number density 1 and mean degree 28.
 
 use analysis::Graph;
-
-/// SplitMix64.
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use shared::rng::SplitMix64;
 
 /// N uniform points in a periodic square of side √N, edges within radius √(28/π)
 /// (cell list), weights uniform in (0, 1] standing in for force magnitudes.
 pub fn random_geometric(n: usize, seed: u64) -> Graph {
     let side = (n as f64).sqrt();
     let r = (28.0 / std::f64::consts::PI).sqrt();
-    let mut rng = Rng(seed);
-    let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.unit() * side, rng.unit() * side]).collect();
+    let mut rng = SplitMix64::new(seed);
+    let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.uniform() * side, rng.uniform() * side]).collect();
     let cells = ((side / r).floor() as usize).max(1);
     let h = side / cells as f64;
     let mut bucket = vec![Vec::new(); cells * cells];
@@ -52,6 +41,6 @@ pub fn random_geometric(n: usize, seed: u64) -> Graph {
             }
         }
     }
-    let w: Vec<f64> = edges.iter().map(|_| 1.0 - rng.unit()).collect();
+    let w: Vec<f64> = edges.iter().map(|_| 1.0 - rng.uniform()).collect();
     Graph::new(n, &edges, Some(&w)).expect("generated graph is simple")
 }

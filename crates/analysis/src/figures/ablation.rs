@@ -20,7 +20,7 @@ use crate::error::Result;
 /// Condition label of the full model (EGNN + PINN + PH term).
 pub const FULL: &str = "full";
 
-/// Bar order: the full model, then conditions (i)–(v) of DESIGN §8 as the ablation
+/// Bar order: the full model, then conditions (i)–(v) of model.md §8 as the ablation
 /// labels them; any other label follows in name order.
 const ORDER: [&str; 6] = [FULL, "egnn", "refine", "l1", "l0", "modularity"];
 

@@ -1,4 +1,4 @@
-//! The study's figures (DESIGN §9), drawn with plotters as PNG and SVG from the tables of
+//! The study's figures (model.md §9), drawn with plotters as PNG and SVG from the tables of
 //! a run directory.
 //!
 //! | file stem | figure | needs |

@@ -10,6 +10,7 @@
 use std::collections::BTreeMap;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use shared::tables::PersistenceTable;
 
@@ -118,33 +119,75 @@ fn grid_shape(n: usize, cols: usize) -> (usize, usize) {
     (n.div_ceil(cols), cols)
 }
 
-struct Diagrams {
+/// The chart of one panel of a step grid (f64 axes).
+type PanelChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Some steps of one run, drawn as a grid of panels with `cols` panels to a row.
+struct StepGrid {
     run: String,
     steps: Vec<(u64, Vec<Bar>)>,
     cols: usize,
 }
+
+impl StepGrid {
+    /// (rows, columns) of the grid.
+    fn shape(&self) -> (usize, usize) {
+        grid_shape(self.steps.len(), self.cols)
+    }
+
+    /// The steps shown, for the caption.
+    fn shown(&self) -> String {
+        let shown: Vec<String> = self.steps.iter().map(|(s, _)| s.to_string()).collect();
+        shown.join(", ")
+    }
+
+    /// Clears `root`, writes `title` above the grid and returns one area per step.
+    fn panels<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        title: &str,
+    ) -> std::result::Result<Vec<DrawingArea<DB, Shift>>, String>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).or_text()?;
+        let root = root.titled(title, (FAMILY, 22)).or_text()?;
+        Ok(root.split_evenly(self.shape()))
+    }
+
+    /// The chart of one panel, with `caption` above it.
+    fn chart<'a, DB: DrawingBackend>(
+        area: &'a DrawingArea<DB, Shift>,
+        caption: String,
+        x: std::ops::Range<f64>,
+        y: std::ops::Range<f64>,
+    ) -> std::result::Result<PanelChart<'a, DB>, String>
+    where
+        DB::ErrorType: 'static,
+    {
+        ChartBuilder::on(area)
+            .caption(caption, (FAMILY, 17))
+            .margin(8)
+            .x_label_area_size(42)
+            .y_label_area_size(52)
+            .build_cartesian_2d(x, y)
+            .or_text()
+    }
+}
+
+/// Persistence diagrams: one (birth, death) point per bar.
+struct Diagrams(StepGrid);
 
 impl Plot for Diagrams {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Draw
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).or_text()?;
-        let root = root
-            .titled(
-                &format!("Persistence diagrams (run {}): ● H0, ▲ H1, hollow = essential (dies at p = 0)", self.run),
-                (FAMILY, 22),
-            )
-            .or_text()?;
-        let panels = root.split_evenly(grid_shape(self.steps.len(), self.cols));
-        for (area, (step, bars)) in panels.iter().zip(&self.steps) {
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("step {step}"), (FAMILY, 17))
-                .margin(8)
-                .x_label_area_size(42)
-                .y_label_area_size(52)
-                .build_cartesian_2d(-0.02..1.04, -0.02..1.04)
-                .or_text()?;
+        let g = &self.0;
+        let title = format!("Persistence diagrams (run {}): ● H0, ▲ H1, hollow = essential (dies at p = 0)", g.run);
+        let panels = g.panels(root, &title)?;
+        for (area, (step, bars)) in panels.iter().zip(&g.steps) {
+            let mut chart = StepGrid::chart(area, format!("step {step}"), -0.02..1.04, -0.02..1.04)?;
             chart
                 .configure_mesh()
                 .x_labels(6)
@@ -174,37 +217,24 @@ impl Plot for Diagrams {
     }
 }
 
-struct Barcodes {
-    run: String,
-    steps: Vec<(u64, Vec<Bar>)>,
-    cols: usize,
-}
+/// Barcodes: one horizontal bar from death to birth per bar, longest first.
+struct Barcodes(StepGrid);
 
 impl Plot for Barcodes {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Draw
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).or_text()?;
-        let root = root
-            .titled(
-                &format!("Barcodes (run {}): blue H0, red H1, longest first; each bar spans [death, birth]", self.run),
-                (FAMILY, 22),
-            )
-            .or_text()?;
-        let panels = root.split_evenly(grid_shape(self.steps.len(), self.cols));
-        for (area, (step, bars)) in panels.iter().zip(&self.steps) {
+        let g = &self.0;
+        let title = format!("Barcodes (run {}): blue H0, red H1, longest first; each bar spans [death, birth]", g.run);
+        let panels = g.panels(root, &title)?;
+        for (area, (step, bars)) in panels.iter().zip(&g.steps) {
             let mut sorted: Vec<&Bar> = bars.iter().collect();
             sorted.sort_by(|a, b| a.dim.cmp(&b.dim).then(b.length().total_cmp(&a.length())));
             let n = sorted.len().max(1) as f64;
             let n0 = sorted.iter().filter(|b| b.dim == 0).count();
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("step {step}: {n0} H0, {} H1 bars", sorted.len() - n0), (FAMILY, 17))
-                .margin(8)
-                .x_label_area_size(42)
-                .y_label_area_size(52)
-                .build_cartesian_2d(0.0..1.0, 0.0..n)
-                .or_text()?;
+            let caption = format!("step {step}: {n0} H0, {} H1 bars", sorted.len() - n0);
+            let mut chart = StepGrid::chart(area, caption, 0.0..1.0, 0.0..n)?;
             chart
                 .configure_mesh()
                 .disable_y_mesh()
@@ -344,9 +374,8 @@ pub(super) fn figures(run: &RunData, set: &mut FigureSet) -> Result<()> {
     let index: Vec<usize> = (0..all.len()).collect();
     let pick = |k: usize| -> Vec<(u64, Vec<Bar>)> { evenly(&index, k).into_iter().map(|i| all[i].clone()).collect() };
 
-    let diagrams = Diagrams { run: label.clone(), steps: pick(12), cols: 4 };
-    let (rows, cols) = grid_shape(diagrams.steps.len(), diagrams.cols);
-    let shown: Vec<String> = diagrams.steps.iter().map(|(s, _)| s.to_string()).collect();
+    let diagrams = Diagrams(StepGrid { run: label.clone(), steps: pick(12), cols: 4 });
+    let (rows, cols) = diagrams.0.shape();
     set.add(
         "persistence_diagrams",
         "Persistence diagrams",
@@ -354,24 +383,23 @@ pub(super) fn figures(run: &RunData, set: &mut FigureSet) -> Result<()> {
             "H0 (circles) and H1 (triangles) diagrams of the force network (run {label}), superlevel filtration of \
              the min-max normalised ‖f_ij‖, at steps {} ({} of {} recorded steps). Essential bars are hollow and \
              sit at death 0.",
-            shown.join(", "),
-            diagrams.steps.len(),
+            diagrams.0.shown(),
+            diagrams.0.steps.len(),
             all.len()
         ),
         (340 * cols as u32 + 20, 340 * rows as u32 + 50),
         &diagrams,
     )?;
 
-    let barcodes = Barcodes { run: label.clone(), steps: pick(6), cols: 3 };
-    let (rows, cols) = grid_shape(barcodes.steps.len(), barcodes.cols);
-    let shown: Vec<String> = barcodes.steps.iter().map(|(s, _)| s.to_string()).collect();
+    let barcodes = Barcodes(StepGrid { run: label.clone(), steps: pick(6), cols: 3 });
+    let (rows, cols) = barcodes.0.shape();
     set.add(
         "persistence_barcodes",
         "Persistence barcodes",
         format!(
             "Barcodes (run {label}) at steps {}: each bar spans [death, birth] in the threshold p; H0 above H1, \
              longest first; the essential H0 bar spans [0, 1].",
-            shown.join(", ")
+            barcodes.0.shown()
         ),
         (480 * cols as u32 + 20, 420 * rows as u32 + 50),
         &barcodes,

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use analysis::{Analysis, AnalysisConfig, Graph, analyse};
+pub use shared::rng::SplitMix64;
 
 pub fn complete(n: u32) -> Vec<(u32, u32)> {
     (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect()
@@ -53,37 +54,21 @@ pub fn run(g: &Graph) -> Analysis {
     analyse(g, None, None, &AnalysisConfig::default()).unwrap()
 }
 
-/// A small deterministic generator (SplitMix64) for test inputs.
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    pub fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// A ring (so connected) plus random chords, random positive weights.
 pub fn ring_plus_chords(n: u32, chords: usize, seed: u64) -> Graph {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut set = std::collections::BTreeSet::new();
     for (i, j) in cycle(n) {
         set.insert((i.min(j), i.max(j)));
     }
     while set.len() < n as usize + chords {
-        let (i, j) = ((rng.next() % n as u64) as u32, (rng.next() % n as u64) as u32);
+        let (i, j) = ((rng.next_u64() % n as u64) as u32, (rng.next_u64() % n as u64) as u32);
         if i != j {
             set.insert((i.min(j), i.max(j)));
         }
     }
     let edges: Vec<_> = set.into_iter().collect();
-    let w: Vec<f64> = edges.iter().map(|_| 0.1 + rng.unit()).collect();
+    let w: Vec<f64> = edges.iter().map(|_| 0.1 + rng.uniform()).collect();
     Graph::new(n as usize, &edges, Some(&w)).unwrap()
 }
 

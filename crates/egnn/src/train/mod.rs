@@ -1,0 +1,267 @@
+//! Training: losses, the training loop with AdamW, global gradient clipping, SGDR with
+//! optional optimizer resets, early stopping, checkpoints and resume.
+//!
+//! This module holds the loop ([`train`]) and its records; the configuration
+//! ([`TrainingConfig`]), the loss ([`egnn_loss`]), the device and seeded initialisation
+//! ([`device`], [`seeded_init`]) and the checkpoint IO ([`Checkpoint`]) have a file each.
+//!
+//! Loss (labels and predictions in force units, divided by the training split's RMS label
+//! component s so both terms are O(1)):
+//!
+//! ```text
+//! L = w_pair · ℓ((f̂_ij − f_ij)/s_pair) + w_force · ℓ((F̂_i − F_i)/s_force)
+//! ℓ(r) = mean r²                         (MSE; from epoch `huber_epochs` on)
+//! ℓ(r) = mean [q² + 2δ(|r| − q)], q = min(|r|, δ)   (2 × Huber, equal to MSE for |r| ≤ δ)
+//! ```
+//!
+//! The validation loss is always the MSE form, so it is comparable across the switch.
+//! Each epoch visits the training snapshots in an order drawn from (seed, epoch) alone, so
+//! a resumed run replays exactly the run that was interrupted.
+//!
+//! Checkpoint directory layout (`dir` is usually `<run>/egnn`):
+//!
+//! ```text
+//! dir/config.json          TrainingConfig (burn Config JSON)
+//! dir/scaling.json         Scaling fitted on the training split
+//! dir/split.json           the snapshot indices of each set
+//! dir/latest               name of the newest complete epoch folder (renamed atomically)
+//! dir/epoch-NNNNNN/        model.bpk (last weights), best.bpk (best validation weights),
+//!                          optimizer.bin (AdamW moments), scheduler.bpk, state.json
+//! ```
+//!
+//! An epoch folder is complete before `latest` points at it, so an interrupted write never
+//! leaves a checkpoint that half-loads.
+
+mod checkpoint;
+mod config;
+mod device;
+mod loss;
+
+use std::path::PathBuf;
+
+use burn::lr_scheduler::LrScheduler;
+use burn::optim::GradientsParams;
+use burn::prelude::*;
+use serde::{Deserialize, Serialize};
+use shared::rng::{GOLDEN_GAMMA, SplitMix64};
+
+pub use checkpoint::Checkpoint;
+pub use config::{Ranges, ScheduleKeys, TrainingConfig};
+pub use device::{device, keep_freed_memory, seeded_init};
+pub use loss::{data_loss, egnn_loss, evaluate_loss};
+
+use crate::data::{GraphBatch, Scaling, Snapshot, Split};
+use crate::error::Error;
+use crate::model::Egnn;
+use crate::optim::clip_global_norm;
+
+/// What happened in one epoch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpochReport {
+    /// Epoch (0-based).
+    pub epoch: usize,
+    /// Mean training loss over the epoch's steps (Huber or MSE form).
+    #[serde(with = "crate::data::exact")]
+    pub train_loss: f64,
+    /// Validation loss (MSE form); the training MSE when there is no validation set.
+    #[serde(with = "crate::data::exact")]
+    pub validation_loss: f64,
+    /// Learning rate at the epoch's last step.
+    #[serde(with = "crate::data::exact")]
+    pub learning_rate: f64,
+    /// Mean global gradient norm before clipping.
+    #[serde(with = "crate::data::exact")]
+    pub grad_norm: f64,
+    /// Whether the optimizer was reset at a warm restart during the epoch.
+    pub optimizer_reset: bool,
+    /// Best validation loss so far.
+    #[serde(with = "crate::data::exact")]
+    pub best_validation_loss: f64,
+    /// Epoch of the best validation loss.
+    pub best_epoch: usize,
+}
+
+/// The resumable training state (`state.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainingState {
+    /// Epochs completed.
+    pub epochs_done: usize,
+    /// Optimizer steps taken.
+    pub steps: usize,
+    /// Best validation loss.
+    #[serde(with = "crate::data::exact")]
+    pub best_validation_loss: f64,
+    /// Its epoch.
+    pub best_epoch: usize,
+    /// Whether training stopped early.
+    pub stopped_early: bool,
+    /// One report per completed epoch.
+    pub history: Vec<EpochReport>,
+}
+
+/// A trained model ready to predict.
+#[derive(Debug, Clone)]
+pub struct TrainedModel {
+    /// The best-validation weights, without autodiff.
+    pub model: Egnn,
+    /// The scaling fitted on the training split.
+    pub scaling: Scaling,
+    /// The configuration it was trained with.
+    pub config: TrainingConfig,
+    /// The split it was trained on.
+    pub split: Split,
+    /// Training state at the end (history, best epoch, early stop).
+    pub state: TrainingState,
+}
+
+/// Options of [`train`] beyond the configuration.
+#[derive(Debug, Clone, Default)]
+pub struct TrainOptions {
+    /// Where to write checkpoints (none: train in memory only).
+    pub checkpoint_dir: Option<PathBuf>,
+    /// Continue from the checkpoint in `checkpoint_dir` when there is one.
+    pub resume: bool,
+}
+
+/// Pre-built batches of a list of snapshot indices, in chunks of `batch_size`.
+fn batches(
+    snapshots: &[Snapshot],
+    order: &[usize],
+    batch_size: usize,
+    scaling: &Scaling,
+    device: &Device,
+) -> Vec<GraphBatch> {
+    order
+        .chunks(batch_size)
+        .map(|chunk| {
+            let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
+            GraphBatch::new(&refs, scaling, device)
+        })
+        .collect()
+}
+
+/// A deterministic permutation of `items` drawn from (seed, epoch): Fisher–Yates with
+/// SplitMix64.
+pub fn shuffled(items: &[usize], seed: u64, epoch: usize) -> Vec<usize> {
+    let mut rng = SplitMix64::new(seed ^ (epoch as u64).wrapping_mul(GOLDEN_GAMMA) ^ 0xD1B5_4A32_D192_ED03);
+    let mut v = items.to_vec();
+    for i in (1..v.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        v.swap(i, j);
+    }
+    v
+}
+
+/// Trains an EGNN on `snapshots[split.train]`, early-stopping on `split.validation`.
+/// `progress` is called after every epoch (the CLI drives a progress bar with it).
+pub fn train(
+    snapshots: &[Snapshot],
+    split: &Split,
+    config: &TrainingConfig,
+    options: &TrainOptions,
+    progress: &mut dyn FnMut(&EpochReport),
+) -> crate::Result<TrainedModel> {
+    config.validate()?;
+    if split.train.is_empty() {
+        return Err(Error::Split { split_by: "step", available: 0, needed: 1 });
+    }
+    for &i in split.train.iter().chain(&split.validation).chain(&split.test) {
+        if i >= snapshots.len() {
+            return Err(Error::config("split", i, format!("index beyond the {} snapshots", snapshots.len())));
+        }
+    }
+    let base = device();
+    let ad = base.clone().autodiff();
+    let scaling = Scaling::fit(split.train.iter().map(|&i| &snapshots[i]));
+    let steps_per_epoch = split.train.len().div_ceil(config.batch_size);
+    let validation_batches = batches(
+        snapshots,
+        if split.validation.is_empty() { &split.train } else { &split.validation },
+        config.batch_size,
+        &scaling,
+        &base,
+    );
+
+    let mut model = seeded_init(&ad, config.seed, || config.model.init(&ad));
+    let mut optim = config.optimizer();
+    let mut scheduler = config.scheduler(steps_per_epoch)?;
+    let mut state = TrainingState {
+        epochs_done: 0,
+        steps: 0,
+        best_validation_loss: f64::INFINITY,
+        best_epoch: 0,
+        stopped_early: false,
+        history: Vec::new(),
+    };
+    let mut best = model.valid();
+
+    if let Some(dir) = &options.checkpoint_dir {
+        match (options.resume, Checkpoint::latest(dir)?) {
+            (true, Some(ck)) => {
+                ck.check_config(config)?;
+                let loaded = ck.load_training(&model, optim, scheduler.clone(), &base)?;
+                model = loaded.0;
+                optim = loaded.1;
+                scheduler = loaded.2;
+                best = loaded.3;
+                state = loaded.4;
+            }
+            _ => Checkpoint::start(dir, config, &scaling, split)?,
+        }
+    }
+
+    while state.epochs_done < config.epochs && !state.stopped_early {
+        let epoch = state.epochs_done;
+        let huber = epoch < config.huber_epochs;
+        let order = shuffled(&split.train, config.seed, epoch);
+        let (mut loss_sum, mut norm_sum, mut lr, mut reset) = (0.0, 0.0, 0.0, false);
+        for chunk in order.chunks(config.batch_size) {
+            let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
+            let batch = GraphBatch::new(&refs, &scaling, &ad);
+            let loss = egnn_loss(&model, &batch, config, huber);
+            let value = loss.clone().into_scalar::<f32>() as f64;
+            if !value.is_finite() {
+                return Err(Error::Diverged { epoch, step: state.steps, loss: value });
+            }
+            let mut grads = GradientsParams::from_grads(loss.backward(), &model);
+            norm_sum += clip_global_norm(&model, &mut grads, config.grad_clip);
+            lr = scheduler.step();
+            if scheduler.restarted() && config.reset_optimizer_at_restart {
+                optim = config.optimizer();
+                reset = true;
+            }
+            model = optim.step(lr, model, grads);
+            loss_sum += value;
+            state.steps += 1;
+        }
+        let valid = model.valid();
+        let validation_loss = evaluate_loss(&valid, &validation_batches, config);
+        if !validation_loss.is_finite() {
+            return Err(Error::Diverged { epoch, step: state.steps, loss: validation_loss });
+        }
+        if validation_loss < state.best_validation_loss {
+            state.best_validation_loss = validation_loss;
+            state.best_epoch = epoch;
+            best = valid;
+        } else if config.patience > 0 && epoch - state.best_epoch >= config.patience {
+            state.stopped_early = true;
+        }
+        let report = EpochReport {
+            epoch,
+            train_loss: loss_sum / steps_per_epoch as f64,
+            validation_loss,
+            learning_rate: lr,
+            grad_norm: norm_sum / steps_per_epoch as f64,
+            optimizer_reset: reset,
+            best_validation_loss: state.best_validation_loss,
+            best_epoch: state.best_epoch,
+        };
+        state.history.push(report.clone());
+        state.epochs_done += 1;
+        if let Some(dir) = &options.checkpoint_dir {
+            Checkpoint::save(dir, &model, &best, &optim, &scheduler, &state)?;
+        }
+        progress(&report);
+    }
+    Ok(TrainedModel { model: best, scaling, config: config.clone(), split: split.clone(), state })
+}
