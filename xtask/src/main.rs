@@ -23,7 +23,7 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// The ablation study (DESIGN §8): conditions × strengths × seeds, run locally or as a
+    /// The ablation study (model.md §8): conditions × strengths × seeds, run locally or as a
     /// Slurm job array, aggregated into paired statistics.
     Ablation(xtask::ablation::AblationArgs),
     /// Draw the figures of a run (PNG and SVG) into DIR/figures/.

@@ -1,4 +1,4 @@
-//! "Model no more than a scene needs" (DESIGN §2): which components a scene runs, which it
+//! "Model no more than a scene needs" (model.md §2): which components a scene runs, which it
 //! skips, and why, as a list the run report can print.
 //!
 //! [`component_plan`] reads only the scene (nothing is built), so the report can list the

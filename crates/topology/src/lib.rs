@@ -1,5 +1,5 @@
 //! Exact persistent homology (coefficients mod 2, dimensions 0 and 1) of the flag complex
-//! of a weighted graph, the topological loss of DESIGN §6 with its gradient, and distances
+//! of a weighted graph, the topological loss of model.md §6 with its gradient, and distances
 //! between persistence diagrams.
 //!
 //! # What it computes

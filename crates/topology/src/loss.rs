@@ -1,4 +1,4 @@
-//! The topological loss of DESIGN §6 and its gradient.
+//! The topological loss of model.md §6 and its gradient.
 //!
 //! Per snapshot the raw weights (‖f̂_ij‖ ≥ 0) are min-max normalised,
 //! w̃_e = (w_e − a)/(b − a) with a = min w, b = max w, and the persistence diagram of w̃ is
@@ -39,7 +39,7 @@ use crate::persistence::{Diagram, GraphRef, PersistenceOptions, Workspace};
 /// Settings of the loss.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LossConfig {
-    /// Bars shorter than ε count as zero. Default 1e-4 (DESIGN §6).
+    /// Bars shorter than ε count as zero. Default 1e-4 (model.md §6).
     pub epsilon: f64,
     /// Target β0*. Default 1 (one connected network).
     pub beta0: usize,

@@ -5,7 +5,7 @@
 //! `edges` table, in file order); an edge's raw weight is ‖f_ij‖ from the `pairs` row with
 //! the same (step, i, j), or 0 when the pair exerts no force (no such row); pairs rows
 //! without an edge are not part of the graph and are counted in the summary. Weights are
-//! min-max normalised per step (DESIGN §6) and the bars are written to `persistence` with
+//! min-max normalised per step (model.md §6) and the bars are written to `persistence` with
 //! run label `ground_truth` (zero-length bars only if `topology.keep_zero_length`).
 
 use std::collections::{BTreeMap, HashMap};

@@ -1,4 +1,4 @@
-//! Summaries of a diagram: Betti curves and the topology metrics of DESIGN §8.
+//! Summaries of a diagram: Betti curves and the topology metrics of model.md §8.
 
 use serde::Serialize;
 

@@ -1,4 +1,4 @@
-//! Persistence and the loss gradient on degenerate inputs (DESIGN §10: never silently
+//! Persistence and the loss gradient on degenerate inputs (model.md §10: never silently
 //! write NaN): all weights equal, a single edge, a disconnected graph, ties between some
 //! weights, and a zero-weight edge. Each case gives finite values and gradients, is
 //! deterministic, and does not depend on the order the edges are given in.

@@ -1,4 +1,4 @@
-//! `cargo xtask ablation`: the conditions × strengths × seeds study of DESIGN §8, run
+//! `cargo xtask ablation`: the conditions × strengths × seeds study of model.md §8, run
 //! locally or as a Slurm job array, with paired statistics of the full model against
 //! every other condition.
 //!

@@ -1,5 +1,5 @@
 //! `cargo xtask pareto [--scene FILE] [--out DIR]`: speed against accuracy over the
-//! fidelity knobs (DESIGN §10), and the map of where the particle integrator breaks.
+//! fidelity knobs (model.md §10), and the map of where the particle integrator breaks.
 //!
 //! Every sweep produces [`ParetoPoint`]s `{family, knob, value, cost_seconds, cost_ops,
 //! error, error_name}`; points of one (family, error_name) form one chart and one table,
