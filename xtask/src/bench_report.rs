@@ -382,7 +382,7 @@ fn render(root: &Path, out: &Path, command: &str) -> Result<String> {
         writeln!(body, "Benchmarks: `crates/{krate}/benches/`.\n")?;
         for (group, rows) in &groups {
             writeln!(body, "### {group}\n")?;
-            table(&mut body, rows)?;
+            table(&mut body, group, rows)?;
             writeln!(body)?;
         }
     }
@@ -456,7 +456,7 @@ fn render(root: &Path, out: &Path, command: &str) -> Result<String> {
 /// when the benchmarks have parameters, else a row per benchmark. A cell is the median,
 /// the half-width of its 95 % interval in per cent, the throughput where declared, and,
 /// beyond the first column, the ratio to the first column's median in the same row.
-fn table(body: &mut String, rows: &[Row]) -> Result<()> {
+fn table(body: &mut String, group: &str, rows: &[Row]) -> Result<()> {
     let cell = |r: &Row, base: Option<f64>| {
         let half = 50.0 * (r.high_ns - r.low_ns) / r.median_ns;
         let mut c = format!("{} ±{half:.0} %", time(r.median_ns));
@@ -498,8 +498,12 @@ fn table(body: &mut String, rows: &[Row]) -> Result<()> {
         writeln!(body, "| benchmark | median ±95 % interval |")?;
         writeln!(body, "|---|---|")?;
         for r in rows {
-            let id =
-                [Some(r.function.as_str()), r.value.as_deref()].into_iter().flatten().collect::<Vec<_>>().join("/");
+            let parts: Vec<&str> = [Some(r.function.as_str()), r.value.as_deref()]
+                .into_iter()
+                .flatten()
+                .filter(|s| !s.is_empty())
+                .collect();
+            let id = if parts.is_empty() { group.to_string() } else { parts.join("/") };
             writeln!(body, "| {id} | {} |", cell(r, None))?;
         }
     }
