@@ -145,6 +145,7 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
 pub fn run(scene_path: Option<&Path>, out: Option<&Path>, force: bool) -> Result<()> {
     let scene = Scene::load_or_default(scene_path)?;
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| shared::cli::default_out(&scene));
+    let _lock = shared::lock::RunLock::acquire(&dir)?;
     if stages().is_empty() {
         bail!("no stages are built yet");
     }

@@ -28,6 +28,7 @@ pub struct Args {
 /// Runs the command; returns the summary to print.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     let cfg = AnalysisConfig {
         seed: scene.seed,
         louvain_seeds: args.louvain_seeds,

@@ -40,6 +40,7 @@ pub enum Command {
 /// Runs the command; returns the summary line to print.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     let data = SplitData::load(&scene, &out)?;
     let trained = match args.command {
         Command::Train { resume, epochs } => {

@@ -39,6 +39,7 @@ pub struct Args {
 /// Runs the command; returns the summary to print.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (mut scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     scene.domain.side = args.side.unwrap_or(scene.domain.side);
     scene.force.cutoff = args.cutoff.unwrap_or(scene.force.cutoff);
     scene.graph.method = args.method.unwrap_or(scene.graph.method);

@@ -34,6 +34,7 @@ pub enum Command {
 /// Runs the command; returns the summary to print.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (mut scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     if let Some(Command::Stability { quick }) = args.command {
         let cfg = if quick { crate::stability::SweepConfig::quick() } else { crate::stability::SweepConfig::default() };
         let bar = progress("stability", cfg.runs() as u64);

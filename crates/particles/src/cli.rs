@@ -37,6 +37,7 @@ pub struct Args {
 /// Runs the command; returns the summary to print.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("building the thread pool")?;
     }

@@ -78,6 +78,7 @@ pub enum Command {
 /// Runs the command; returns the text to print.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (mut scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     match args.command {
         Command::Train { epochs, online } => {
             if let Some(e) = epochs {

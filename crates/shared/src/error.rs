@@ -68,6 +68,14 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// Another process holds the run directory's lock ([`crate::lock::RunLock`]).
+    #[error("{dir} is in use by {holder}; wait for it or choose another --out")]
+    InUse {
+        /// The run directory.
+        dir: PathBuf,
+        /// Who holds it, as the lock file says (`pid N (started …)`).
+        holder: String,
+    },
     /// The Parquet or Arrow library reported an error.
     #[error("{path}: {message}")]
     Format {

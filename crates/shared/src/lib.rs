@@ -7,6 +7,7 @@
 //! * [`Scene`] — the TOML scene (model.md §2), validated, with errors naming the key.
 //! * [`tables`] — the tables of model.md §4 as struct-of-arrays with Arrow conversion.
 //! * [`io`] — atomic writes (temporary file, fsync, rename) and schema-checked reads.
+//! * [`lock`] — one writer per run directory (an advisory file lock).
 //! * [`provenance`] — the `activeforce.provenance` footer JSON.
 //! * [`stage`] — run-directory layout, stage provenance and the up-to-date check.
 //! * [`cli`] — the binaries' shared arguments, error line and progress bars.
@@ -25,6 +26,7 @@ pub mod columns;
 pub mod error;
 pub mod import;
 pub mod io;
+pub mod lock;
 pub mod provenance;
 pub mod rng;
 pub mod scene;

@@ -49,6 +49,7 @@ pub struct Args {
 /// Runs the command; returns what is left to print after the per-step JSON lines.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (scene, out) = args.common.resolve()?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     let Some(path) = &args.edges else {
         return Ok(format!("{}: {}", stage::NAME, stage::run(&scene, &out)?));
     };
