@@ -234,15 +234,7 @@ fn natural_key(id: &str) -> Vec<(String, u64)> {
 }
 
 fn collect(dir: &Path, found: &mut Vec<PathBuf>) -> Result<()> {
-    if !dir.is_dir() {
-        return Ok(());
-    }
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("listing {}", dir.display()))?
-        .map(|e| e.map(|e| e.path()))
-        .collect::<std::io::Result<_>>()?;
-    entries.sort();
-    for p in entries {
+    for p in sorted_entries(dir)? {
         if p.file_name().is_some_and(|n| n == "new") && p.join("benchmark.json").is_file() {
             found.push(p);
         } else if p.is_dir() && p.file_name().is_some_and(|n| n != "report" && n != "base" && n != "change") {
@@ -252,16 +244,27 @@ fn collect(dir: &Path, found: &mut Vec<PathBuf>) -> Result<()> {
     Ok(())
 }
 
+/// The entries of `dir`, sorted by path (empty when `dir` is not a directory).
+fn sorted_entries(dir: &Path) -> Result<Vec<PathBuf>> {
+    if !dir.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("listing {}", dir.display()))?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<std::io::Result<_>>()?;
+    entries.sort();
+    Ok(entries)
+}
+
+/// `v` in the largest of `units` (factor, name; descending, last factor 1) it reaches.
+fn scaled(v: f64, units: &[(f64, &'static str)]) -> (f64, &'static str) {
+    let &(factor, name) = units.iter().find(|(f, _)| v >= *f).unwrap_or(&units[units.len() - 1]);
+    (v / factor, name)
+}
+
 fn time(ns: f64) -> String {
-    let (v, unit) = if ns >= 1e9 {
-        (ns / 1e9, "s")
-    } else if ns >= 1e6 {
-        (ns / 1e6, "ms")
-    } else if ns >= 1e3 {
-        (ns / 1e3, "µs")
-    } else {
-        (ns, "ns")
-    };
+    let (v, unit) = scaled(ns, &[(1e9, "s"), (1e6, "ms"), (1e3, "µs"), (1.0, "ns")]);
     format!("{} {unit}", significant(v))
 }
 
@@ -277,15 +280,7 @@ fn significant(v: f64) -> String {
 
 fn rate(amount: f64, unit: &str, ns: f64) -> String {
     let per_s = amount / (ns * 1e-9);
-    let (v, prefix) = if per_s >= 1e9 {
-        (per_s / 1e9, "G")
-    } else if per_s >= 1e6 {
-        (per_s / 1e6, "M")
-    } else if per_s >= 1e3 {
-        (per_s / 1e3, "k")
-    } else {
-        (per_s, "")
-    };
+    let (v, prefix) = scaled(per_s, &[(1e9, "G"), (1e6, "M"), (1e3, "k"), (1.0, "")]);
     let unit = match unit {
         "bytes" | "bytesdecimal" => "B",
         "elements" => "elem",
@@ -313,11 +308,7 @@ fn source_digest(root: &Path, krate: &str) -> Result<String> {
 }
 
 fn walk(dir: &Path, files: &mut Vec<PathBuf>) -> Result<()> {
-    if !dir.is_dir() {
-        return Ok(());
-    }
-    for e in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
-        let p = e?.path();
+    for p in sorted_entries(dir)? {
         if p.is_dir() {
             walk(&p, files)?;
         } else {
@@ -387,13 +378,8 @@ fn render(root: &Path, out: &Path, command: &str) -> Result<String> {
         }
     }
     let refs = out.join("reference");
-    let mut ref_files: Vec<PathBuf> = if refs.is_dir() {
-        std::fs::read_dir(&refs)?.map(|e| e.map(|e| e.path())).collect::<std::io::Result<_>>()?
-    } else {
-        Vec::new()
-    };
+    let mut ref_files = sorted_entries(&refs)?;
     ref_files.retain(|p| p.extension().is_some_and(|e| e == "json"));
-    ref_files.sort();
     if !ref_files.is_empty() {
         writeln!(body, "\n## Reference implementations\n")?;
     }
@@ -573,6 +559,15 @@ mod tests {
         assert_eq!(civil(0), (1970, 1, 1));
         assert_eq!(civil(11_016), (2000, 2, 29));
         assert_eq!(civil(20_811), (2026, 12, 24));
+    }
+
+    #[test]
+    fn times_and_rates_take_the_largest_unit_they_reach() {
+        assert_eq!(time(2.5e6), "2.50 ms");
+        assert_eq!(time(999.0), "999 ns");
+        assert_eq!(time(0.5), "0.50 ns");
+        assert_eq!(rate(1e6, "elements", 1e6), "1.00 Gelem/s");
+        assert_eq!(rate(10.0, "bytes", 1e9), "10.0 B/s");
     }
 
     #[test]
