@@ -66,8 +66,13 @@ impl RunLock {
 mod tests {
     use super::*;
 
+    /// The lock tests run one at a time: a child spawned by one test inherits, between
+    /// fork and exec, the descriptors the other has open, and so briefly its lock.
+    static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
     #[test]
     fn a_second_writer_is_refused_until_the_first_lets_go() {
+        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("run");
         let first = RunLock::acquire(&dir).unwrap();
@@ -92,6 +97,7 @@ mod tests {
 
     #[test]
     fn a_killed_writer_leaves_no_lock_behind() {
+        let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("run");
         let mut child = std::process::Command::new(std::env::current_exe().unwrap())
@@ -101,16 +107,15 @@ mod tests {
             .spawn()
             .unwrap();
         let held_by_child = format!("pid {}", child.id());
+        // Wait by reading the lock file, never by taking the lock: a parent holding it
+        // even briefly would make the child's own acquire fail.
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-        loop {
-            match RunLock::acquire(&dir) {
-                Err(e) if e.to_string().contains(&held_by_child) => break,
-                Ok(lock) => drop(lock), // the child has not taken it yet
-                Err(e) => assert!(matches!(e, Error::InUse { .. }), "{e}"),
-            }
+        while !std::fs::read_to_string(dir.join(LOCK_FILE)).is_ok_and(|t| t.starts_with(&held_by_child)) {
             assert!(std::time::Instant::now() < deadline, "the child never took the lock");
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
+        let refused = RunLock::acquire(&dir).unwrap_err().to_string();
+        assert!(refused.contains(&held_by_child), "{refused}");
         child.kill().unwrap(); // SIGKILL on Unix: no destructor runs
         child.wait().unwrap();
         assert!(dir.join(LOCK_FILE).exists(), "the lock file stays; only the lock goes");
