@@ -22,7 +22,9 @@ pub struct Args {
     /// A `particles` table to read instead of `<out>/particles.parquet`.
     #[arg(long, conflicts_with = "trajectory")]
     pub particles: Option<PathBuf>,
-    /// An external trajectory (CSV or Parquet with step, id, x, y, theta) to import.
+    /// An external trajectory to import: HOOMD-blue `.gsd`, a LAMMPS text dump
+    /// (`.lammpstrj`, `.dump`, `.lammps`), or CSV / Parquet with step, id, x, y, theta.
+    /// A GSD or LAMMPS box must equal the box side (`--box` or the scene's).
     #[arg(long)]
     pub trajectory: Option<PathBuf>,
     /// Cutoff r_c (overrides the scene's force.cutoff).
