@@ -86,9 +86,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Pipeline { common, force } => {
-            xtask::pipeline::run(common.scene.as_deref(), common.out.as_deref(), force)
-        }
+        Command::Pipeline { common, force } => xtask::pipeline::run(&common, force),
         Command::Ablation(args) => xtask::ablation::run(&args),
         Command::Figures { run, step } => xtask::figures::run(run.as_deref(), step),
         Command::Report { run, step } => xtask::report::run(run.as_deref(), step),

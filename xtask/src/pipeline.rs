@@ -141,10 +141,10 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
     Ok(outcomes)
 }
 
-/// The command: loads the scene (or the embedded default) and runs every stage.
-pub fn run(scene_path: Option<&Path>, out: Option<&Path>, force: bool) -> Result<()> {
-    let scene = Scene::load_or_default(scene_path)?;
-    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| shared::cli::default_out(&scene));
+/// The command: loads the scene (or the embedded default), checks its memory estimate,
+/// and runs every stage.
+pub fn run(common: &shared::cli::SceneArgs, force: bool) -> Result<()> {
+    let (scene, dir) = common.resolve()?;
     let _lock = shared::lock::RunLock::acquire(&dir)?;
     if stages().is_empty() {
         bail!("no stages are built yet");

@@ -21,12 +21,21 @@ pub struct SceneArgs {
     /// Run directory (default: out/<scene name>, as `cargo xtask pipeline` uses).
     #[arg(long, global = true)]
     pub out: Option<PathBuf>,
+    /// Memory limit, e.g. `8G` (default: ACTIVEFORCE_MAX_MEMORY, else half the machine's).
+    #[arg(long, global = true, value_parser = crate::budget::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 impl SceneArgs {
-    /// The scene and the run directory these arguments name.
+    /// The scene and the run directory these arguments name. Sets the memory limit and
+    /// refuses a scene whose estimate exceeds it ([`crate::budget::check_scene`]).
     pub fn resolve(&self) -> crate::Result<(Scene, PathBuf)> {
+        if let Some(bytes) = self.max_memory {
+            crate::budget::set_limit(bytes);
+        }
         let scene = Scene::load_or_default(self.scene.as_deref())?;
+        let origin = self.scene.as_deref().map_or("<embedded paper.toml>".into(), |p| p.display().to_string());
+        crate::budget::check_scene(&scene, &origin)?;
         let out = self.out.clone().unwrap_or_else(|| default_out(&scene));
         Ok((scene, out))
     }
@@ -97,10 +106,23 @@ mod tests {
 
     #[test]
     fn the_default_run_directory_is_out_and_the_scene_name() {
-        let args = SceneArgs { scene: None, out: None };
+        let args = SceneArgs { scene: None, out: None, max_memory: None };
         let (scene, out) = args.resolve().unwrap();
         assert_eq!(out, Path::new("out").join(&scene.name));
-        let args = SceneArgs { scene: Some("/nonexistent/scene.toml".into()), out: None };
+        let args = SceneArgs { scene: Some("/nonexistent/scene.toml".into()), out: None, max_memory: None };
         assert!(args.resolve().unwrap_err().to_string().contains("/nonexistent/scene.toml"));
+    }
+
+    #[test]
+    fn a_scene_implying_too_much_memory_is_refused_naming_the_key() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("huge.toml");
+        let text = "name = \"huge\"\n[box]\nside = 63245.5532\n[particles]\ncount = 4000000000\n";
+        std::fs::write(&path, text).unwrap();
+        let args = SceneArgs { scene: Some(path.clone()), out: None, max_memory: Some(12_000_000_000) };
+        let e = args.resolve().unwrap_err().to_string();
+        let head = format!("{}: particles.count = 4000000000 implies ≈ ", path.display());
+        assert!(e.starts_with(&head) && e.contains("over the 12.0 GB limit set by --max-memory"), "{e}");
+        assert!(e.contains("largest parts: recorded "), "{e}");
     }
 }

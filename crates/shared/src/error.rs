@@ -76,6 +76,13 @@ pub enum Error {
         /// Who holds it, as the lock file says (`pid N (started …)`).
         holder: String,
     },
+    /// An input implies more memory than the budget allows, or the limit is unreadable
+    /// ([`crate::budget`]).
+    #[error("{message}")]
+    Memory {
+        /// The input, the estimate and the limit, on one line.
+        message: String,
+    },
     /// The Parquet or Arrow library reported an error.
     #[error("{path}: {message}")]
     Format {

@@ -8,12 +8,13 @@
 //! * [`tables`] — the tables of model.md §4 as struct-of-arrays with Arrow conversion.
 //! * [`io`] — atomic writes (temporary file, fsync, rename) and schema-checked reads.
 //! * [`lock`] — one writer per run directory (an advisory file lock).
+//! * [`budget`] — the memory an input implies, checked against a limit before allocating.
 //! * [`provenance`] — the `activeforce.provenance` footer JSON.
 //! * [`stage`] — run-directory layout, stage provenance and the up-to-date check.
 //! * [`cli`] — the binaries' shared arguments, error line and progress bars.
 //! * [`rng`] — SplitMix64 for seeded test inputs, generators and shuffles.
 //! * [`columns`] — typed columns of user CSV/Parquet tables, for the import readers.
-//! * [`import`] — external trajectories (`step, id, x, y, theta`) into `particles`.
+//! * [`import`] — external trajectories (CSV, Parquet, HOOMD GSD, LAMMPS dumps) into `particles`.
 //!
 //! arrow and parquet are the Apache reference implementations in Rust, so every table
 //! opens unchanged in pandas, polars and DuckDB; serde + toml give the scene its
@@ -21,6 +22,7 @@
 
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod cli;
 pub mod columns;
 pub mod error;

@@ -49,11 +49,13 @@ pub struct Args {
 /// Runs the command; returns what is left to print after the per-step JSON lines.
 pub fn run(args: Args) -> anyhow::Result<String> {
     let (scene, out) = args.common.resolve()?;
-    let _lock = shared::lock::RunLock::acquire(&out)?;
     let Some(path) = &args.edges else {
+        let _lock = shared::lock::RunLock::acquire(&out)?;
         return Ok(format!("{}: {}", stage::NAME, stage::run(&scene, &out)?));
     };
+    // Read (and check the memory estimate) before the lock creates the run directory.
     let mut graphs = io::read_edge_list(path, args.nodes)?;
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     if args.normalise {
         for g in &mut graphs {
             let raw = std::mem::take(&mut g.w);

@@ -76,14 +76,47 @@ pub fn read_edge_list(path: &Path, nodes: Option<usize>) -> Result<Vec<StepGraph
             problem: "the edge list has no rows".into(),
         });
     }
-    Ok(steps
-        .into_values()
-        .map(|(mut g, n)| {
-            let max_id = g.i.iter().chain(&g.j).copied().max().map_or(0, |m| m as usize + 1);
-            g.nodes = nodes.or(n.map(|n| n as usize)).unwrap_or(max_id);
-            g
-        })
-        .collect())
+    let several = steps.len() > 1;
+    let mut graphs = Vec::with_capacity(steps.len());
+    let mut largest: Option<(usize, String)> = None;
+    for (mut g, n) in steps.into_values() {
+        let max_id = g.i.iter().chain(&g.j).copied().max().map_or(0, |m| m as usize + 1);
+        let at = if several { format!(" at step {}", g.step) } else { String::new() };
+        let (count, cause) = match (nodes, n) {
+            (Some(k), _) => (k, format!("--nodes {k}")),
+            (None, Some(c)) => (usize::try_from(c).unwrap_or(usize::MAX), format!("column `nodes` = {c}{at}")),
+            (None, None) => (max_id, format!("node id {}{at}", max_id.saturating_sub(1))),
+        };
+        g.nodes = count;
+        if largest.as_ref().is_none_or(|(k, _)| count > *k) {
+            largest = Some((count, cause));
+        }
+        graphs.push(g);
+    }
+    let bytes: f64 = graphs.iter().map(|g| memory_estimate(g.nodes, g.i.len())).sum();
+    let edges: usize = graphs.iter().map(|g| g.i.len()).sum();
+    let (count, cause) = largest.unwrap_or_default();
+    let plural = if edges == 1 { "" } else { "s" };
+    shared::budget::check(bytes, |size| {
+        format!(
+            "{}: {cause} implies {:.1e} nodes ({size}) for {edges} edge{plural}; pass --nodes or check the ids",
+            path.display(),
+            count as f64
+        )
+    })?;
+    Ok(graphs)
+}
+
+/// Peak bytes of the edge-list mode per node and per edge: reading, the persistence
+/// workspace, the bars and the table written. Measured as peak resident memory
+/// (`/usr/bin/time -v`): 1.7 GB for one edge among 10⁷ nodes, 0.49 GB for 2·10⁶ edges
+/// among 2·10⁵ nodes.
+const NODE_BYTES: f64 = 176.0;
+const EDGE_BYTES: f64 = 240.0;
+
+/// Estimated peak bytes of computing and writing the persistence of a graph.
+pub fn memory_estimate(nodes: usize, edges: usize) -> f64 {
+    nodes as f64 * NODE_BYTES + edges as f64 * EDGE_BYTES
 }
 
 /// Appends the bars of `diagram` at `step` to `table` under run label `run`.

@@ -136,3 +136,45 @@ fn cli_writes_the_table_and_prints_summary_and_loss() {
     assert_eq!(t.step.len(), 4);
     assert!(t.run.iter().all(|r| r == "input"));
 }
+
+#[test]
+fn an_edge_list_implying_too_much_memory_is_refused_before_allocating() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("e.csv");
+    std::fs::write(&path, "i,j,w\n0,4000000000,0.5\n").unwrap();
+    let exe = env!("CARGO_BIN_EXE_topology");
+    let out = dir.path().join("run");
+    let run = |limit: &str| {
+        Command::new(exe)
+            .arg("--edges")
+            .arg(&path)
+            .arg("--out")
+            .arg(&out)
+            .env("ACTIVEFORCE_MAX_MEMORY", limit)
+            .output()
+            .unwrap()
+    };
+    let o = run("12G");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let expected = format!(
+        "error: {}: node id 4000000000 implies 4.0e9 nodes (≈ 704 GB, over the 12.0 GB limit set by \
+         ACTIVEFORCE_MAX_MEMORY) for 1 edge; pass --nodes or check the ids\n",
+        path.display()
+    );
+    assert!(!o.status.success());
+    assert_eq!(err, expected);
+    assert!(!out.exists(), "a refused input leaves no run directory");
+    // The limit is the user's to raise: 10^6 nodes fit in 1 GB.
+    std::fs::write(&path, "i,j,w\n0,999999,0.5\n").unwrap();
+    let o = run("1G");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run("100M");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("(≈ 176 MB, over the 100 MB limit"));
+    // Counts from the `nodes` column are checked the same way.
+    std::fs::write(&path, "i,j,w,nodes\n0,1,0.5,3000000000\n").unwrap();
+    let err = String::from_utf8_lossy(&run("12G").stderr).to_string();
+    assert!(err.contains(": column `nodes` = 3000000000 implies 3.0e9 nodes"), "{err}");
+    let o = run("lots");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.starts_with("error: ACTIVEFORCE_MAX_MEMORY = \"lots\": unknown unit `lots`"), "{err}");
+}
