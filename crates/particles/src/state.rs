@@ -39,13 +39,7 @@ impl ParticleState {
     /// particles cannot be placed d apart this way.
     pub fn random(n: usize, space: &Periodic, min_distance: f64, seed: u64) -> Result<Self> {
         let side = space.side();
-        let by_count = (n as f64).sqrt().ceil().max(1.0) as usize;
-        let by_spacing = if min_distance > 0.0 { (side / (1.5 * min_distance)).floor() as usize } else { by_count };
-        let m = by_count.max(by_spacing.min(4 * by_count)).max(1);
-        let cell = side / m as f64;
-        if cell < min_distance {
-            return Err(Error::Placement { count: n, side, min_distance });
-        }
+        let (m, cell) = grid(n, side, min_distance)?;
         let seed_bytes = blake3::derive_key("activeforce particles initial placement v1", &seed.to_le_bytes());
         let mut rng = ChaCha8Rng::from_seed(seed_bytes);
         let uniform = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
@@ -82,9 +76,34 @@ pub fn wrap_angle(theta: f64) -> f64 {
     if w >= PI { -PI } else { w }
 }
 
+/// The placement grid for `n` particles: `m` cells per side (m² ≥ n, numbered in u32) of
+/// side `side / m ≥ min_distance`.
+fn grid(n: usize, side: f64, min_distance: f64) -> Result<(usize, f64)> {
+    // The largest grid whose cell numbers fit in u32.
+    const MAX_CELLS_PER_SIDE: usize = 65_535;
+    let by_count = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let by_spacing = if min_distance > 0.0 { (side / (1.5 * min_distance)).floor() as usize } else { by_count };
+    let m = by_count.max(by_spacing.min(4 * by_count)).clamp(1, MAX_CELLS_PER_SIDE);
+    let cell = side / m as f64;
+    if cell < min_distance || m * m < n {
+        return Err(Error::Placement { count: n, side, min_distance });
+    }
+    Ok((m, cell))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_of_more_than_u32_cells_is_capped_not_wrapped() {
+        // 4·10⁹ particles at density 1 asked for 74,625² cells, which wrapped around u32
+        // and panicked with a remainder by zero.
+        let (m, cell) = grid(4_000_000_000, 63245.5532, 0.565).unwrap();
+        assert_eq!(m, 65_535);
+        assert!(m * m >= 4_000_000_000 && cell >= 0.565);
+        assert!(grid(u32::MAX as usize, 65_536.0, 0.5).is_err(), "65,535² cells hold fewer than u32::MAX");
+    }
 
     #[test]
     fn placement_respects_the_minimum_distance() {
