@@ -93,7 +93,13 @@ pub fn human(bytes: f64) -> String {
         v /= 1000.0;
         u += 1;
     }
-    let digits = if v >= 99.5 || u == 0 { 0 } else if v >= 9.95 { 1 } else { 2 };
+    let digits = if v >= 99.5 || u == 0 {
+        0
+    } else if v >= 9.95 {
+        1
+    } else {
+        2
+    };
     format!("{v:.digits$} {}", units[u])
 }
 
