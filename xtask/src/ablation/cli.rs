@@ -168,6 +168,9 @@ pub fn run(args: &AblationArgs) -> Result<()> {
         AblationCommand::Prepare(m) => prepare(&m.manifest),
         AblationCommand::RunRow { row, manifest } => run_row(row, &manifest.manifest),
         AblationCommand::Aggregate { dir } => {
+            // Rows may still be running (each holds its own row's lock); the aggregate
+            // files are written by one process at a time.
+            let _lock = shared::lock::RunLock::acquire(&dir)?;
             let agg = aggregate(&dir, Timing::default())?;
             let ok = agg.rows.iter().filter(|(_, f)| *f == super::Found::Ok).count();
             eprintln!("ablation: aggregated {ok} of {} runs; report in {}", agg.rows.len(), dir.join(REPORT).display());
@@ -186,6 +189,7 @@ fn no_trainer() -> anyhow::Error {
 fn run_here(args: &RunArgs) -> Result<()> {
     let (scene, runs) = args.plan.resolve()?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&scene.name).join("ablation"));
+    let _lock = shared::lock::RunLock::acquire(&out)?;
     let Some(trainer) = trainer() else {
         write_plan(&out, &scene, &runs)?;
         return Err(no_trainer());
@@ -229,6 +233,7 @@ fn open_manifest(manifest: &Path) -> Result<(PathBuf, Vec<RunSpec>, Scene)> {
 
 fn prepare(manifest: &Path) -> Result<()> {
     let (out, _, scene) = open_manifest(manifest)?;
+    let _lock = shared::lock::RunLock::acquire(&out.join(DATA_DIR))?;
     let started = Instant::now();
     prepare_data(&scene, &out.join(DATA_DIR))?;
     eprintln!("ablation: data in {} ({:.1} s)", out.join(DATA_DIR).display(), started.elapsed().as_secs_f64());
@@ -247,6 +252,8 @@ fn run_row(k: usize, manifest: &Path) -> Result<()> {
         manifest.display()
     );
     let trainer = trainer().ok_or_else(no_trainer)?;
+    // A Slurm task writes only its own row's folder, so rows run side by side.
+    let _lock = shared::lock::RunLock::acquire(&out.join(run.dir()))?;
     let inputs = data_inputs(&out.join(DATA_DIR))?;
     let outcome = run_one(trainer, &scene, &out, &inputs, run)?;
     match outcome.status {

@@ -53,19 +53,18 @@ pub use aggregate::{
 };
 pub use cli::{AblationArgs, AblationCommand, PlanArgs, RunArgs, run};
 pub use data::{data_inputs, data_is_current, data_scene, data_stages, prepare_data};
-pub use plan::{manifest_csv, plan, read_manifest, write_plan};
+pub use plan::{plan, write_plan};
 pub use runner::{
     LocalRun, RunOutcome, RunRecord, RunStatus, Trainer, check_metrics, run_local, run_one, run_provenance, run_rows,
     trainer,
 };
+pub use shared::scene::{MANIFEST_HEADER, manifest_csv, read_manifest};
 pub use slurm::{emit_slurm, slurm_files};
 
 use runner::provenance_matches;
 
 /// Name of the manifest file in the output folder.
 pub const MANIFEST: &str = "manifest.csv";
-/// Header of the manifest.
-pub const MANIFEST_HEADER: &str = "row,condition,lambda,seed,dir";
 /// Name of the resolved scene in the output folder.
 pub const SCENE: &str = "scene.toml";
 /// Folder of the simulated tables inside the output folder.

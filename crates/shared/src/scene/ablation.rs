@@ -9,6 +9,9 @@
 //! fine-tunes the same per-seed converged EGNN. With the defaults that is
 //! 5 × 5 + 2 × 4 × 5 + 5 + 5 + 3 × 2 × 5 = 105 runs.
 
+use std::fmt::Write as _;
+use std::path::Path;
+
 use serde::{Deserialize, Serialize};
 
 use super::topology::LossForm;
@@ -282,4 +285,60 @@ mod tests {
         c.lambdas = vec![0.0];
         c.validate().unwrap();
     }
+}
+
+/// Header of an ablation manifest (`manifest.csv`): one [`RunSpec`] a row.
+pub const MANIFEST_HEADER: &str = "row,condition,lambda,seed,dir";
+
+/// The manifest of `runs` as CSV text.
+pub fn manifest_csv(runs: &[RunSpec]) -> String {
+    let mut s = format!("{MANIFEST_HEADER}\n");
+    for r in runs {
+        let _ = writeln!(s, "{},{},{},{},{}", r.row, r.condition, r.lambda, r.seed, r.dir());
+    }
+    s
+}
+
+/// Reads a manifest, checking the header, that rows are numbered 0, 1, … in order,
+/// and that each `dir` is the one its condition, λ and seed give.
+pub fn read_manifest(path: &Path) -> Result<Vec<RunSpec>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let bad = |message: String| Error::BadTable { path: path.into(), table: "manifest", message };
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default();
+    if header != MANIFEST_HEADER {
+        return Err(bad(format!("line 1 is `{header}`, expected `{MANIFEST_HEADER}`")));
+    }
+    let mut runs = Vec::new();
+    for (k, line) in lines.enumerate() {
+        let at = k + 2;
+        let column =
+            |name: &str, value: &str, problem: &str| bad(format!("line {at}: column `{name}` = `{value}` {problem}"));
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != 5 {
+            return Err(bad(format!("line {at}: {} fields, expected 5 ({MANIFEST_HEADER})", fields.len())));
+        }
+        let row: usize = fields[0].parse().map_err(|_| column("row", fields[0], "is not a row number"))?;
+        if row != runs.len() {
+            return Err(bad(format!(
+                "line {at}: column `row` = {row}, expected {} (rows in order from 0)",
+                runs.len()
+            )));
+        }
+        let condition = Condition::from_name(fields[1]).ok_or_else(|| {
+            let names: Vec<&str> = Condition::ALL.iter().map(|c| c.name()).collect();
+            column("condition", fields[1], &format!("is not one of {names:?}"))
+        })?;
+        let lambda: f64 = fields[2].parse().map_err(|_| column("lambda", fields[2], "is not a number"))?;
+        if !(lambda.is_finite() && lambda >= 0.0) {
+            return Err(column("lambda", fields[2], "must be finite and >= 0"));
+        }
+        let seed: u64 = fields[3].parse().map_err(|_| column("seed", fields[3], "is not a seed (0 ..= 2^64 - 1)"))?;
+        let run = RunSpec { row, condition, lambda, seed };
+        if fields[4] != run.dir() {
+            return Err(column("dir", fields[4], &format!("expected `{}`", run.dir())));
+        }
+        runs.push(run);
+    }
+    Ok(runs)
 }

@@ -24,7 +24,7 @@ mod record;
 mod time;
 mod topology;
 
-pub use ablation::{AblationConfig, Condition, RunSpec};
+pub use ablation::{AblationConfig, Condition, MANIFEST_HEADER, RunSpec, manifest_csv, read_manifest};
 pub use domain::BoxConfig;
 pub use fluid::{Collision, Flow, FluidConfig, LatticeUnits, Precision};
 pub use force::ForceConfig;
