@@ -5,6 +5,7 @@ pub mod bench_report;
 pub mod ci;
 pub mod codegen;
 pub mod figures;
+pub mod fuzz;
 pub mod pareto;
 pub mod pipeline;
 pub mod plan;

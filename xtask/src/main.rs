@@ -72,6 +72,14 @@ enum Command {
     },
     /// fmt check, clippy with warnings denied, the tests, the docs, the codegen check.
     Ci,
+    /// Run the libFuzzer targets of fuzz/ (needs cargo-fuzz) for a bounded time each.
+    Fuzz {
+        /// Seconds per target.
+        #[arg(long, default_value_t = 60)]
+        seconds: u64,
+        /// Targets to run (default: all).
+        targets: Vec<String>,
+    },
     /// Render generated files (docs/schema.md) from the code.
     Codegen {
         /// Fail if a generated file is out of date instead of writing it.
@@ -87,6 +95,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Pipeline { common, force } => xtask::pipeline::run(&common, force),
+        Command::Fuzz { seconds, targets } => xtask::fuzz::run(&targets, seconds).map(|_| ()),
         Command::Ablation(args) => xtask::ablation::run(&args),
         Command::Figures { run, step } => xtask::figures::run(run.as_deref(), step),
         Command::Report { run, step } => xtask::report::run(run.as_deref(), step),

@@ -94,3 +94,16 @@ fn checkpoint_round_trip_predicts_identically() {
     let b = predict(&loaded.model, &refs, &loaded.scaling, 4);
     assert_eq!(a, b, "bitwise identical predictions after save/load");
 }
+
+/// Found by the `checkpoint` fuzz target: a `latest` pointer holding `\0\n\n;` put its
+/// newlines into the error message. A pointer that is not one folder name is refused in
+/// one line.
+#[test]
+fn fuzz_checkpoint_latest_with_control_characters_is_a_one_line_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for bad in ["\0\n\n;", "../elsewhere", "a/b", ".", ""] {
+        std::fs::write(dir.path().join("latest"), bad).unwrap();
+        let e = Checkpoint::latest(dir.path()).unwrap_err().to_string();
+        assert!(e.contains("latest: names ") && !e.contains('\n'), "{bad:?}: {e}");
+    }
+}

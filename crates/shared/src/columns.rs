@@ -19,6 +19,10 @@ use crate::error::{Error, Result};
 /// Reads a table as record batches: `.parquet` / `.pq` as Parquet, anything else as CSV
 /// with a header whose column types are inferred from the whole file.
 pub fn read_batches(path: &Path) -> Result<Vec<RecordBatch>> {
+    crate::io::contain_panics(path, || read_batches_unguarded(path))
+}
+
+fn read_batches_unguarded(path: &Path) -> Result<Vec<RecordBatch>> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     if ext == "parquet" || ext == "pq" {
         let file = File::open(path).map_err(|e| Error::io(path, e))?;

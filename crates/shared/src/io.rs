@@ -134,6 +134,10 @@ pub fn write_table<T: Table>(path: &Path, table: &T, provenance: &Provenance) ->
 
 /// Reads a whole table, checking every column's presence, type and nullability.
 pub fn read_table<T: Table>(path: &Path) -> Result<T> {
+    contain_panics(path, || read_table_unguarded(path))
+}
+
+fn read_table_unguarded<T: Table>(path: &Path) -> Result<T> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| Error::format(path, e))?;
     // Check the schema up front so an empty file with a wrong schema is still rejected.
@@ -167,6 +171,10 @@ pub fn read_table<T: Table>(path: &Path) -> Result<T> {
 /// nullability) of the table called `table`; false for an unknown table name or an
 /// unreadable file. A file written before a column was added is not current.
 pub fn has_current_schema(path: &Path, table: &str) -> bool {
+    contain_panics(path, || Ok(has_current_schema_unguarded(path, table))).unwrap_or(false)
+}
+
+fn has_current_schema_unguarded(path: &Path, table: &str) -> bool {
     let Some(expected) = crate::tables::schema_of(table) else { return false };
     let Ok(file) = File::open(path) else { return false };
     let Ok(builder) = ParquetRecordBatchReaderBuilder::try_new(file) else { return false };
@@ -181,6 +189,10 @@ pub fn has_current_schema(path: &Path, table: &str) -> bool {
 
 /// Reads the provenance stored in a table's footer, if any.
 pub fn read_provenance(path: &Path) -> Result<Option<Provenance>> {
+    contain_panics(path, || read_provenance_unguarded(path))
+}
+
+fn read_provenance_unguarded(path: &Path) -> Result<Option<Provenance>> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(|e| Error::format(path, e))?;
     let meta = reader.metadata().file_metadata();
@@ -194,4 +206,36 @@ pub fn read_provenance(path: &Path) -> Result<Option<Provenance>> {
         }
     }
     Ok(None)
+}
+
+thread_local! {
+    /// Depth of [`contain_panics`] calls on this thread; the panic hook is silent above 0.
+    static CONTAINED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Runs a reader of an untrusted file, turning a panic inside the Arrow, Parquet or CSV
+/// libraries (some corrupt files trip their internal assertions, e.g. a bit shift
+/// overflow in Parquet's RLE decoder) into an [`Error::Format`] naming `path`. The panic
+/// message is not printed: the error line says what happened.
+pub fn contain_panics<T>(path: &Path, read: impl FnOnce() -> Result<T>) -> Result<T> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if CONTAINED.with(|c| c.get()) == 0 {
+                previous(info);
+            }
+        }));
+    });
+    CONTAINED.with(|c| c.set(c.get() + 1));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(read));
+    CONTAINED.with(|c| c.set(c.get() - 1));
+    result.unwrap_or_else(|payload| {
+        let why = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".into());
+        Err(Error::format(path, format!("corrupt file: the reader failed ({})", why.replace('\n', " "))))
+    })
 }

@@ -195,3 +195,16 @@ fn split_off_then_append_restores_the_table() {
     head.append(tail);
     assert_eq!(head, whole);
 }
+
+/// Found by the `table` fuzz target: a Parquet file whose RLE run header overflows a
+/// bit shift inside the parquet crate's decoder (a panic there, not an error). Every
+/// reader must turn it into one error line naming the file.
+#[test]
+fn fuzz_table_rle_shift_overflow_is_an_error() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/regressions/table/rle-shift-overflow.parquet");
+    let e = shared::io::read_table::<shared::tables::ParticlesTable>(&path).unwrap_err().to_string();
+    assert!(e.contains("rle-shift-overflow.parquet: ") && !e.contains('\n'), "{e}");
+    let _ = shared::io::read_provenance(&path);
+    assert!(shared::columns::read_batches(&path).is_err());
+}

@@ -52,7 +52,13 @@ impl Checkpoint {
             return Ok(None);
         }
         let name = std::fs::read_to_string(&pointer).map_err(|e| ck_err(&pointer, e))?;
-        let epoch_dir = dir.join(name.trim());
+        let name = name.trim();
+        // One folder name of this directory: no separators, no control characters.
+        if name.is_empty() || name.starts_with('.') || name.contains(['/', '\\']) || name.chars().any(char::is_control)
+        {
+            return Err(ck_err(&pointer, format!("names {name:?}, not an epoch folder of {}", dir.display())));
+        }
+        let epoch_dir = dir.join(name);
         if !epoch_dir.is_dir() {
             return Err(ck_err(&pointer, format!("points at missing folder {}", epoch_dir.display())));
         }
