@@ -8,7 +8,8 @@
 //! the median time with its 95 % interval, the throughput where the benchmark declares
 //! one, and the ratio to the group's first row (all rows of a group are measured in the
 //! same run). Each crate's section records the blake3 digest of the crate's `src/` and
-//! `benches/` at measurement time; `--check` recomputes the digests and names every crate
+//! `benches/` at measurement time (kept in `target/bench-report/<crate>/measured-sources`,
+//! so rewriting the report without `--run` keeps the digests of the code measured); `--check` recomputes the digests and names every crate
 //! whose code changed since, and fails when the file is missing or was edited by hand.
 //!
 //! A reference result is a JSON object
@@ -101,9 +102,13 @@ fn command_line(options: &Options) -> String {
     cmd
 }
 
+/// File beside a crate's criterion results holding the digest of the code they measured.
+const MEASURED: &str = "measured-sources";
+
 fn run_benches(root: &Path, out: &Path, krate: &str, quick: bool) -> Result<()> {
     let home = out.join(krate);
     let target = bench_target(krate);
+    let digest = source_digest(root, krate)?;
     eprintln!("bench-report: cargo bench --workspace --bench {target} (results in {})", home.display());
     // `--workspace` with one bench target: every crate resolves the same features, so all
     // benchmarks share one release build of the dependencies.
@@ -114,7 +119,22 @@ fn run_benches(root: &Path, out: &Path, krate: &str, quick: bool) -> Result<()> 
     }
     let status = cmd.status().with_context(|| format!("running cargo bench --bench {target}"))?;
     ensure!(status.success(), "cargo bench --bench {target} failed ({status})");
+    shared::io::write_atomic(&home.join(MEASURED), digest.as_bytes())?;
     Ok(())
+}
+
+/// The digest of the code a crate's results measured: recorded by `--run`, else the one
+/// the existing report gives (results kept from an earlier run), else `unrecorded`.
+fn measured_digest(root: &Path, out: &Path, krate: &str) -> String {
+    if let Ok(d) = std::fs::read_to_string(out.join(krate).join(MEASURED)) {
+        return d.trim().to_string();
+    }
+    let previous = std::fs::read_to_string(root.join(REPORT)).unwrap_or_default();
+    let prefix = format!("{SOURCE_KEY} {krate} ");
+    previous
+        .lines()
+        .find_map(|l| l.strip_prefix(&prefix).and_then(|r| r.strip_suffix("-->")).map(|d| d.trim().to_string()))
+        .unwrap_or_else(|| "unrecorded".into())
 }
 
 #[derive(Debug, Deserialize)]
@@ -369,7 +389,7 @@ fn render(root: &Path, out: &Path, command: &str) -> Result<String> {
         }
         any = true;
         writeln!(body, "\n## {krate}\n")?;
-        writeln!(body, "{SOURCE_KEY} {krate} {} -->", source_digest(root, krate)?)?;
+        writeln!(body, "{SOURCE_KEY} {krate} {} -->", measured_digest(root, out, krate))?;
         writeln!(body, "Benchmarks: `crates/{krate}/benches/`.\n")?;
         for (group, rows) in &groups {
             writeln!(body, "### {group}\n")?;
