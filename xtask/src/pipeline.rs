@@ -86,6 +86,14 @@ pub struct StageOutcome {
 
 /// Runs the pipeline on `scene` in `dir`; returns the outcome of every stage.
 pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutcome>> {
+    run_stages(scene, dir, None, force)
+}
+
+/// Runs the stages named in `only` (every stage when `None`) of `scene` in `dir`, in
+/// pipeline order, skipping those whose outputs are up to date unless `force`, with a
+/// progress bar over the stage runs on stderr and one line per run. A full run also
+/// writes `pipeline.json`.
+pub fn run_stages(scene: &Scene, dir: &Path, only: Option<&[String]>, force: bool) -> Result<Vec<StageOutcome>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     std::fs::write(dir.join("scene.toml"), scene.to_toml()).with_context(|| format!("writing {}", dir.display()))?;
     // What the scene makes run and what it skips, and why (the report lists it).
@@ -97,8 +105,12 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
         std::fs::write(run.dir.join("scene.toml"), run.scene(scene).to_toml())
             .with_context(|| format!("writing {}", run.dir.display()))?;
     }
+    let chosen: Vec<Stage> =
+        stages().into_iter().filter(|s| only.is_none_or(|names| names.iter().any(|n| n == s.name))).collect();
+    let per_stage = |s: &Stage| if s.scope == Scope::EachSimulation { 1 + seed_runs.len() } else { 1 };
+    let bar = shared::cli::progress("pipeline", chosen.iter().map(per_stage).sum::<usize>() as u64);
     let mut outcomes = Vec::new();
-    for stage in stages() {
+    for stage in chosen {
         // (label, scene, directory) of each run of this stage.
         let mut runs = vec![(stage.name.to_string(), scene.clone(), dir.to_path_buf())];
         if stage.scope == Scope::EachSimulation {
@@ -107,6 +119,7 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
             }
         }
         for (label, scene, dir) in runs {
+            bar.set_message(format!("pipeline: {label}"));
             let inputs: Vec<PathBuf> = match stage.scope {
                 Scope::Split => shared::stage::learning_inputs(&scene, &dir, stage.inputs)?,
                 _ => stage.inputs.iter().map(|t| table_path(&dir, t)).collect(),
@@ -120,24 +133,29 @@ pub fn run_scene(scene: &Scene, dir: &Path, force: bool) -> Result<Vec<StageOutc
             let input_refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
             let output_refs: Vec<&Path> = outputs.iter().map(PathBuf::as_path).collect();
             if !force && shared::stage::is_up_to_date(stage.name, &scene, &input_refs, &output_refs) {
-                eprintln!("{label:<10} skipped (outputs up to date)");
+                bar.suspend(|| eprintln!("{label:<10} skipped (outputs up to date)"));
                 outcomes.push(StageOutcome {
                     stage: label,
                     status: "skipped".into(),
                     seconds: 0.0,
                     summary: "outputs up to date".into(),
                 });
+                bar.inc(1);
                 continue;
             }
             let started = Instant::now();
             let summary = (stage.run)(&scene, &dir).with_context(|| format!("stage `{label}`"))?;
             let seconds = started.elapsed().as_secs_f64();
-            eprintln!("{label:<10} {seconds:>8.2} s  {summary}");
+            bar.suspend(|| eprintln!("{label:<10} {seconds:>8.2} s  {summary}"));
             outcomes.push(StageOutcome { stage: label, status: "ran".into(), seconds, summary });
+            bar.inc(1);
         }
     }
-    let json = serde_json::to_string_pretty(&outcomes)?;
-    std::fs::write(dir.join("pipeline.json"), json).with_context(|| format!("writing {}", dir.display()))?;
+    bar.finish_and_clear();
+    if only.is_none() {
+        let json = serde_json::to_string_pretty(&outcomes)?;
+        std::fs::write(dir.join("pipeline.json"), json).with_context(|| format!("writing {}", dir.display()))?;
+    }
     Ok(outcomes)
 }
 
