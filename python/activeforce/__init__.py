@@ -50,6 +50,7 @@ __all__ = [
     "neighbours",
     "persistence",
     "random_geometric_graph",
+    "read_trajectory",
     "run",
     "topo_loss",
 ]
@@ -277,6 +278,30 @@ def neighbours(positions: Any, box: Any, cutoff: float) -> Neighbours:
         A cutoff that is not finite, positive and below L/2; NaN positions; wrong shape.
     """
     return Neighbours(*_native.neighbours(_array(positions), _side(box), float(cutoff)))
+
+
+def read_trajectory(path: PathLike, box: Any) -> Dict[str, np.ndarray]:
+    """Reads a trajectory as the ``particles`` table's pose and force columns.
+
+    The format follows the extension: ``.gsd`` (HOOMD-blue, 2D frames), ``.lammpstrj``,
+    ``.dump`` or ``.lammps`` (LAMMPS text dump; ids become 0-based), ``.parquet``, else
+    CSV with ``step, id, x, y, theta``. Positions are wrapped into the box; a file that
+    carries its own box (GSD, LAMMPS) must have side ``box``.
+
+    Returns
+    -------
+    dict
+        ``step`` (``uint64``), ``id`` (``uint32``), ``x``, ``y``, ``theta``, and the force
+        labels ``f_x``, ``f_y`` (NaN where the file has none; LAMMPS ``fx fy``), one
+        entry per particle and step.
+
+    Raises
+    ------
+    ValueError
+        With the one-line message naming the file, frame and field: a 3D frame, a box
+        other than ``box``, a missing column, a truncated or corrupt file.
+    """
+    return dict(_native.read_trajectory(os.fspath(path), _side(box)))
 
 
 def descriptors(

@@ -226,6 +226,22 @@ fn neighbours<'py>(
     ))
 }
 
+/// A trajectory file (GSD, LAMMPS dump, CSV or Parquet, by extension) as the columns
+/// `step, id, x, y, theta, f_x, f_y` of the `particles` table (forces NaN when the file
+/// has none), positions wrapped into the box of side `side`.
+#[pyfunction]
+#[pyo3(signature = (path, side))]
+fn read_trajectory<'py>(py: Python<'py>, path: std::path::PathBuf, side: f64) -> PyResult<Bound<'py, PyDict>> {
+    let (t, _) = py.detach(|| shared::import::import_trajectory(&path, side)).map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("step", PyArray1::from_vec(py, t.step))?;
+    out.set_item("id", PyArray1::from_vec(py, t.id))?;
+    for (name, col) in [("x", t.x), ("y", t.y), ("theta", t.theta), ("f_x", t.f_x), ("f_y", t.f_y)] {
+        out.set_item(name, PyArray1::from_vec(py, col))?;
+    }
+    Ok(out)
+}
+
 /// The graph-level descriptors (the `descriptors` table's columns after run and step),
 /// and, on request, the per-node and per-edge metrics.
 #[pyfunction]
@@ -438,6 +454,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(topo_loss, m)?)?;
     m.add_function(wrap_pyfunction!(match_loss, m)?)?;
     m.add_function(wrap_pyfunction!(neighbours, m)?)?;
+    m.add_function(wrap_pyfunction!(read_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(descriptors, m)?)?;
     m.add_function(wrap_pyfunction!(random_geometric_graph, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
