@@ -3,7 +3,7 @@
 //!
 //! Every target asserts that a reader neither panics nor aborts, that its memory stays
 //! bounded (libFuzzer's `-rss_limit_mb` and `-malloc_limit_mb`, set by `cargo xtask
-//! fuzz`, turn an oversized allocation into a crash), and that an error is one line.
+//! fuzz`, turn oversized memory use into a crash), and that an error is one line.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

@@ -178,3 +178,14 @@ fn an_edge_list_implying_too_much_memory_is_refused_before_allocating() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.starts_with("error: ACTIVEFORCE_MAX_MEMORY = \"lots\": unknown unit `lots`"), "{err}");
 }
+
+/// Found by the `edges` fuzz target: a Parquet page header claiming 2,130,575,335
+/// uncompressed bytes, which the parquet crate reserves (virtual memory, never touched)
+/// before it finds 88. The reader's answer is one error line naming the file.
+#[test]
+fn fuzz_edges_page_size_2gb_is_an_error() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions/edges/page-size-2gb.parquet");
+    let e = read_edge_list(&path, None).unwrap_err().to_string();
+    assert!(e.contains("page-size-2gb.parquet: ") && e.contains("decompressed size") && !e.contains('\n'), "{e}");
+}
