@@ -104,10 +104,17 @@ impl Error {
         Error::Invalid { key: key.into(), value: value.to_string(), limit: limit.into() }
     }
 
-    /// An [`Error::Format`] for `path`.
+    /// An [`Error::Format`] for `path`. The message of a library that quotes the file
+    /// (a field name, a value) may hold control characters: they are escaped, so the
+    /// error stays on one line.
     pub fn format(path: impl Into<PathBuf>, message: impl ToString) -> Self {
-        Error::Format { path: path.into(), message: message.to_string() }
+        Error::Format { path: path.into(), message: escape_controls(&message.to_string()) }
     }
+}
+
+/// `text` with every control character written as its escape (`\n`, `\u{5}`).
+pub fn escape_controls(text: &str) -> String {
+    text.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
 }
 
 /// Result with the shared crate's [`Error`].

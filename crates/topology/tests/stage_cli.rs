@@ -189,3 +189,14 @@ fn fuzz_edges_page_size_2gb_is_an_error() {
     let e = read_edge_list(&path, None).unwrap_err().to_string();
     assert!(e.contains("page-size-2gb.parquet: ") && e.contains("decompressed size") && !e.contains('\n'), "{e}");
 }
+
+/// Found by the `edges` fuzz target: a Parquet file whose schema names a field with a
+/// newline and control characters, which Arrow's error quotes. The error escapes them
+/// and stays on one line.
+#[test]
+fn fuzz_edges_field_name_newline_is_a_one_line_error() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fuzz/regressions/edges/field-name-newline.parquet");
+    let e = read_edge_list(&path, None).unwrap_err().to_string();
+    assert!(e.contains("field-name-newline.parquet: ") && e.contains("\\n") && !e.contains('\n'), "{e}");
+}
