@@ -41,9 +41,7 @@ pub fn run(
     stages: Option<Vec<String>>,
     force: bool,
 ) -> PyResult<(PathBuf, Vec<(String, String, f64, String)>)> {
-    let origin = scene.as_deref().map_or("<embedded paper.toml>".into(), |p| p.display().to_string());
-    let scene = Scene::load_or_default(scene.as_deref()).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    shared::budget::check_scene(&scene, &origin).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let scene = shared::cli::load_scene(scene.as_deref()).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let dir = out.unwrap_or_else(|| shared::cli::default_out(&scene));
     if let Some(names) = &stages {
         let known = stage_names();

@@ -33,12 +33,19 @@ impl SceneArgs {
         if let Some(bytes) = self.max_memory {
             crate::budget::set_limit(bytes);
         }
-        let scene = Scene::load_or_default(self.scene.as_deref())?;
-        let origin = self.scene.as_deref().map_or("<embedded paper.toml>".into(), |p| p.display().to_string());
-        crate::budget::check_scene(&scene, &origin)?;
+        let scene = load_scene(self.scene.as_deref())?;
         let out = self.out.clone().unwrap_or_else(|| default_out(&scene));
         Ok((scene, out))
     }
+}
+
+/// The scene at `path` (the embedded default when `None`), refused when its memory
+/// estimate exceeds the limit ([`crate::budget::check_scene`]).
+pub fn load_scene(path: Option<&Path>) -> crate::Result<Scene> {
+    let scene = Scene::load_or_default(path)?;
+    let origin = path.map_or("<embedded paper.toml>".into(), |p| p.display().to_string());
+    crate::budget::check_scene(&scene, &origin)?;
+    Ok(scene)
 }
 
 /// `out/<scene name>`: the run directory of a scene when none is given.
