@@ -110,16 +110,7 @@ impl Snapshot {
     /// separation `d` = r_r − r_s (unscaled: r², 1/r², c_r, c_s, e_r·e_s) and the unit
     /// vector n.
     fn edge_invariants(&self, r: usize, s: usize, d: [f64; 2]) -> ([f64; EDGE_FEATURES], [f64; 2]) {
-        let r2 = d[0] * d[0] + d[1] * d[1];
-        let inv = 1.0 / r2.sqrt();
-        let n = [d[0] * inv, d[1] * inv];
-        let (sr, cr) = self.theta[r].sin_cos();
-        let (ss, cs) = self.theta[s].sin_cos();
-        let c_r = cr * n[0] + sr * n[1];
-        let c_s = cs * n[0] + ss * n[1];
-        // e_r·e_s = cos(θ_r − θ_s), computed from the components so that it is symmetric.
-        let ee = cr * cs + sr * ss;
-        ([r2, 1.0 / r2, c_r, c_s, ee], n)
+        edge_invariants(&self.theta, r, s, d)
     }
 
     /// Checks index ranges, lengths and separations.
@@ -153,6 +144,22 @@ impl Snapshot {
         }
         Ok(())
     }
+}
+
+/// The five invariants (unscaled: r², 1/r², c_r, c_s, e_r·e_s) of the directed edge with
+/// receiver `r`, sender `s` and separation `d` = r_r − r_s, and the unit vector n, for
+/// orientation angles `theta`.
+pub(crate) fn edge_invariants(theta: &[f64], r: usize, s: usize, d: [f64; 2]) -> ([f64; EDGE_FEATURES], [f64; 2]) {
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let inv = 1.0 / r2.sqrt();
+    let n = [d[0] * inv, d[1] * inv];
+    let (sr, cr) = theta[r].sin_cos();
+    let (ss, cs) = theta[s].sin_cos();
+    let c_r = cr * n[0] + sr * n[1];
+    let c_s = cs * n[0] + ss * n[1];
+    // e_r·e_s = cos(θ_r − θ_s), computed from the components so that it is symmetric.
+    let ee = cr * cs + sr * ss;
+    ([r2, 1.0 / r2, c_r, c_s, ee], n)
 }
 
 /// Minimum-image a − b in a periodic square box of side `side`.
@@ -546,9 +553,37 @@ pub struct GraphBatch {
     pub force_target: Option<Tensor<2>>,
     /// The scaling the features were standardised with.
     pub scaling: Scaling,
+    /// For a tile of a larger batch ([`crate::tile`]): the rows its loss is taken on and
+    /// the untiled batch's sizes it is divided by. `None` for a whole batch.
+    pub interior: Option<Interior>,
+}
+
+/// The interior of a tile's batch ([`crate::tile`]): the node and pair rows whose outputs
+/// equal the untiled batch's, on which the loss is taken, and the untiled batch's node and
+/// pair counts that loss is divided by (so the tiles' losses sum to the untiled loss).
+#[derive(Debug, Clone)]
+pub struct Interior {
+    /// Interior node rows, `[num_nodes]`.
+    pub nodes: Tensor<1, Int>,
+    /// Interior pair rows, `[num_pairs]`.
+    pub pairs: Tensor<1, Int>,
+    /// Number of interior nodes.
+    pub num_nodes: usize,
+    /// Number of interior pairs.
+    pub num_pairs: usize,
+    /// N of the untiled batch.
+    pub batch_nodes: usize,
+    /// P of the untiled batch.
+    pub batch_pairs: usize,
 }
 
 impl GraphBatch {
+    /// This batch as a tile with the given interior.
+    pub fn with_interior(mut self, interior: Interior) -> Self {
+        self.interior = Some(interior);
+        self
+    }
+
     /// Number of nodes N.
     pub fn num_nodes(&self) -> usize {
         *self.node_offsets.last().unwrap_or(&0)
@@ -633,6 +668,7 @@ impl GraphBatch {
             pair_target: has_pairs.then(|| f2(pair_t, p, 2)),
             force_target: has_force.then(|| f2(force_t, n, 2)),
             scaling: scaling.clone(),
+            interior: None,
         }
     }
 }

@@ -47,8 +47,10 @@
 //!   `propulsion`, `force [N, 2]`, node features `[N, W]`).
 //! * [`train`]: [`TrainingConfig`], [`train::train`], [`train::data_loss`],
 //!   [`train::egnn_loss`], [`train::shuffled`], [`train::seeded_init`], [`train::device`],
-//!   [`train::Checkpoint`]; [`adamw`] and [`optim`] hold the optimizer and the schedule.
+//!   [`train::Checkpoint`]; [`adamw`], [`optim`]: optimizer, schedule; [`tile`]: spatial tiles.
 //! * [`predict`]: predictions and their tables; [`metrics::RegressionMetrics`] (burn-free).
+//! * [`infer`]: the trained network's forward pass without burn (f32 GEMMs, rayon), for
+//!   prediction and rollouts at any particle count.
 //! * [`synthetic`]: random labelled snapshots with the pair law of model.md §3.
 //! * [`stage::run`] (NAME `egnn`): trains with the checkpoint in `<run>/egnn/`, predicts
 //!   every snapshot and writes the three tables atomically with provenance. With
@@ -82,12 +84,14 @@ pub mod adamw;
 pub mod cli;
 pub mod data;
 pub mod error;
+pub mod infer;
 pub mod metrics;
 pub mod model;
 pub mod optim;
 pub mod predict;
 pub mod stage;
 pub mod synthetic;
+pub mod tile;
 pub mod train;
 
 pub use data::{Dataset, GraphBatch, RunSlice, Scaling, Snapshot, Split, SplitData};

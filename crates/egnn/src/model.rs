@@ -77,13 +77,13 @@ impl EgnnConfig {
 /// One message-passing layer (see the module docs).
 #[derive(Module, Debug)]
 pub struct EgnnLayer {
-    receiver: Linear,
-    sender: Linear,
-    attributes: Linear,
-    message: Linear,
-    node_self: Linear,
-    node_aggregate: Linear,
-    node_out: Linear,
+    pub(crate) receiver: Linear,
+    pub(crate) sender: Linear,
+    pub(crate) attributes: Linear,
+    pub(crate) message: Linear,
+    pub(crate) node_self: Linear,
+    pub(crate) node_aggregate: Linear,
+    pub(crate) node_out: Linear,
 }
 
 impl EgnnLayer {
@@ -132,11 +132,11 @@ impl EgnnLayer {
 /// The EGNN (see the module docs).
 #[derive(Module, Debug)]
 pub struct Egnn {
-    embedding: Param<Tensor<2>>,
-    layers: Vec<EgnnLayer>,
-    force_hidden: Linear,
-    force_out: Linear,
-    propulsion: Linear,
+    pub(crate) embedding: Param<Tensor<2>>,
+    pub(crate) layers: Vec<EgnnLayer>,
+    pub(crate) force_hidden: Linear,
+    pub(crate) force_out: Linear,
+    pub(crate) propulsion: Linear,
 }
 
 /// Outputs of one forward pass, in physical force units.

@@ -27,6 +27,16 @@ fn rows(t: Tensor<2>) -> Vec<[f64; 2]> {
     v.chunks_exact(2).map(|c| [c[0] as f64, c[1] as f64]).collect()
 }
 
+/// Batches of more directed edges than this are predicted snapshot by snapshot with the
+/// burn-free pass ([`crate::infer`], memory O(N·W + E)); smaller ones with burn's forward
+/// pass, the one training uses.
+pub const BURN_FREE_ABOVE_EDGES: usize = 500_000;
+
+/// Directed edges of a batch of snapshots.
+pub fn directed_edges(snapshots: &[&Snapshot]) -> usize {
+    snapshots.iter().map(|s| 2 * s.pairs.len()).sum()
+}
+
 /// Runs `model` on `snapshots` in batches of `batch_size` snapshots.
 pub fn predict(
     model: &Egnn,
@@ -36,7 +46,13 @@ pub fn predict(
 ) -> Vec<SnapshotPrediction> {
     let device = crate::train::device();
     let mut out = Vec::with_capacity(snapshots.len());
+    let mut native: Option<crate::infer::Inference> = None;
     for chunk in snapshots.chunks(batch_size.max(1)) {
+        if directed_edges(chunk) > BURN_FREE_ABOVE_EDGES {
+            let inference = native.get_or_insert_with(|| crate::infer::Inference::new(model, scaling));
+            out.extend(chunk.iter().map(|s| inference.predict(s)));
+            continue;
+        }
         let batch = GraphBatch::new(chunk, scaling, &device);
         let o = model.forward(&batch);
         push_predictions(&batch, chunk, [o.pair_force, o.force, o.interaction], &mut out);

@@ -1,8 +1,10 @@
 //! A training batch: the EGNN's graph tensors plus what the refinement and the physics
 //! loss need (Fourier features, relative drift velocities, the snapshot of each directed
-//! edge).
+//! edge). A tile of a larger batch ([`egnn::tile`]) is a batch of the tile's sub-snapshots
+//! whose graph carries the interior rows ([`PinnBatch::tile`]).
 
 use burn::prelude::*;
+use egnn::tile::Tile;
 use egnn::{GraphBatch, Scaling, Snapshot};
 use serde::{Deserialize, Serialize};
 
@@ -93,5 +95,21 @@ impl PinnBatch {
         }
         let node_snapshot = Tensor::<1, Int>::from_data(TensorData::new(node_snapshot, [n]), device);
         Self { graph, features, relative_velocity, edge_snapshot, node_snapshot, snapshots: snapshots.len() }
+    }
+
+    /// The batch of one tile of a larger batch: `tiles` (that tile of each snapshot, in
+    /// batch order), its graph carrying the interior rows and `whole`, the (N, P) of the
+    /// untiled batch its loss is divided by.
+    pub fn tile(
+        tiles: &[Tile],
+        whole: (usize, usize),
+        scaling: &Scaling,
+        fourier: Option<&FourierMap>,
+        device: &Device,
+    ) -> Self {
+        let refs: Vec<&Snapshot> = tiles.iter().map(|t| &t.snapshot).collect();
+        let mut batch = Self::new(&refs, scaling, fourier, device);
+        batch.graph = batch.graph.with_interior(egnn::tile::interior(tiles, whole, device));
+        batch
     }
 }

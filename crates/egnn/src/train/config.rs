@@ -8,6 +8,7 @@ use crate::adamw::AdamW;
 use crate::error::Error;
 use crate::model::EgnnConfig;
 use crate::optim::{CosineWarmRestarts, CosineWarmRestartsConfig};
+use crate::tile::Tiling;
 
 /// Everything that defines a training run; saved as `config.json` next to the checkpoint.
 #[derive(Config, Debug)]
@@ -62,6 +63,10 @@ pub struct TrainingConfig {
     /// Seed of the weights and of the epoch orders.
     #[config(default = 1)]
     pub seed: u64,
+    /// Spatial tiles for batches over `learning.max_edges_per_batch` directed edges
+    /// ([`crate::tile`]); `None` (the default, and a configuration saved without it)
+    /// never tiles.
+    pub tiling: Option<Tiling>,
 }
 
 impl TrainingConfig {
@@ -78,6 +83,7 @@ impl TrainingConfig {
             .with_huber_delta(l.huber_delta)
             .with_patience(l.patience)
             .with_seed(scene.seed)
+            .with_tiling(Some(Tiling::of(scene)))
     }
 
     /// Checks the values. Errors name the scene key that sets a value (`learning.width`,
@@ -89,20 +95,26 @@ impl TrainingConfig {
     /// [`Self::validate`] with `keys` naming the epochs, the first cycle and the peak
     /// learning rate (a fine-tuning run takes them from other scene keys).
     pub fn check(&self, keys: &ScheduleKeys) -> crate::Result<()> {
+        let mut sizes = vec![
+            ("learning.width", self.model.width),
+            ("learning.layers", self.model.layers),
+            (keys.epochs, self.epochs),
+            ("batch_size", self.batch_size),
+            (keys.restart_period, self.restart_period),
+            ("restart_mult", self.restart_mult),
+        ];
+        let mut positive = vec![
+            (keys.learning_rate, self.learning_rate),
+            ("learning.huber_delta", self.huber_delta),
+            ("adam_epsilon", self.adam_epsilon),
+        ];
+        if let Some(t) = &self.tiling {
+            sizes.push(("learning.max_edges_per_batch", t.max_edges_per_batch));
+            positive.extend([("box.side", t.side), ("force.cutoff", t.cutoff)]);
+        }
         Ranges {
-            sizes: &[
-                ("learning.width", self.model.width),
-                ("learning.layers", self.model.layers),
-                (keys.epochs, self.epochs),
-                ("batch_size", self.batch_size),
-                (keys.restart_period, self.restart_period),
-                ("restart_mult", self.restart_mult),
-            ],
-            positive: &[
-                (keys.learning_rate, self.learning_rate),
-                ("learning.huber_delta", self.huber_delta),
-                ("adam_epsilon", self.adam_epsilon),
-            ],
+            sizes: &sizes,
+            positive: &positive,
             non_negative: &[
                 ("learning.weight_decay", self.weight_decay),
                 ("learning.grad_clip", self.grad_clip),

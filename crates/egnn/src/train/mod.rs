@@ -18,6 +18,17 @@
 //! Each epoch visits the training snapshots in an order drawn from (seed, epoch) alone, so
 //! a resumed run replays exactly the run that was interrupted.
 //!
+//! Tiling ([`crate::tile`]): a batch whose graph has more directed edges than
+//! `learning.max_edges_per_batch` ([`TrainingConfig::tiling`]) is trained in t × t spatial
+//! tiles of the periodic box, each a cell plus a halo of `force.cutoff` × `learning.layers`
+//! (the reach of the message passing, so outputs inside the cell are exact). Each tile's
+//! loss is taken on its interior (particles in the cell, pairs whose first particle is)
+//! and divided by the untiled batch's element counts ([`interior_data_loss`]); the tiles'
+//! losses sum to the untiled loss, and their gradients, summed over the tiles before one
+//! clipping and optimizer step ([`step_gradients`]), equal the untiled gradients up to
+//! summation order. Validation tiles such batches too (forward only), so the memory of
+//! training and validation follows the limit. A batch within the limit is one graph.
+//!
 //! Checkpoint directory layout (`dir` is usually `<run>/egnn`):
 //!
 //! ```text
@@ -40,7 +51,7 @@ mod loss;
 use std::path::PathBuf;
 
 use burn::lr_scheduler::LrScheduler;
-use burn::optim::GradientsParams;
+use burn::optim::{GradientsAccumulator, GradientsParams};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 use shared::rng::{GOLDEN_GAMMA, SplitMix64};
@@ -48,12 +59,13 @@ use shared::rng::{GOLDEN_GAMMA, SplitMix64};
 pub use checkpoint::Checkpoint;
 pub use config::{Ranges, ScheduleKeys, TrainingConfig};
 pub use device::{device, keep_freed_memory, seeded_init};
-pub use loss::{data_loss, egnn_loss, evaluate_loss};
+pub use loss::{data_loss, egnn_loss, evaluate_loss, force_term, interior_data_loss, pair_term};
 
 use crate::data::{GraphBatch, Scaling, Snapshot, Split};
 use crate::error::Error;
 use crate::model::Egnn;
 use crate::optim::clip_global_norm;
+use crate::tile;
 
 /// What happened in one epoch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -123,21 +135,57 @@ pub struct TrainOptions {
     pub resume: bool,
 }
 
-/// Pre-built batches of a list of snapshot indices, in chunks of `batch_size`.
+/// Pre-built batches of a list of snapshot indices, in chunks of `config.batch_size`; a
+/// chunk over the edge limit becomes its tiles ([`tile::plan`]).
 fn batches(
     snapshots: &[Snapshot],
     order: &[usize],
-    batch_size: usize,
+    config: &TrainingConfig,
     scaling: &Scaling,
     device: &Device,
-) -> Vec<GraphBatch> {
-    order
-        .chunks(batch_size)
-        .map(|chunk| {
-            let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
-            GraphBatch::new(&refs, scaling, device)
-        })
-        .collect()
+) -> crate::Result<Vec<GraphBatch>> {
+    let mut out = Vec::new();
+    for chunk in order.chunks(config.batch_size) {
+        let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
+        match tile::plan(&refs, config.tiling.as_ref(), config.model.layers)? {
+            None => out.push(GraphBatch::new(&refs, scaling, device)),
+            Some(layout) => out.extend(layout.graph_batches(&refs, scaling, device)),
+        }
+    }
+    Ok(out)
+}
+
+/// The loss of one optimizer step on the snapshots `refs` ([`egnn_loss`]) and its
+/// gradients. A batch within `config.tiling`'s edge limit (or without tiling) is one graph;
+/// a larger one is the layout of [`tile::plan`]: each tile's interior loss in turn, its
+/// gradients accumulated, so that the sum equals the untiled loss and gradients up to
+/// summation order. The value is the loss (tiled: the sum of the tiles').
+pub fn step_gradients(
+    model: &Egnn,
+    refs: &[&Snapshot],
+    scaling: &Scaling,
+    config: &TrainingConfig,
+    huber: bool,
+    device: &Device,
+) -> crate::Result<(f64, GradientsParams)> {
+    match tile::plan(refs, config.tiling.as_ref(), config.model.layers)? {
+        None => {
+            let batch = GraphBatch::new(refs, scaling, device);
+            let loss = egnn_loss(model, &batch, config, huber);
+            let value = loss.clone().into_scalar::<f32>() as f64;
+            Ok((value, GradientsParams::from_grads(loss.backward(), model)))
+        }
+        Some(layout) => {
+            let mut sum = GradientsAccumulator::new();
+            let mut value = 0.0;
+            for batch in layout.graph_batches(refs, scaling, device) {
+                let loss = egnn_loss(model, &batch, config, huber);
+                value += loss.clone().into_scalar::<f32>() as f64;
+                sum.accumulate(model, GradientsParams::from_grads(loss.backward(), model));
+            }
+            Ok((value, sum.grads()))
+        }
+    }
 }
 
 /// A deterministic permutation of `items` drawn from (seed, epoch): Fisher–Yates with
@@ -177,10 +225,10 @@ pub fn train(
     let validation_batches = batches(
         snapshots,
         if split.validation.is_empty() { &split.train } else { &split.validation },
-        config.batch_size,
+        config,
         &scaling,
         &base,
-    );
+    )?;
 
     let mut model = seeded_init(&ad, config.seed, || config.model.init(&ad));
     let mut optim = config.optimizer();
@@ -217,13 +265,10 @@ pub fn train(
         let (mut loss_sum, mut norm_sum, mut lr, mut reset) = (0.0, 0.0, 0.0, false);
         for chunk in order.chunks(config.batch_size) {
             let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
-            let batch = GraphBatch::new(&refs, &scaling, &ad);
-            let loss = egnn_loss(&model, &batch, config, huber);
-            let value = loss.clone().into_scalar::<f32>() as f64;
+            let (value, mut grads) = step_gradients(&model, &refs, &scaling, config, huber, &ad)?;
             if !value.is_finite() {
                 return Err(Error::Diverged { epoch, step: state.steps, loss: value });
             }
-            let mut grads = GradientsParams::from_grads(loss.backward(), &model);
             norm_sum += clip_global_norm(&model, &mut grads, config.grad_clip);
             lr = scheduler.step();
             if scheduler.restarted() && config.reset_optimizer_at_restart {

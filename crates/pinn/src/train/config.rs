@@ -6,6 +6,7 @@
 use burn::optim::{AdamWConfig, ModuleOptimizer};
 use egnn::EgnnConfig;
 use egnn::optim::CosineWarmRestarts;
+use egnn::tile::Tiling;
 use egnn::train::{Ranges, ScheduleKeys, TrainingConfig};
 use serde::{Deserialize, Serialize};
 use shared::scene::LossForm;
@@ -106,6 +107,11 @@ pub struct PinnConfig {
     /// warm start itself is then the first candidate of the model selection.
     #[serde(default)]
     pub finetune: bool,
+    /// Spatial tiles for batches over `learning.max_edges_per_batch` directed edges
+    /// ([`egnn::tile`]; local terms only: see the [`super`] module docs). `None` (a
+    /// configuration saved without it) never tiles.
+    #[serde(default)]
+    pub tiling: Option<Tiling>,
 }
 
 fn paper_form() -> LossForm {
@@ -159,6 +165,7 @@ impl PinnConfig {
             topo_every: 1,
             topo_form: scene.topology.loss,
             finetune: false,
+            tiling: Some(Tiling::of(scene)),
         }
     }
 
@@ -235,6 +242,25 @@ impl PinnConfig {
         Ok(())
     }
 
+    /// The first configured term that needs whole snapshots (the key that sets it and its
+    /// value), so cannot be taken in spatial tiles: λ_phys (momentum balance per
+    /// snapshot), λ_topo (persistence of the whole graph), the edge gates (their noise is
+    /// drawn per pair of the whole batch) or a structural penalty (a function of the whole
+    /// graph).
+    pub fn whole_snapshot_term(&self) -> Option<(&'static str, String)> {
+        if self.lambda_phys > 0.0 {
+            Some(("learning.lambda_phys", self.lambda_phys.to_string()))
+        } else if self.lambda_topo > 0.0 {
+            Some(("learning.lambda_topo", self.lambda_topo.to_string()))
+        } else if self.model.gates {
+            Some(("model.gates", "true".into()))
+        } else if self.structure.strength() > 0.0 {
+            Some(("structure.strength", self.structure.strength().to_string()))
+        } else {
+            None
+        }
+    }
+
     pub(super) fn optimizer(&self) -> ModuleOptimizer {
         AdamWConfig::new().with_weight_decay(self.weight_decay as f32).with_epsilon(self.adam_epsilon as f32).init()
     }
@@ -264,6 +290,7 @@ impl PinnConfig {
             pair_weight: self.pair_weight,
             force_weight: self.force_weight,
             seed: self.seed,
+            tiling: self.tiling,
         }
     }
 }

@@ -14,6 +14,19 @@
 //! estimates restart from zero. Early stopping and model selection use the validation
 //! data loss (MSE form, on F̃ and f̂).
 //!
+//! Tiling ([`egnn::tile`]): a batch whose graph has more directed edges than
+//! `learning.max_edges_per_batch` ([`PinnConfig::tiling`]) takes its step in t × t spatial
+//! tiles of the periodic box, each a cell plus a halo of `force.cutoff` × `learning.layers`
+//! (the message passing's reach, so outputs inside the cell are exact; the refinement is
+//! per particle). Each tile's L_data is taken on its interior (particles in the cell, pairs
+//! whose first particle is) and divided by the untiled batch's element counts, so the
+//! tiles' losses sum to the untiled L_data and their gradients, summed before one clipping
+//! and optimizer step ([`data_gradients`]), equal the untiled gradients up to summation
+//! order. Validation tiles such batches too (forward only). Only local terms tile: a batch
+//! that needs tiles while λ_phys > 0, λ_topo > 0, edge gates or a structural penalty are
+//! configured is refused with an error naming the key
+//! ([`PinnConfig::whole_snapshot_term`]).
+//!
 //! Each step checks the loss, each term and the gradient norm: a non-finite value stops
 //! training with [`Error::Diverged`], which names the term; the best weights so far stay
 //! in the checkpoint directory.
@@ -45,7 +58,7 @@ use serde::{Deserialize, Serialize};
 
 pub use checkpoint::load;
 pub use config::{PinnConfig, Structure};
-pub use objective::evaluate;
+pub use objective::{data_gradients, evaluate};
 pub(crate) use trainer::Trainer;
 
 use crate::batch::PhysicsScaling;
@@ -280,7 +293,7 @@ pub fn train(
     let steps_per_epoch = split.train.len().div_ceil(config.batch_size.max(1));
     let mut trainer = Trainer::start(&train_refs, split, domain, config, options, steps_per_epoch)?;
     let validation_idx = if split.validation.is_empty() { &split.train } else { &split.validation };
-    let validation = trainer.batches(snapshots, validation_idx);
+    let validation = trainer.try_batches(snapshots, validation_idx)?;
     trainer.select_start(&validation)?;
     while trainer.running() {
         let report = trainer.epoch(snapshots, &split.train, &validation)?;

@@ -1,20 +1,24 @@
 //! The training objective of one step, L = L_data + λ_phys L_phys + λ_topo L_topo + s L_struct
 //! (see the [`super`] module docs), assembled from the data loss and the terms of
-//! [`crate::loss`] and [`crate::topo`], and the validation data loss.
+//! [`crate::loss`] and [`crate::topo`], the data objective of a batch in spatial tiles
+//! ([`data_gradients`]), and the validation data loss.
 
 use std::time::Instant;
 
+use burn::optim::{GradientsAccumulator, GradientsParams};
 use burn::prelude::*;
-use egnn::Snapshot;
-use egnn::train::data_loss;
+use egnn::tile::Layout;
+use egnn::train::{force_term, pair_term};
+use egnn::{GraphBatch, Scaling, Snapshot};
 use topology::{Diagram, LossConfig};
 
 use super::Timings;
 use super::config::{PinnConfig, Structure};
 use crate::batch::{PhysicsScaling, PinnBatch};
 use crate::error::Result;
+use crate::fourier::FourierMap;
 use crate::loss::{TopoStats, physics, topo_term};
-use crate::model::Joint;
+use crate::model::{Joint, JointOutput};
 use crate::topo::{TopoPrior, fixed_scale_term};
 
 /// The loss of one step and its terms (`[1]` tensors on the autodiff device); a term is
@@ -68,23 +72,7 @@ pub(super) fn batch_loss(
     t.egnn += egnn_seconds;
     t.refinement += refinement_seconds;
 
-    let delta = huber.then_some(config.huber_delta);
-    let mut data = Tensor::<1>::zeros([1], &device);
-    if let Some(target) = &g.pair_target
-        && config.pair_weight > 0.0
-        && g.num_pairs() > 0
-    {
-        data = data
-            + data_loss(out.egnn.pair_force.clone(), target.clone(), g.scaling.pair_scale, delta)
-                .mul_scalar(config.pair_weight);
-    }
-    if let Some(target) = &g.force_target
-        && config.force_weight > 0.0
-    {
-        data = data
-            + data_loss(out.refined.clone(), target.clone(), g.scaling.force_scale, delta)
-                .mul_scalar(config.force_weight);
-    }
+    let data = data_term(&out, g, config, huber.then_some(config.huber_delta));
     // Non-finite predictions stop here: the caller reports the data term as the one that
     // diverged (persistence would reject the NaN weights with a less helpful message).
     if !scalar(&data).is_finite() {
@@ -133,11 +121,83 @@ pub(super) fn batch_loss(
     Ok(StepLoss { total, data, physics: phys, topology: topo, structure })
 }
 
+/// L_data = w_pair ℓ(pair) + w_force ℓ(refined force) of a forward pass on `g` (on a tile:
+/// its interior's share of the untiled batch's L_data).
+fn data_term(out: &JointOutput, g: &GraphBatch, config: &PinnConfig, delta: Option<f64>) -> Tensor<1> {
+    let mut data = Tensor::<1>::zeros([1], &g.edge_features.device());
+    if let Some(target) = &g.pair_target
+        && config.pair_weight > 0.0
+        && let Some(term) = pair_term(g, out.egnn.pair_force.clone(), target.clone(), delta)
+    {
+        data = data + term.mul_scalar(config.pair_weight);
+    }
+    if let Some(target) = &g.force_target
+        && config.force_weight > 0.0
+        && let Some(term) = force_term(g, out.refined.clone(), target.clone(), delta)
+    {
+        data = data + term.mul_scalar(config.force_weight);
+    }
+    data
+}
+
+/// L_data of the batch `refs` (Huber form when `huber`) and its gradients with respect to
+/// `model`'s parameters, as an optimizer step takes them for a batch in tiles: without
+/// `layout` one graph of the whole batch; with it each tile of the layout in turn
+/// ([`PinnBatch::tile`]), its interior's share of L_data backpropagated and the gradients
+/// summed, which equals the untiled value and gradients up to summation order. The terms
+/// that need whole snapshots ([`PinnConfig::whole_snapshot_term`]) are not part of it, and
+/// gates are deterministic. Adds the batch, forward and backward times to `t`.
+pub fn data_gradients(
+    model: &Joint,
+    refs: &[&Snapshot],
+    layout: Option<&Layout>,
+    scaling: &Scaling,
+    fourier: Option<&FourierMap>,
+    config: &PinnConfig,
+    huber: bool,
+    device: &Device,
+    t: &mut Timings,
+) -> (f64, GradientsParams) {
+    let delta = huber.then_some(config.huber_delta);
+    let step = |batch: &PinnBatch, t: &mut Timings| {
+        let (out, egnn_seconds, refinement_seconds) = model.forward_timed(&batch.graph, batch.features.as_ref(), None);
+        t.egnn += egnn_seconds;
+        t.refinement += refinement_seconds;
+        let t0 = Instant::now();
+        let loss = data_term(&out, &batch.graph, config, delta);
+        let value = scalar(&loss);
+        let grads = GradientsParams::from_grads(loss.backward(), model);
+        t.backward += t0.elapsed().as_secs_f64();
+        (value, grads)
+    };
+    let Some(layout) = layout else {
+        let t0 = Instant::now();
+        let batch = PinnBatch::new(refs, scaling, fourier, device);
+        t.batches += t0.elapsed().as_secs_f64();
+        return step(&batch, t);
+    };
+    let whole = egnn::tile::batch_sizes(refs);
+    let (mut value, mut sum) = (0.0, GradientsAccumulator::new());
+    let mut tiles = layout.batch_tiles(refs);
+    loop {
+        let t0 = Instant::now();
+        let Some(tiles) = tiles.next() else { break };
+        let batch = PinnBatch::tile(&tiles, whole, scaling, fourier, device);
+        t.batches += t0.elapsed().as_secs_f64();
+        let (v, grads) = step(&batch, t);
+        value += v;
+        sum.accumulate(model, grads);
+    }
+    (value, sum.grads())
+}
+
 pub(super) fn scalar(t: &Tensor<1>) -> f64 {
     t.clone().into_scalar::<f32>() as f64
 }
 
-/// Validation data loss (MSE form), weighted by node count; no autodiff.
+/// Validation data loss (MSE form), weighted by node count; no autodiff. A tile counts
+/// with the untiled batch's node count and weighs its interior nodes, so the tiles of a
+/// batch together count as that batch.
 pub fn evaluate(model: &Joint, batches: &[(PinnBatch, Vec<usize>)], config: &PinnConfig) -> f64 {
     let (mut total, mut weight) = (0.0, 0.0);
     for (b, _) in batches {
@@ -146,18 +206,22 @@ pub fn evaluate(model: &Joint, batches: &[(PinnBatch, Vec<usize>)], config: &Pin
         let mut l = 0.0;
         if let Some(t) = &g.pair_target
             && config.pair_weight > 0.0
-            && g.num_pairs() > 0
+            && let Some(term) = pair_term(g, out.egnn.pair_force, t.clone(), None)
         {
-            l += config.pair_weight * scalar(&data_loss(out.egnn.pair_force, t.clone(), g.scaling.pair_scale, None));
+            l += config.pair_weight * scalar(&term);
         }
         if let Some(t) = &g.force_target
             && config.force_weight > 0.0
+            && let Some(term) = force_term(g, out.refined, t.clone(), None)
         {
-            l += config.force_weight * scalar(&data_loss(out.refined, t.clone(), g.scaling.force_scale, None));
+            l += config.force_weight * scalar(&term);
         }
-        let w = g.num_nodes() as f64;
+        let (w, share) = match &g.interior {
+            None => (g.num_nodes() as f64, g.num_nodes() as f64),
+            Some(i) => (i.batch_nodes as f64, i.num_nodes as f64),
+        };
         total += l * w;
-        weight += w;
+        weight += share;
     }
     if weight > 0.0 { total / weight } else { f64::NAN }
 }

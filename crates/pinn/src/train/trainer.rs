@@ -1,7 +1,10 @@
 //! One training run in progress, driven epoch by epoch: setup (scalings, the seeded or
 //! warm-started model, the optimizer and schedule), the optimizer steps with divergence
-//! checks, validation, model selection and early stopping.
+//! checks, validation, model selection and early stopping. A batch over
+//! `learning.max_edges_per_batch` directed edges takes its step in spatial tiles
+//! ([`data_gradients`]), and validates in tiles.
 
+use std::cell::Cell;
 use std::time::Instant;
 
 use burn::lr_scheduler::LrScheduler;
@@ -9,6 +12,7 @@ use burn::module::Module;
 use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use egnn::optim::{CosineWarmRestarts, clip_global_norm};
+use egnn::tile::{batch_sizes, plan};
 use egnn::train::shuffled;
 use egnn::{Scaling, Snapshot, Split};
 use shared::scene::LossForm;
@@ -16,7 +20,7 @@ use topology::Diagram;
 
 use super::checkpoint::{self, save_best, write_json};
 use super::config::{PinnConfig, Structure};
-use super::objective::{batch_loss, evaluate, scalar};
+use super::objective::{batch_loss, data_gradients, evaluate, scalar};
 use super::{Domain, EpochReport, StepTrace, Timings, TrainOptions, Trained, TrainingState, device};
 use crate::batch::{PhysicsScaling, PinnBatch};
 use crate::error::{Error, Result};
@@ -45,6 +49,8 @@ pub(crate) struct Trainer<'o> {
     trace: Vec<StepTrace>,
     /// True diagrams of the training snapshots (`match` form), by snapshot index.
     truths: std::collections::HashMap<usize, Diagram>,
+    /// An error of [`Self::batches`], returned by the next epoch.
+    pending: Cell<Option<Error>>,
 }
 
 impl<'o> Trainer<'o> {
@@ -59,6 +65,15 @@ impl<'o> Trainer<'o> {
         steps_per_epoch: usize,
     ) -> Result<Self> {
         config.validate()?;
+        if let Some(t) = &config.tiling
+            && t.side != domain.side
+        {
+            return Err(Error::config(
+                "box.side",
+                domain.side,
+                format!("the tiling's box side is {}: it must be the scene's", t.side),
+            ));
+        }
         if train_refs.is_empty() {
             return Err(Error::MissingInput("the training split is empty".into()));
         }
@@ -132,12 +147,16 @@ impl<'o> Trainer<'o> {
             best_saved: false,
             trace: Vec::new(),
             truths: std::collections::HashMap::new(),
+            pending: Cell::new(None),
         })
     }
 
     /// For a fine-tuning run: the warm start is the first candidate of the selection (its
     /// validation loss is recorded and its weights saved as `best.bpk`).
     pub(crate) fn select_start(&mut self, validation: &[(PinnBatch, Vec<usize>)]) -> Result<()> {
+        if let Some(e) = self.pending.take() {
+            return Err(e);
+        }
         if !self.config.finetune {
             return Ok(());
         }
@@ -180,14 +199,51 @@ impl<'o> Trainer<'o> {
         self.state.epochs_done < self.config.epochs && !self.state.stopped_early
     }
 
-    /// Validation batches of `idx` (no autodiff).
+    /// Validation batches of `idx` (no autodiff), each with its snapshot indices; a chunk
+    /// over the edge limit becomes its tiles. An error (a refused tile layout) is kept and
+    /// returned by the next [`Self::epoch`] or [`Self::select_start`]; see
+    /// [`Self::try_batches`].
     pub(crate) fn batches(&self, snapshots: &[Snapshot], idx: &[usize]) -> Vec<(PinnBatch, Vec<usize>)> {
-        idx.chunks(self.config.batch_size)
-            .map(|c| {
-                let refs: Vec<&Snapshot> = c.iter().map(|&i| &snapshots[i]).collect();
-                (PinnBatch::new(&refs, &self.scaling, self.fourier.as_ref(), &self.base), c.to_vec())
-            })
-            .collect()
+        self.try_batches(snapshots, idx).unwrap_or_else(|e| {
+            self.pending.set(Some(e));
+            Vec::new()
+        })
+    }
+
+    /// [`Self::batches`], returning its error.
+    pub(crate) fn try_batches(&self, snapshots: &[Snapshot], idx: &[usize]) -> Result<Vec<(PinnBatch, Vec<usize>)>> {
+        let mut out = Vec::new();
+        for c in idx.chunks(self.config.batch_size) {
+            let refs: Vec<&Snapshot> = c.iter().map(|&i| &snapshots[i]).collect();
+            let fourier = self.fourier.as_ref();
+            match plan(&refs, self.config.tiling.as_ref(), self.config.model.layers)? {
+                None => out.push((PinnBatch::new(&refs, &self.scaling, fourier, &self.base), c.to_vec())),
+                Some(layout) => {
+                    let whole = batch_sizes(&refs);
+                    for tiles in layout.batch_tiles(&refs) {
+                        out.push((PinnBatch::tile(&tiles, whole, &self.scaling, fourier, &self.base), c.to_vec()));
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The refusal of a batch of `refs` that needs tiles while `key` (= `value`) configures
+    /// a term that needs whole snapshots.
+    fn refuse_tiles(&self, key: &'static str, value: String, refs: &[&Snapshot]) -> Error {
+        let edges: usize = refs.iter().map(|s| 2 * s.pairs.len()).sum();
+        let limit = self.config.tiling.map_or(0, |t| t.max_edges_per_batch);
+        let off = if key == "model.gates" { "train without gates".to_string() } else { format!("set {key} to 0") };
+        Error::config(
+            key,
+            value,
+            format!(
+                "this term needs whole snapshots, but a batch of {edges} directed edges exceeds \
+                 learning.max_edges_per_batch = {limit} and would train in spatial tiles; raise \
+                 learning.max_edges_per_batch to at least {edges} or {off}"
+            ),
+        )
     }
 
     fn diverged(&self, term: &'static str, value: f64) -> Error {
@@ -209,6 +265,9 @@ impl<'o> Trainer<'o> {
         train: &[usize],
         validation: &[(PinnBatch, Vec<usize>)],
     ) -> Result<EpochReport> {
+        if let Some(e) = self.pending.take() {
+            return Err(e);
+        }
         let config = self.config.clone();
         let epoch = self.state.epochs_done;
         let huber = epoch < config.huber_epochs;
@@ -219,51 +278,77 @@ impl<'o> Trainer<'o> {
         let mut topo_steps = 0usize;
         let (mut norm_sum, mut lr, mut reset) = (0.0, 0.0, false);
         for chunk in order.chunks(config.batch_size) {
-            let t0 = Instant::now();
             let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
-            let batch = PinnBatch::new(&refs, &self.scaling, self.fourier.as_ref(), &self.ad);
-            t.batches += t0.elapsed().as_secs_f64();
-            let prior = self.state.topo_prior.clone();
-            if let Some(p) = prior.as_ref().filter(|p| p.form == LossForm::Match) {
-                for &i in chunk {
-                    if let std::collections::hash_map::Entry::Vacant(e) = self.truths.entry(i) {
-                        e.insert(p.truth_diagram(&snapshots[i])?);
+            let layout = plan(&refs, config.tiling.as_ref(), config.model.layers)?;
+            let (mut grads, value, data, phys, topo, penalty) = if let Some(layout) = &layout {
+                if let Some((key, v)) = config.whole_snapshot_term() {
+                    return Err(self.refuse_tiles(key, v, &refs));
+                }
+                let (model, fourier) = (self.model(), self.fourier.as_ref());
+                let (value, grads) = data_gradients(
+                    model,
+                    &refs,
+                    Some(layout),
+                    &self.scaling,
+                    fourier,
+                    &config,
+                    huber,
+                    &self.ad,
+                    &mut t,
+                );
+                if !value.is_finite() {
+                    return Err(self.diverged("data", value));
+                }
+                (grads, value, value, None, None, None)
+            } else {
+                let t0 = Instant::now();
+                let batch = PinnBatch::new(&refs, &self.scaling, self.fourier.as_ref(), &self.ad);
+                t.batches += t0.elapsed().as_secs_f64();
+                let prior = self.state.topo_prior.clone();
+                if let Some(p) = prior.as_ref().filter(|p| p.form == LossForm::Match) {
+                    for &i in chunk {
+                        if let std::collections::hash_map::Entry::Vacant(e) = self.truths.entry(i) {
+                            e.insert(p.truth_diagram(&snapshots[i])?);
+                        }
                     }
                 }
-            }
-            let truths: Vec<&Diagram> = chunk.iter().filter_map(|i| self.truths.get(i)).collect();
-            let loss = batch_loss(
-                self.model(),
-                &batch,
-                &refs,
-                &config,
-                &self.scales,
-                (prior.as_ref(), &truths),
-                huber,
-                self.state.steps,
-                &mut t,
-            )?;
-            let t0 = Instant::now();
-            let value = scalar(&loss.total);
-            let data = scalar(&loss.data);
-            let phys = loss.physics.as_ref().map(|p| [scalar(&p[0]), scalar(&p[1]), scalar(&p[2])]);
-            let topo = loss.topology.as_ref().map(|(v, _)| scalar(v));
-            let penalty = loss.structure.as_ref().map(scalar);
-            for (term, v) in [("data", Some(data)), ("topology", topo), ("structure", penalty), ("loss", Some(value))] {
-                if let Some(v) = v
-                    && !v.is_finite()
+                let truths: Vec<&Diagram> = chunk.iter().filter_map(|i| self.truths.get(i)).collect();
+                let loss = batch_loss(
+                    self.model(),
+                    &batch,
+                    &refs,
+                    &config,
+                    &self.scales,
+                    (prior.as_ref(), &truths),
+                    huber,
+                    self.state.steps,
+                    &mut t,
+                )?;
+                let t0 = Instant::now();
+                let value = scalar(&loss.total);
+                let data = scalar(&loss.data);
+                let phys = loss.physics.as_ref().map(|p| [scalar(&p[0]), scalar(&p[1]), scalar(&p[2])]);
+                let topo = loss.topology.as_ref().map(|(v, _)| scalar(v));
+                let penalty = loss.structure.as_ref().map(scalar);
+                for (term, v) in
+                    [("data", Some(data)), ("topology", topo), ("structure", penalty), ("loss", Some(value))]
                 {
-                    return Err(self.diverged(term, v));
+                    if let Some(v) = v
+                        && !v.is_finite()
+                    {
+                        return Err(self.diverged(term, v));
+                    }
                 }
-            }
-            if let Some(p) = phys
-                && !(p[0].is_finite() && p[1].is_finite())
-            {
-                return Err(self.diverged("physics", p[0] + p[1]));
-            }
-            let grads = loss.total.backward();
-            let mut grads = GradientsParams::from_grads(grads, self.model());
-            t.backward += t0.elapsed().as_secs_f64();
+                if let Some(p) = phys
+                    && !(p[0].is_finite() && p[1].is_finite())
+                {
+                    return Err(self.diverged("physics", p[0] + p[1]));
+                }
+                let grads = loss.total.backward();
+                let grads = GradientsParams::from_grads(grads, self.model());
+                t.backward += t0.elapsed().as_secs_f64();
+                (grads, value, data, phys, topo, penalty)
+            };
             let t0 = Instant::now();
             let norm = clip_global_norm(self.model(), &mut grads, config.grad_clip);
             if !norm.is_finite() {

@@ -152,6 +152,17 @@ pub struct LearningConfig {
     /// Fraction for validation; the rest is the test set. Default 0.2. With
     /// `split_by = "seed"`, 0 leaves out the validation simulation.
     pub validation_fraction: f64,
+    /// Most directed edges one training step builds its graph over. A batch with more
+    /// trains in spatial tiles: cells of the periodic box with a halo of `force.cutoff` ×
+    /// `layers`, the loss taken on each tile's interior, the tiles' gradients summed into
+    /// one optimizer step; peak memory follows this number, not N. Default 500000.
+    pub max_edges_per_batch: usize,
+    /// Use a trained model instead of training one: an embedded scene's name or a scene
+    /// file (its run directory beside this one, `<out>/../<name>`, trained there first when
+    /// it has no model yet) or a checkpoint directory (`<run>/pinn/<label>`). The learning
+    /// stage then only predicts. Default none (train).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transfer_from: Option<String>,
 }
 
 impl Default for LearningConfig {
@@ -179,6 +190,8 @@ impl Default for LearningConfig {
             split_by: SplitBy::Step,
             train_fraction: 0.6,
             validation_fraction: 0.2,
+            max_edges_per_batch: 500_000,
+            transfer_from: None,
         }
     }
 }
@@ -194,6 +207,7 @@ impl LearningConfig {
             ("learning.epochs", self.epochs),
             ("learning.restart_period", self.restart_period),
             ("learning.finetune_epochs", self.finetune_epochs),
+            ("learning.max_edges_per_batch", self.max_edges_per_batch),
         ] {
             if v == 0 {
                 return Err(Error::invalid(key, v, "must be >= 1"));
@@ -222,6 +236,15 @@ impl LearningConfig {
             && !(v.is_finite() && v >= 0.0)
         {
             return Err(Error::invalid("learning.lambda_topo", v, "must be finite and >= 0, or \"auto\""));
+        }
+        if let Some(t) = &self.transfer_from
+            && t.trim().is_empty()
+        {
+            return Err(Error::invalid(
+                "learning.transfer_from",
+                "\"\"",
+                "must name a scene or a checkpoint directory",
+            ));
         }
         if self.lambda_grid.is_empty() {
             return Err(Error::invalid("learning.lambda_grid", "[]", "must hold at least one value"));
