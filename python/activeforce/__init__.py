@@ -40,6 +40,7 @@ STAGES: Tuple[str, ...] = tuple(_native.STAGES)
 
 __all__ = [
     "Diagram",
+    "EgnnModel",
     "Neighbours",
     "RandomGraph",
     "RunResult",
@@ -278,6 +279,49 @@ def neighbours(positions: Any, box: Any, cutoff: float) -> Neighbours:
         A cutoff that is not finite, positive and below L/2; NaN positions; wrong shape.
     """
     return Neighbours(*_native.neighbours(_array(positions), _side(box), float(cutoff)))
+
+
+class EgnnModel:
+    """A trained EGNN checkpoint (e.g. ``out/paper/pinn/egnn``), predicting pair forces.
+
+    The forward pass is the Rust one of ``pinn predict --model`` and ``pinn rollout
+    --model`` (no burn tensors; f32 matrix products over blocks of each particle's
+    neighbours, on the rayon pool: set ``RAYON_NUM_THREADS`` before the first call).
+
+    Parameters
+    ----------
+    path
+        The checkpoint directory.
+    """
+
+    def __init__(self, path: PathLike) -> None:
+        self._native = _native.EgnnModel(os.fspath(path))
+
+    @property
+    def label(self) -> str:
+        """``<checkpoint folder>@<training scene>``, the run label of its predictions."""
+        return self._native.label
+
+    def forward(self, theta: Any, i: Any, j: Any, dx: Any, dy: Any) -> Dict[str, np.ndarray]:
+        """Forces for angles ``theta`` ``[N]`` and the pairs ``i, j`` within the model's
+        cutoff with minimum-image ``dx, dy`` = r_i - r_j (e.g. from :func:`neighbours`).
+
+        Returns
+        -------
+        dict
+            ``pair_force`` ``[P, 2]`` (the force on i from j), ``force`` ``[N, 2]``,
+            ``interaction`` (sum over j of f_ij) and ``propulsion`` ``[N, 2]``.
+
+        Raises
+        ------
+        ValueError
+            Ids out of range or equal, zero or non-finite separations, unequal lengths.
+        """
+        return dict(self._native.forward(_array(theta), _array(i), _array(j), _array(dx), _array(dy)))
+
+    def weights(self) -> Dict[str, Any]:
+        """The weights (``float32``, ``y = x @ weight + bias``) and the input scaling."""
+        return dict(self._native.weights())
 
 
 def read_trajectory(path: PathLike, box: Any) -> Dict[str, np.ndarray]:

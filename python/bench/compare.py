@@ -11,6 +11,13 @@ script, and writes the tables `cargo xtask bench-report` renders into docs/perfo
   (everything but Louvain, which draws other random numbers, and Ollivier-Ricci, which
   NetworkX lacks), on the same kind of graph.
 
+* target/bench-report/reference/python-egnn.json (with --egnn-model, e.g.
+  out/paper/pinn/egnn): the trained EGNN's forward pass, activeforce.EgnnModel.forward
+  vs the same network written in PyTorch (gathers, matrix products and index_add_, under
+  torch.inference_mode) with the same weights, on jittered-lattice configurations at
+  density 1 (N = 10,000 and 100,000 by default); wall-clock medians over alternating
+  rounds, both on --threads threads, and the largest pair-force difference.
+
 Times are CPU seconds (time.process_time, all threads of the process) of calls on the same
 graph, as a training loop would call them: for persistence the median over --repeat rounds
 (halved above N = 5,000, at least 3), each round timing ours three times and each reference
@@ -22,7 +29,8 @@ after `pip install ./python`, with gudhi, ripser, scipy and networkx installed:
     python python/bench/compare.py [--sizes 1000,20000] [--descriptor-sizes 1000]
         [--repeat K] [--quick] [--out target/bench-report/reference]
 
-RAYON_NUM_THREADS defaults to 1 here (one thread, as the references use). Set
+RAYON_NUM_THREADS defaults to 1 here (one thread, as the references use), or to
+--threads when given (PyTorch then uses as many). Set
 OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE as needed before running: they change numpy's kernels
 (NetworkX's spectral descriptors use them).
 """
@@ -37,7 +45,9 @@ import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault("RAYON_NUM_THREADS", "1")
+_threads = [a.split("=", 1)[1] for a in sys.argv if a.startswith("--threads=")]
+_threads += [sys.argv[k + 1] for k, a in enumerate(sys.argv[:-1]) if a == "--threads"]
+os.environ.setdefault("RAYON_NUM_THREADS", _threads[0] if _threads else "1")
 
 import numpy as np  # noqa: E402
 
@@ -224,6 +234,108 @@ def bench_descriptors(sizes, repeat):
 # ---------------------------------------------------------------- main
 
 
+def lattice(n, seed):
+    """N positions on a jittered square lattice at density 1 (no two closer than 0.4) and
+    uniform angles."""
+    rng = np.random.default_rng(seed)
+    side = float(np.sqrt(n))
+    k = int(round(side))
+    assert k * k == n, "sizes must be squares"
+    g = np.stack(np.meshgrid(np.arange(k), np.arange(k), indexing="ij"), -1).reshape(-1, 2).astype(float)
+    pos = (g + 0.5 + rng.uniform(-0.3, 0.3, size=g.shape)) % side
+    return pos, rng.uniform(-np.pi, np.pi, size=n), side
+
+
+def torch_egnn(weights, layers):
+    """The EGNN's forward pass (crates/egnn/src/model.rs) in PyTorch, weights from
+    EgnnModel.weights()."""
+    import torch
+
+    w = {k: torch.from_numpy(np.asarray(v)) if isinstance(v, np.ndarray) else v for k, v in weights.items()}
+    mean = w["feature_mean"].to(torch.float64)
+    std = w["feature_std"].to(torch.float64)
+
+    def lin(name, x):
+        return x @ w[name + ".weight"] + w[name + ".bias"]
+
+    def forward(theta, i, j, dx, dy):
+        n, p = theta.shape[0], i.shape[0]
+        recv, send = torch.cat([i, j]), torch.cat([j, i])
+        d = torch.stack([dx, dy], 1)
+        d = torch.cat([d, -d])
+        r2 = (d * d).sum(1)
+        unit = d * r2.rsqrt()[:, None]
+        c, s = torch.cos(theta), torch.sin(theta)
+        cr = c[recv] * unit[:, 0] + s[recv] * unit[:, 1]
+        cs = c[send] * unit[:, 0] + s[send] * unit[:, 1]
+        ee = c[recv] * c[send] + s[recv] * s[send]
+        feats = ((torch.stack([r2, 1.0 / r2, cr, cs, ee], 1) - mean) / std).to(torch.float32)
+        h = w["embedding"].expand(n, -1)
+        m = None
+        for l in range(layers):
+            q = f"layers.{l}."
+            pre = lin(q + "receiver", h)[recv] + (h @ w[q + "sender.weight"])[send] + feats @ w[q + "attributes.weight"]
+            m = torch.relu(lin(q + "message", torch.relu(pre)))
+            agg = torch.zeros_like(h).index_add_(0, recv, m) / w["mean_degree"]
+            u = torch.relu(agg @ w[q + "node_aggregate.weight"] + lin(q + "node_self", h))
+            h = lin(q + "node_out", u) + h
+        phi = lin("force_out", torch.relu(lin("force_hidden", m)))
+        mag = (phi[:p] + phi[p:]) * (0.5 * w["pair_scale"])
+        pair = unit[:p].to(torch.float32) * mag
+        inter = torch.zeros(n, 2).index_add_(0, recv, torch.cat([pair, -pair]))
+        e = torch.stack([c, s], 1).to(torch.float32)
+        return pair, inter + e * (lin("propulsion", h) * w["force_scale"])
+
+    return forward
+
+
+def bench_egnn(model_dir, sizes, repeat, threads):
+    """EgnnModel.forward vs the PyTorch network, wall-clock medians over alternating rounds."""
+    import torch
+
+    torch.set_num_threads(threads)
+    model = af.EgnnModel(model_dir)
+    weights = model.weights()
+    layers = len({k.split(".")[1] for k in weights if k.startswith("layers.")})
+    forward = torch_egnn(weights, layers)
+    rows = []
+    for n in sizes:
+        pos, theta, side = lattice(n, 11)
+        nb = af.neighbours(pos, side, 3.0)
+        args = (theta, nb.i, nb.j, nb.dx, nb.dy)
+        targs = (
+            torch.from_numpy(theta),
+            torch.from_numpy(nb.i.astype(np.int64)),
+            torch.from_numpy(nb.j.astype(np.int64)),
+            torch.from_numpy(nb.dx),
+            torch.from_numpy(nb.dy),
+        )
+        ours_t, torch_t = [], []
+        ours = theirs = None
+        for _ in range(repeat):
+            t = time.perf_counter()
+            ours = model.forward(*args)
+            ours_t.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            with torch.inference_mode():
+                theirs = forward(*targs)
+            torch_t.append(time.perf_counter() - t)
+        pair = theirs[0].numpy().astype(np.float64)
+        diff = float(np.abs(ours["pair_force"] - pair).max() / np.abs(pair).max())
+        fdiff = float(np.abs(ours["force"] - theirs[1].numpy()).max() / np.abs(theirs[1].numpy()).max())
+        rows.append(
+            {
+                "n": n,
+                "edges": 2 * len(nb.i),
+                "ours": float(np.median(ours_t)),
+                "torch": float(np.median(torch_t)),
+                "diff": max(diff, fdiff),
+            }
+        )
+        print(f"egnn N={n}: activeforce {fmt(rows[-1]['ours'])}, PyTorch {fmt(rows[-1]['torch'])}, rel diff {rows[-1]['diff']:.1e}")
+    return rows, model.label, torch.__version__
+
+
 def main():
     """Parses the options, runs both benchmarks and writes the JSON tables."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -233,6 +345,11 @@ def main():
     p.add_argument("--quick", action="store_true", help="N = 1,000 only, 3 calls")
     p.add_argument("--skip", default="", help="comma-separated: gudhi, ripser, networkx")
     p.add_argument("--out", default="target/bench-report/reference", help="where the JSON tables go")
+    p.add_argument("--only", choices=["all", "python", "egnn"], default="all",
+                   help="python: persistence and descriptors; egnn: the forward pass only")
+    p.add_argument("--egnn-model", default="", help="an EGNN checkpoint directory (e.g. out/paper/pinn/egnn)")
+    p.add_argument("--egnn-sizes", default="10000,100000", help="particle counts of the forward-pass comparison")
+    p.add_argument("--threads", type=int, default=None, help="threads of both sides (default: RAYON_NUM_THREADS or 1)")
     a = p.parse_args()
     sizes = [int(s) for s in a.sizes.split(",") if s]
     dsizes = [int(s) for s in a.descriptor_sizes.split(",") if s]
@@ -244,6 +361,24 @@ def main():
     where = f"activeforce {af.__version__}, Python {platform.python_version()}, RAYON_NUM_THREADS={os.environ['RAYON_NUM_THREADS']}"
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
+
+    if a.egnn_model and a.only in ("all", "egnn"):
+        threads = int(os.environ["RAYON_NUM_THREADS"])
+        erows, label, tv = bench_egnn(a.egnn_model, [int(s) for s in a.egnn_sizes.split(",") if s], max(repeat, 3), threads)
+        table = {
+            "title": f"Python: the trained EGNN's forward pass ({label}), activeforce.EgnnModel vs PyTorch {tv} "
+            f"(wall time, median; {threads} thread(s) each; {where})",
+            "command": command.strip(),
+            "columns": ["particles", "directed edges", "activeforce", "PyTorch", "PyTorch / activeforce", "max rel. difference"],
+            "rows": [
+                [r["n"], r["edges"], fmt(r["ours"]), fmt(r["torch"]), round(r["torch"] / r["ours"], 2), f"{r['diff']:.1e}"]
+                for r in erows
+            ],
+        }
+        (out / "python-egnn.json").write_text(json.dumps(table, indent=1, ensure_ascii=False) + "\n")
+        print(f"wrote {out}/python-egnn.json")
+    if a.only == "egnn":
+        return
 
     rows = bench_persistence(sizes, repeat, skip)
     table = {

@@ -8,6 +8,7 @@
 //! wrappers in `activeforce/__init__.py` document the functions and shape the results.
 
 mod arrays;
+mod model;
 mod run;
 
 use std::cell::RefCell;
@@ -458,5 +459,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(descriptors, m)?)?;
     m.add_function(wrap_pyfunction!(random_geometric_graph, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_class::<model::EgnnModel>()?;
     Ok(())
 }

@@ -108,10 +108,15 @@ pub struct CompareOptions {
     pub window: usize,
 }
 
+/// Largest g(r) range of [`CompareOptions::for_side`] (length units): the structure of
+/// g(r) lies within a few diameters, beyond it g ≈ 1, and the pairs counted grow like
+/// N r_max², so a range of 0.45 L would count O(N²) pairs in a large box.
+pub const G_R_MAX: f64 = 10.0;
+
 impl CompareOptions {
-    /// r_max = 0.45 L, 30 bins, 5-frame windows.
+    /// r_max = min(0.45 L, [`G_R_MAX`]), 30 bins, 5-frame windows.
     pub fn for_side(side: f64) -> Self {
-        Self { r_max: 0.45 * side, bins: 30, window: 5 }
+        Self { r_max: (0.45 * side).min(G_R_MAX), bins: 30, window: 5 }
     }
 }
 

@@ -22,6 +22,9 @@ pub enum Error {
     /// The inputs lack something the configuration needs.
     #[error("{0}")]
     MissingInput(String),
+    /// A trained model cannot serve a run (another cutoff, stress without a fluid, ...).
+    #[error("{0}")]
+    Transfer(String),
     /// The training loss (or one of its terms) became NaN or infinite.
     #[error("training diverged at epoch {epoch}, step {step}: {term} = {value}; {}", kept_message(*best_epoch, kept))]
     Diverged {

@@ -54,6 +54,8 @@
 //!   including bottleneck and 1-Wasserstein distances to the true diagrams.
 //! * [`online`]: training while the simulation records; [`rollout`]: the trained model
 //!   as the simulator's force law; [`exact`]: f64 as exact decimal strings in JSON.
+//! * [`transfer`]: a checkpoint applied to another run (any particle count), with the
+//!   checks that the run provides the model's inputs; the burn-free EGNN pass.
 //! * [`ablation`]: every ablation condition, fine-tuned from the seed's converged EGNN.
 //! * [`stage`]: the three runs on one split and seed; [`cli`]: the `pinn` command.
 //!
@@ -91,6 +93,7 @@ pub mod rollout;
 pub mod stage;
 pub mod topo;
 pub mod train;
+pub mod transfer;
 
 pub use error::{Error, Result};
 pub use model::{Joint, JointConfig, RefinementConfig};

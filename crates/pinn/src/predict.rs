@@ -16,7 +16,10 @@
 //! | wasserstein_h0/h1 | 1-Wasserstein distance to it (L∞ ground metric, GUDHI's convention) |
 //!
 //! The distances compare every bar, essential ones included (death 0), and are those of
-//! [`topology::distance`]; they are absent (NaN) for snapshots without true pair forces.
+//! [`topology::distance`]; they are absent (NaN) for snapshots without true pair forces
+//! and for networks of more than [`DISTANCE_MAX_NODES`] nodes (the exact 1-Wasserstein
+//! matching is O(n³) in the bars), where the spectral gap (a Lanczos solve whose
+//! convergence slows as the gap closes, like 1/N in a 2D network) is left out too.
 
 use egnn::Snapshot;
 use egnn::metrics::RegressionMetrics;
@@ -28,13 +31,27 @@ use crate::batch::PinnBatch;
 use crate::error::Result;
 use crate::train::{Trained, device};
 
+/// Largest network whose diagrams are compared with the truth's (about as many bars as
+/// nodes; the Hungarian matching on 2 × 5,000 points takes seconds) and whose spectral
+/// gap is computed.
+pub const DISTANCE_MAX_NODES: usize = 5_000;
+
 /// Runs the model on `snapshots`, `batch_size` at a time. The predictions are the egnn
 /// crate's type, with `force` the refined F̃ and `interaction` Σ_j f̂_ij, so its table and
-/// metric helpers apply unchanged.
+/// metric helpers apply unchanged. The EGNN alone predicts batches of more than
+/// [`egnn::predict::BURN_FREE_ABOVE_EDGES`] directed edges with the burn-free pass.
 pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPrediction> {
     let device = device();
     let mut out = Vec::with_capacity(snapshots.len());
+    let m = &trained.model;
+    let egnn_only = m.refinement.is_none() && m.gate.is_none() && m.communities.is_none();
+    let mut native: Option<egnn::infer::Inference> = None;
     for chunk in snapshots.chunks(trained.config.batch_size.max(1)) {
+        if egnn_only && egnn::predict::directed_edges(chunk) > egnn::predict::BURN_FREE_ABOVE_EDGES {
+            let inference = native.get_or_insert_with(|| egnn::infer::Inference::new(&m.egnn, &trained.scaling));
+            out.extend(chunk.iter().map(|s| inference.predict(s)));
+            continue;
+        }
         let batch = PinnBatch::new(chunk, &trained.scaling, trained.fourier.as_ref(), &device);
         let o = trained.model.forward(&batch.graph, batch.features.as_ref());
         push_predictions(&batch.graph, chunk, [o.egnn.pair_force, o.refined, o.egnn.interaction], &mut out);
@@ -89,7 +106,9 @@ pub fn topology_metrics(
         let j: Vec<u32> = s.pairs.iter().map(|p| p[1]).collect();
         let options = PersistenceOptions { keep_zero_length: false };
         let diagram = topology::persistence(GraphRef::new(s.num_particles(), &i, &j, &weights), &options)?;
-        if let Some(f) = &s.pair_force {
+        if let Some(f) = &s.pair_force
+            && s.num_particles() <= DISTANCE_MAX_NODES
+        {
             let raw: Vec<f64> = f.iter().map(|f| f[0].hypot(f[1])).collect();
             topology::normalise(&raw, &mut true_weights)?;
             let truth = topology::persistence(GraphRef::new(s.num_particles(), &i, &j, &true_weights), &options)?;
@@ -110,7 +129,11 @@ pub fn topology_metrics(
         let edges: Vec<(u32, u32)> = kept.iter().map(|&k| (s.pairs[k][0], s.pairs[k][1])).collect();
         let w: Vec<f64> = kept.iter().map(|&k| weights[k].max(f64::MIN_POSITIVE)).collect();
         let g = analysis::graph::Graph::new(s.num_particles(), &edges, Some(&w))?;
-        m.spectral_gap += analysis::spectral::normalized_gap(&g, true, analysis::spectral::Solver::Auto)?;
+        m.spectral_gap += if s.num_particles() <= DISTANCE_MAX_NODES {
+            analysis::spectral::normalized_gap(&g, true, analysis::spectral::Solver::Auto)?
+        } else {
+            f64::NAN
+        };
         m.triangles += analysis::clustering::clustering(&g).total_triangles() as f64;
     }
     let k = snapshots.len() as f64;

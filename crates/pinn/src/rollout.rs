@@ -8,7 +8,10 @@
 //! learned propulsion plus the refinement's correction), which replaces the analytic
 //! propulsion and traction ([`particles::model::ParticleForce::ReplaceAnalytic`]). The
 //! integrator, noise stream and fluid coupling are the ground truth's, so the difference
-//! between the two rollouts is the model's error alone.
+//! between the two rollouts is the model's error alone. The EGNN alone runs through the
+//! burn-free pass ([`egnn::infer`]: reused buffers, rayon over receiver blocks, no
+//! allocation per step once the pair count has been reached); other models through
+//! burn's forward pass.
 
 use egnn::Snapshot;
 use particles::model::{ModelError, ModelOutput, PairForceModel, ParticleForce, StepInput};
@@ -17,11 +20,12 @@ use particles::rollout::{RolloutOptions, rollout};
 
 use crate::predict::predict;
 use crate::train::Trained;
+use crate::transfer::Predictor;
 
 /// A trained joint model as the simulator's force law.
 #[derive(Debug)]
 pub struct LearnedForces {
-    trained: Trained,
+    predictor: Predictor,
     label: String,
     evaluations: u64,
 }
@@ -29,7 +33,7 @@ pub struct LearnedForces {
 impl LearnedForces {
     /// Wraps `trained`; `label` names it in messages and reports.
     pub fn new(trained: Trained, label: impl Into<String>) -> Self {
-        Self { trained, label: label.into(), evaluations: 0 }
+        Self { predictor: Predictor::new(trained), label: label.into(), evaluations: 0 }
     }
 
     /// Forward passes so far (one per step).
@@ -49,6 +53,17 @@ impl PairForceModel for LearnedForces {
 
     fn evaluate(&mut self, input: &StepInput<'_>, out: &mut ModelOutput) -> Result<(), ModelError> {
         let n = input.x.len();
+        self.evaluations += 1;
+        if let Some(inference) = self.predictor.native() {
+            let pairs = input.pairs;
+            inference.run_with(input.theta, pairs.len(), |k| ([pairs[k].i, pairs[k].j], [pairs[k].dx, pairs[k].dy]));
+            out.pair_f.copy_from_slice(&inference.pair_force);
+            for (i, f) in inference.propulsion_force.iter().enumerate() {
+                out.particle_f[0][i] = f[0];
+                out.particle_f[1][i] = f[1];
+            }
+            return Ok(());
+        }
         let snapshot = Snapshot {
             step: input.step,
             positions: (0..n).map(|i| [input.x[i], input.y[i]]).collect(),
@@ -62,15 +77,27 @@ impl PairForceModel for LearnedForces {
             fluid_velocity: None,
             stress: Some((0..n).map(|i| [input.sigma[0][i], input.sigma[1][i]]).collect()),
         };
-        let prediction = predict(&self.trained, &[&snapshot]).pop().ok_or("the model returned no prediction")?;
+        let prediction =
+            predict(self.predictor.trained(), &[&snapshot]).pop().ok_or("the model returned no prediction")?;
         out.pair_f.copy_from_slice(&prediction.pair_force);
         for i in 0..n {
             out.particle_f[0][i] = prediction.force[i][0] - prediction.interaction[i][0];
             out.particle_f[1][i] = prediction.force[i][1] - prediction.interaction[i][1];
         }
-        self.evaluations += 1;
         Ok(())
     }
+}
+
+/// A learned-force rollout beside the ground truth's.
+#[derive(Debug, Clone)]
+pub struct RolloutComparison {
+    /// MSD, orientation correlation and g(r) over time.
+    pub comparison: Comparison,
+    /// Steps per second of the ground-truth pair law (whole steps: forces, neighbours,
+    /// integration, recording).
+    pub reference_steps_per_second: f64,
+    /// Steps per second with the learned forces.
+    pub model_steps_per_second: f64,
 }
 
 /// Runs the scene with the ground truth and with `model` from the same start and compares
@@ -79,8 +106,13 @@ pub fn compare_rollouts(
     scene: &shared::Scene,
     model: &mut LearnedForces,
     options: &RolloutOptions,
-) -> particles::Result<Comparison> {
+) -> particles::Result<RolloutComparison> {
     let reference = rollout(scene, None, options)?;
     let learned = rollout(scene, Some(model), options)?;
-    compare(&reference, &learned, &CompareOptions::for_side(scene.domain.side))
+    let rate = |r: &particles::rollout::Rollout| r.steps_run as f64 / r.wall_seconds.max(f64::MIN_POSITIVE);
+    Ok(RolloutComparison {
+        comparison: compare(&reference, &learned, &CompareOptions::for_side(scene.domain.side))?,
+        reference_steps_per_second: rate(&reference),
+        model_steps_per_second: rate(&learned),
+    })
 }
