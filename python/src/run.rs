@@ -20,6 +20,7 @@ pub fn stage_names() -> Vec<&'static str> {
 
 /// Runs the chosen stages (all when `only` is `None`); a full run also writes the report.
 fn run_stages(scene: &Scene, dir: &Path, only: Option<&[String]>, force: bool) -> Result<Vec<StageOutcome>> {
+    xtask::pipeline::prepare_transfer(scene, dir, false)?;
     let outcomes = xtask::pipeline::run_stages(scene, dir, only, force)?;
     if only.is_none() {
         let report = xtask::report::write(dir, None)?;

@@ -147,6 +147,7 @@ pub fn run_stages(scene: &Scene, dir: &Path, only: Option<&[String]>, force: boo
             let summary = (stage.run)(&scene, &dir).with_context(|| format!("stage `{label}`"))?;
             let seconds = started.elapsed().as_secs_f64();
             bar.suspend(|| eprintln!("{label:<10} {seconds:>8.2} s  {summary}"));
+            record_time(&dir, stage.name, started, seconds)?;
             outcomes.push(StageOutcome { stage: label, status: "ran".into(), seconds, summary });
             bar.inc(1);
         }
@@ -159,6 +160,54 @@ pub fn run_stages(scene: &Scene, dir: &Path, only: Option<&[String]>, force: boo
     Ok(outcomes)
 }
 
+/// Appends the stage's time to `components.txt`, beside its estimate when the stage wrote
+/// one during this run (`<dir>/<stage>/estimate.json`, the learning stage's).
+fn record_time(dir: &Path, stage: &str, started: Instant, seconds: f64) -> Result<()> {
+    let path = dir.join(stage).join(pinn::stage::ESTIMATE_FILE);
+    let fresh = std::fs::metadata(&path)
+        .and_then(|m| m.modified())
+        .is_ok_and(|t| t.elapsed().is_ok_and(|age| age.as_secs_f64() <= started.elapsed().as_secs_f64()));
+    let estimate = if fresh {
+        let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+        let e: pinn::stage::Estimate =
+            serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))?;
+        format!(
+            "estimated {} ({:.2} s per epoch × {} epochs), ",
+            shared::cli::duration(e.seconds()),
+            e.per_epoch,
+            e.epochs
+        )
+    } else {
+        String::new()
+    };
+    let line = format!("time    {stage}: {estimate}took {}\n", shared::cli::duration(seconds));
+    let file = dir.join(COMPONENTS_FILE);
+    let mut text = std::fs::read_to_string(&file).unwrap_or_default();
+    text.push_str(&line);
+    std::fs::write(&file, text).with_context(|| format!("writing {}", file.display()))
+}
+
+/// With `learning.transfer_from` naming a scene whose run has no trained EGNN yet, runs
+/// that scene's simulation, graph and learning stages in its own run directory first.
+pub fn prepare_transfer(scene: &Scene, dir: &Path, force: bool) -> Result<()> {
+    let Some(from) = &scene.learning.transfer_from else { return Ok(()) };
+    let source = pinn::transfer::Source::resolve(from, dir)?;
+    if let pinn::transfer::Source::Scene { scene: source_scene, run } = &source
+        && (force || !source.checkpoint().join("best.bpk").exists())
+    {
+        shared::budget::check_scene(source_scene, &format!("learning.transfer_from = \"{from}\""))?;
+        eprintln!(
+            "pipeline: learning.transfer_from = \"{from}\": training scene `{}` in {} first",
+            source_scene.name,
+            run.display()
+        );
+        let _lock = shared::lock::RunLock::acquire(run)?;
+        let only: Vec<String> = ["simulate", "graph", "pinn"].map(String::from).to_vec();
+        run_stages(source_scene, run, Some(&only), false)?;
+    }
+    Ok(())
+}
+
 /// The command: loads the scene (or the embedded default), checks its memory estimate,
 /// and runs every stage.
 pub fn run(common: &shared::cli::SceneArgs, force: bool) -> Result<()> {
@@ -168,6 +217,7 @@ pub fn run(common: &shared::cli::SceneArgs, force: bool) -> Result<()> {
         bail!("no stages are built yet");
     }
     let started = Instant::now();
+    prepare_transfer(&scene, &dir, false)?;
     let outcomes = run_scene(&scene, &dir, force)?;
     let ran = outcomes.iter().filter(|o| o.status == "ran").count();
     eprintln!(

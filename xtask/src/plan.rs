@@ -11,7 +11,9 @@
 //! * neighbour search in `simulate`: skipped when the pair law is identically zero
 //!   (ε = 0 and A = 0); the method is `graph.method`, with `auto` resolved by the graph
 //!   crate's measured rule ([`graph::NeighbourSearch::auto_method`]);
-//! * persistence in training: only when `learning.lambda_topo > 0`;
+//! * training: not with `learning.transfer_from` (another run's model predicts); tiles when
+//!   a snapshot's expected directed edges exceed `learning.max_edges_per_batch`;
+//! * persistence in training: only when `learning.lambda_topo > 0` and training;
 //! * topology analysis of the predicted networks: only when `topology.analyse = true`.
 
 use graph::{Method, NeighbourSearch, Periodic};
@@ -63,6 +65,8 @@ pub mod names {
     pub const VORTICITY: &str = "vorticity rotation";
     /// The neighbour search of the simulator.
     pub const NEIGHBOURS: &str = "neighbour search";
+    /// Training the learning stage's models on this scene (or transferring one).
+    pub const TRAINING: &str = "training on this scene";
     /// σxx, σxy as inputs of the physics-informed refinement.
     pub const STRESS_INPUTS: &str = "stress inputs to the refinement";
     /// L_topo during training.
@@ -165,10 +169,40 @@ pub fn component_plan(scene: &Scene) -> anyhow::Result<ComponentPlan> {
             )
         },
     });
+    let l = &scene.learning;
+    let transfer = l.transfer_from.as_deref();
+    let edges = n as f64 * degree;
+    c.push(Component {
+        name: names::TRAINING,
+        runs: transfer.is_none(),
+        why: match transfer {
+            Some(from) => format!(
+                "learning.transfer_from = \"{from}\": that model (a scene's EGNN, <out>/../<scene>/pinn/egnn, trained \
+                 there first when missing) predicts this scene's forces; nothing is trained here"
+            ),
+            None => format!(
+                "the EGNN (learning.epochs = {}, patience {}), its continuation and the full model \
+                 (learning.finetune_epochs = {} each); expected {edges:.0} directed edges per snapshot, {}",
+                l.epochs,
+                l.patience,
+                l.finetune_epochs,
+                if edges > l.max_edges_per_batch as f64 {
+                    format!(
+                        "so snapshots train in spatial tiles (learning.max_edges_per_batch = {})",
+                        l.max_edges_per_batch
+                    )
+                } else {
+                    format!("whole snapshots (learning.max_edges_per_batch = {})", l.max_edges_per_batch)
+                }
+            ),
+        },
+    });
     c.push(Component {
         name: names::STRESS_INPUTS,
-        runs: fluid.is_some(),
-        why: if fluid.is_some() {
+        runs: fluid.is_some() && transfer.is_none(),
+        why: if transfer.is_some() {
+            "nothing is trained here (learning.transfer_from)".to_string()
+        } else if fluid.is_some() {
             "sigma_xx, sigma_xy sampled at each particle from the fluid".to_string()
         } else {
             "no fluid: the stress inputs would be identically zero".to_string()
@@ -178,10 +212,11 @@ pub fn component_plan(scene: &Scene) -> anyhow::Result<ComponentPlan> {
     let grid = &scene.learning.lambda_grid;
     c.push(Component {
         name: names::PERSISTENCE_TRAINING,
-        runs: lambda.fixed().map_or(grid.iter().any(|&l| l > 0.0), |l| l > 0.0),
-        why: match lambda.fixed() {
-            Some(l) => format!("learning.lambda_topo = {l}"),
-            None => format!("learning.lambda_topo = \"auto\" over {grid:?}"),
+        runs: transfer.is_none() && lambda.fixed().map_or(grid.iter().any(|&l| l > 0.0), |l| l > 0.0),
+        why: match (transfer, lambda.fixed()) {
+            (Some(_), _) => "nothing is trained here (learning.transfer_from)".to_string(),
+            (None, Some(l)) => format!("learning.lambda_topo = {l}"),
+            (None, None) => format!("learning.lambda_topo = \"auto\" over {grid:?}"),
         },
     });
     c.push(Component {

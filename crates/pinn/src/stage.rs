@@ -57,7 +57,9 @@ pub fn on_epoch(bar: &ProgressBar) -> impl FnMut(&EpochReport) + '_ {
 }
 
 /// Trains `config` with a progress bar and its checkpoint under `dir/pinn/<label>`,
-/// fine-tuning `warm` when given.
+/// fine-tuning `warm` when given. With `stage_epochs`, the stage's epochs in all, the
+/// first epoch's wall time gives the stage's [`Estimate`].
+#[allow(clippy::too_many_arguments)]
 pub fn train_labelled(
     data: &Dataset,
     split: &Split,
@@ -66,6 +68,7 @@ pub fn train_labelled(
     dir: &Path,
     label: &str,
     warm: Option<&Trained>,
+    stage_epochs: Option<usize>,
 ) -> Result<Trained> {
     let options = TrainOptions {
         checkpoint_dir: Some(checkpoint_dir(dir, label)),
@@ -73,9 +76,66 @@ pub fn train_labelled(
         warm_start: warm.map(WarmStart::of),
     };
     let bar = epoch_bar(label, config.epochs);
-    let trained = train(&data.snapshots, split, domain, config, &options, &mut on_epoch(&bar))?;
+    let started = std::time::Instant::now();
+    let mut first = stage_epochs;
+    let mut tick = on_epoch(&bar);
+    let mut estimate_error = None;
+    let mut progress = |r: &EpochReport| {
+        if let Some(epochs) = first.take() {
+            let e = Estimate { per_epoch: started.elapsed().as_secs_f64(), epochs };
+            if e.seconds() > ESTIMATE_PRINT_SECONDS {
+                bar.suspend(|| eprintln!("{}", e.line()));
+            }
+            estimate_error = e.write(dir).err();
+        }
+        tick(r);
+    };
+    let trained = train(&data.snapshots, split, domain, config, &options, &mut progress)?;
     bar.finish_and_clear();
+    if let Some(e) = estimate_error {
+        return Err(e);
+    }
     Ok(trained)
+}
+
+/// Estimates above this many seconds are printed before the work goes on.
+pub const ESTIMATE_PRINT_SECONDS: f64 = 60.0;
+
+/// The file under `<run>/pinn/` holding the stage's [`Estimate`] (JSON).
+pub const ESTIMATE_FILE: &str = "estimate.json";
+
+/// The learning stage's expected wall time: the first epoch's time (setup included) times
+/// the stage's epochs (the EGNN's maximum, early stopping may end it sooner, plus every
+/// fine-tuning run's), written to `<run>/pinn/estimate.json` for the pipeline's report.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Estimate {
+    /// Seconds of the first epoch.
+    pub per_epoch: f64,
+    /// Epochs of the stage in all.
+    pub epochs: usize,
+}
+
+impl Estimate {
+    /// per_epoch × epochs.
+    pub fn seconds(&self) -> f64 {
+        self.per_epoch * self.epochs as f64
+    }
+
+    /// `pinn: about 3 min 40 s (0.50 s per epoch × 440 epochs); ...`.
+    pub fn line(&self) -> String {
+        format!(
+            "pinn: about {} ({:.2} s per epoch × {} epochs, early stopping may end sooner); set learning.epochs or \
+             learning.transfer_from to shorten",
+            shared::cli::duration(self.seconds()),
+            self.per_epoch,
+            self.epochs
+        )
+    }
+
+    fn write(&self, dir: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| crate::Error::checkpoint(dir, e))?;
+        Ok(shared::io::write_atomic(&dir.join(NAME).join(ESTIMATE_FILE), text.as_bytes())?)
+    }
 }
 
 /// Writes the output tables atomically (all or none) with provenance: `metrics` and
@@ -184,7 +244,7 @@ pub fn refine(
         let mut c = config.clone();
         c.lambda_topo = lambda;
         let name = if grid.len() == 1 { label.to_string() } else { format!("{label}-lambda={lambda}") };
-        runs.push(train_labelled(data, split, Domain::of(scene), &c, dir, &name, Some(egnn))?);
+        runs.push(train_labelled(data, split, Domain::of(scene), &c, dir, &name, Some(egnn), None)?);
     }
     let curve: Vec<(f64, f64)> = grid.iter().zip(&runs).map(|(&l, t)| (l, t.state.best_validation_loss)).collect();
     let k = choose(&curve);
@@ -213,16 +273,34 @@ pub fn refine(
 
 /// Reads `particles`, `pairs`, `edges`, trains the EGNN, its continuation and the full
 /// model, writes the output tables and returns a one-line summary.
+///
+/// With `learning.transfer_from` set nothing is trained: the named checkpoint predicts
+/// ([`crate::transfer::predict_run`]); a scene's EGNN must have been trained in its own
+/// run directory first (`cargo xtask pipeline` does that).
 pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, crate::Error> {
+    if let Some(from) = &scene.learning.transfer_from {
+        let model = crate::transfer::Source::resolve(from, dir)?.checkpoint();
+        if !model.join("best.bpk").exists() {
+            return Err(crate::Error::Transfer(format!(
+                "learning.transfer_from = \"{from}\": no trained model in {} yet; `cargo xtask pipeline` trains it \
+                 first, or run the pipeline on that scene",
+                model.display()
+            )));
+        }
+        return crate::transfer::predict_run(scene, dir, &model);
+    }
     let data = SplitData::load(scene, dir)?;
     let split = data.split.clone();
     let domain = Domain::of(scene);
-    let egnn = train_labelled(&data.data, &split, domain, &PinnConfig::egnn_only(scene), dir, BASELINE, None)?;
+    let stage_epochs = scene.learning.epochs + scene.learning.finetune_epochs * (1 + lambdas(scene).len());
+    let egnn_config = PinnConfig::egnn_only(scene);
+    let egnn = train_labelled(&data.data, &split, domain, &egnn_config, dir, BASELINE, None, Some(stage_epochs))?;
     let control =
-        train_labelled(&data.data, &split, domain, &PinnConfig::continuation(scene), dir, CONTROL, Some(&egnn))?;
+        train_labelled(&data.data, &split, domain, &PinnConfig::continuation(scene), dir, CONTROL, Some(&egnn), None)?;
     let config = PinnConfig::from_scene(scene).finetuned(scene);
     let refined = refine(scene, &data.data, &split, dir, FULL, &egnn, &config)?;
     let lines = outputs(scene, dir, &data, &[(&egnn, BASELINE, "egnn"), (&control, CONTROL, "continued")], &refined)?;
+    record_scene(scene, dir)?;
     let t = &refined.chosen.state.timings;
     Ok(format!(
         "pinn: {} snapshots{} ({}/{}/{}), test {lines}; persistence {:.1}% of the full model's fine-tuning",
@@ -233,6 +311,19 @@ pub fn run(scene: &shared::Scene, dir: &Path) -> std::result::Result<String, cra
         split.test.len(),
         100.0 * t.persistence / t.total().max(f64::MIN_POSITIVE)
     ))
+}
+
+/// Writes the scene into every checkpoint folder under `dir/pinn/`, so a checkpoint
+/// copied elsewhere still names its cutoff and inputs ([`crate::transfer`]).
+fn record_scene(scene: &shared::Scene, dir: &Path) -> Result<()> {
+    let root = dir.join(NAME);
+    let entries = std::fs::read_dir(&root).map_err(|e| crate::Error::checkpoint(&root, e))?;
+    for entry in entries.flatten() {
+        if entry.path().join("best.bpk").exists() {
+            shared::io::write_atomic(&entry.path().join(crate::transfer::SCENE_FILE), scene.to_toml().as_bytes())?;
+        }
+    }
+    Ok(())
 }
 
 /// Predicts every snapshot with the `others` (model, run label, condition) and the chosen
@@ -333,7 +424,7 @@ pub fn run_online(scene: &shared::Scene, dir: &Path) -> std::result::Result<Stri
     };
     let egnn_config = PinnConfig::egnn_only(scene);
     let domain = Domain::of(scene);
-    let egnn = train_labelled(&data.data, &data.split, domain, &egnn_config, dir, BASELINE, None)?;
+    let egnn = train_labelled(&data.data, &data.split, domain, &egnn_config, dir, BASELINE, None, None)?;
     let refined = Refined { chosen: online.trained, curve: Vec::new() };
     let lines = outputs(scene, dir, &data, &[(&egnn, BASELINE, "egnn")], &refined)?;
     let online_epochs = online.online_epochs;

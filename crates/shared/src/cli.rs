@@ -48,6 +48,22 @@ pub fn load_scene(path: Option<&Path>) -> crate::Result<Scene> {
     Ok(scene)
 }
 
+/// A duration for people: `42 s`, `3 min 40 s`, `5 h 40 min` (rounded to the unit shown).
+pub fn duration(seconds: f64) -> String {
+    if !seconds.is_finite() {
+        return format!("{seconds} s");
+    }
+    let s = seconds.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {} s", s / 60, s % 60),
+        _ => {
+            let m = (s + 30) / 60;
+            format!("{} h {} min", m / 60, m % 60)
+        }
+    }
+}
+
 /// `out/<scene name>`: the run directory of a scene when none is given.
 pub fn default_out(scene: &Scene) -> PathBuf {
     Path::new("out").join(&scene.name)
@@ -100,6 +116,16 @@ pub fn progress(what: &str, len: u64) -> ProgressBar {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn durations_read_in_the_largest_units() {
+        assert_eq!(duration(0.4), "0 s");
+        assert_eq!(duration(59.4), "59 s");
+        assert_eq!(duration(220.0), "3 min 40 s");
+        assert_eq!(duration(20_400.0), "5 h 40 min");
+        assert_eq!(duration(3599.6), "1 h 0 min");
+    }
+
     use super::*;
 
     #[test]
