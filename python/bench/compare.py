@@ -235,14 +235,15 @@ def bench_descriptors(sizes, repeat):
 
 
 def lattice(n, seed):
-    """N positions on a jittered square lattice at density 1 (no two closer than 0.4) and
-    uniform angles."""
+    """N positions at density 1: N sites drawn from a k x k square lattice (k = ceil(sqrt N))
+    jittered by up to 0.3 spacings, so no two are closer than 0.4 spacings; uniform angles."""
     rng = np.random.default_rng(seed)
     side = float(np.sqrt(n))
-    k = int(round(side))
-    assert k * k == n, "sizes must be squares"
+    k = int(np.ceil(side - 1e-9))
+    spacing = side / k
     g = np.stack(np.meshgrid(np.arange(k), np.arange(k), indexing="ij"), -1).reshape(-1, 2).astype(float)
-    pos = (g + 0.5 + rng.uniform(-0.3, 0.3, size=g.shape)) % side
+    g = g[rng.choice(len(g), size=n, replace=False)]
+    pos = ((g + 0.5 + rng.uniform(-0.3, 0.3, size=g.shape)) * spacing) % side
     return pos, rng.uniform(-np.pi, np.pi, size=n), side
 
 

@@ -3,9 +3,10 @@
 //!
 //! Training needs burn's autodiff; inference does not, and at 10⁵ particles (2.8·10⁶
 //! directed edges) burn's forward pass would hold several `[E, W]` tensors at once. Here
-//! the directed edges are grouped by receiver (a CSR built once per snapshot) and each
-//! receiver's messages are computed block by block, summed into its aggregate at once
-//! and dropped, so memory is O(N·W + E) and no `[E, W]` array exists:
+//! the directed edges are grouped by receiver (a CSR built once per snapshot, nodes
+//! numbered breadth-first so that neighbours sit close in memory) and each receiver's
+//! messages are computed block by block, summed into its aggregate at once and dropped,
+//! so memory is O(N·W + E) and no `[E, W]` array exists:
 //!
 //! ```text
 //! per layer:  A_r = h W_r + b₁,  A_s = h W_s                       (per node, GEMM)
@@ -148,12 +149,26 @@ pub struct Inference {
     // Per-snapshot buffers.
     n: usize,
     p: usize,
+    /// Edge features in CSR order (position `pos` is directed edge `order[pos]`).
     features: Vec<f32>,
     unit: Vec<[f32; 2]>,
+    /// Sender (new id) of each CSR position.
     senders: Vec<u32>,
+    /// Receiver CSR over the new ids: `offsets[v]..offsets[v + 1]`.
     offsets: Vec<u32>,
+    /// Directed edge id at each CSR position.
     order: Vec<u32>,
+    /// CSR position of each directed edge.
+    position: Vec<u32>,
+    /// The same CSR over the input ids, and its fill cursor.
+    offsets_in: Vec<u32>,
+    order_in: Vec<u32>,
     cursor: Vec<u32>,
+    /// New id → input id (breadth-first order), and its inverse.
+    perm: Vec<u32>,
+    rank: Vec<u32>,
+    /// Per-node outputs in the new order before they are put back in input order.
+    node_out: Vec<[[f32; 2]; 2]>,
     orientation: Vec<[f32; 2]>,
     h: Vec<f32>,
     h_next: Vec<f32>,
@@ -206,7 +221,13 @@ impl Inference {
             senders: Vec::new(),
             offsets: Vec::new(),
             order: Vec::new(),
+            position: Vec::new(),
+            offsets_in: Vec::new(),
+            order_in: Vec::new(),
             cursor: Vec::new(),
+            perm: Vec::new(),
+            rank: Vec::new(),
+            node_out: Vec::new(),
             orientation: Vec::new(),
             h: Vec::new(),
             h_next: Vec::new(),
@@ -294,67 +315,108 @@ impl Inference {
         self.outputs();
     }
 
-    /// Edge features, unit vectors, orientations and the receiver CSR.
+    /// The receiver CSR in breadth-first node order, edge features and senders in CSR
+    /// order, unit vectors, orientations and the first layer's input.
+    ///
+    /// Input ids are usually unrelated to position, so gathering A_s[j] by input id would
+    /// touch rows all over the `[N, W]` arrays once they outgrow the caches. Numbering the
+    /// nodes in breadth-first order over the graph puts a node's neighbours within one
+    /// front of it (of the order of √N nodes in two dimensions), and storing the edge
+    /// data in CSR order makes every per-edge read sequential.
     fn prepare(&mut self, theta: &[f64], p: usize, pair: &(impl Fn(usize) -> ([u32; 2], [f64; 2]) + Sync)) {
         let n = theta.len();
         let (w, e) = (self.width, 2 * p);
         self.n = n;
         self.p = p;
+        let endpoints = |edge: usize| {
+            let ([i, j], _) = pair(edge % p.max(1));
+            if edge < p { (i as usize, j as usize) } else { (j as usize, i as usize) }
+        };
+        // CSR over the input ids, by counting sort over directed ids 0..E (stable).
+        self.offsets_in.clear();
+        self.offsets_in.resize(n + 1, 0);
+        for k in 0..p {
+            let ([i, j], _) = pair(k);
+            self.offsets_in[i as usize + 1] += 1;
+            self.offsets_in[j as usize + 1] += 1;
+        }
+        for v in 0..n {
+            self.offsets_in[v + 1] += self.offsets_in[v];
+        }
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.offsets_in[..n]);
+        self.order_in.resize(e, 0);
+        for edge in 0..e {
+            let slot = &mut self.cursor[endpoints(edge).0];
+            self.order_in[*slot as usize] = edge as u32;
+            *slot += 1;
+        }
+        // Breadth-first numbering, component by component from the lowest unvisited id.
+        self.rank.clear();
+        self.rank.resize(n, u32::MAX);
+        self.perm.clear();
+        let mut head = 0;
+        for start in 0..n {
+            if self.rank[start] != u32::MAX {
+                continue;
+            }
+            self.rank[start] = self.perm.len() as u32;
+            self.perm.push(start as u32);
+            while head < self.perm.len() {
+                let v = self.perm[head] as usize;
+                head += 1;
+                for &edge in &self.order_in[self.offsets_in[v] as usize..self.offsets_in[v + 1] as usize] {
+                    let s = endpoints(edge as usize).1;
+                    if self.rank[s] == u32::MAX {
+                        self.rank[s] = self.perm.len() as u32;
+                        self.perm.push(s as u32);
+                    }
+                }
+            }
+        }
+        // The CSR over the new ids: node v's edges are those of input node perm[v].
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.order.clear();
+        for v in 0..n {
+            let old = self.perm[v] as usize;
+            self.order
+                .extend_from_slice(&self.order_in[self.offsets_in[old] as usize..self.offsets_in[old + 1] as usize]);
+            self.offsets.push(self.order.len() as u32);
+        }
+        self.position.resize(e, 0);
+        for (pos, &edge) in self.order.iter().enumerate() {
+            self.position[edge as usize] = pos as u32;
+        }
         let grow = |v: &mut Vec<f32>, len: usize| {
             v.clear();
             v.resize(len, 0.0);
         };
         grow(&mut self.features, e * EDGE_FEATURES);
-        self.unit.resize(p, [0.0; 2]);
         self.senders.resize(e, 0);
-        let scaling = &self.scaling;
-        let (front, back) = self.features.split_at_mut(p * EDGE_FEATURES);
-        let (s_front, s_back) = self.senders.split_at_mut(p);
-        front
-            .par_chunks_mut(EDGE_FEATURES)
-            .zip(back.par_chunks_mut(EDGE_FEATURES))
-            .zip(self.unit.par_iter_mut())
-            .zip(s_front.par_iter_mut().zip(s_back.par_iter_mut()))
-            .enumerate()
-            .for_each(|(k, (((ff, fb), u), (sf, sb)))| {
-                let ([i, j], d) = pair(k);
-                let (fwd, nv) = edge_invariants(theta, i as usize, j as usize, d);
-                let (bwd, _) = edge_invariants(theta, j as usize, i as usize, [-d[0], -d[1]]);
+        let (scaling, order, rank) = (&self.scaling, &self.order, &self.rank);
+        self.features.par_chunks_mut(EDGE_FEATURES).zip(self.senders.par_iter_mut()).enumerate().for_each(
+            |(pos, (f, sender))| {
+                let edge = order[pos] as usize;
+                let (_, d) = pair(edge % p);
+                let (r, s) = endpoints(edge);
+                let d = if edge < p { d } else { [-d[0], -d[1]] };
+                let (inv, _) = edge_invariants(theta, r, s, d);
                 for c in 0..EDGE_FEATURES {
-                    ff[c] = ((fwd[c] - scaling.feature_mean[c]) / scaling.feature_std[c]) as f32;
-                    fb[c] = ((bwd[c] - scaling.feature_mean[c]) / scaling.feature_std[c]) as f32;
+                    f[c] = ((inv[c] - scaling.feature_mean[c]) / scaling.feature_std[c]) as f32;
                 }
-                *u = [nv[0] as f32, nv[1] as f32];
-                *sf = j;
-                *sb = i;
-            });
-        // Receiver CSR by counting sort over directed ids 0..E (stable: each receiver's
-        // edges in increasing id order).
-        self.offsets.clear();
-        self.offsets.resize(n + 1, 0);
-        for k in 0..p {
-            let ([i, j], _) = pair(k);
-            self.offsets[i as usize + 1] += 1;
-            self.offsets[j as usize + 1] += 1;
-        }
-        for v in 0..n {
-            self.offsets[v + 1] += self.offsets[v];
-        }
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.offsets[..n]);
-        self.order.resize(e, 0);
-        for k in 0..p {
-            let ([i, j], _) = pair(k);
-            let slot = &mut self.cursor[i as usize];
-            self.order[*slot as usize] = k as u32;
-            *slot += 1;
-            let slot = &mut self.cursor[j as usize];
-            self.order[*slot as usize] = (p + k) as u32;
-            *slot += 1;
-        }
+                *sender = rank[s];
+            },
+        );
+        self.unit.resize(p, [0.0; 2]);
+        self.unit.par_iter_mut().enumerate().for_each(|(k, u)| {
+            let ([i, j], d) = pair(k);
+            let (_, nv) = edge_invariants(theta, i as usize, j as usize, d);
+            *u = [nv[0] as f32, nv[1] as f32];
+        });
         self.orientation.clear();
-        self.orientation.extend(theta.iter().map(|t| {
-            let (s, c) = t.sin_cos();
+        self.orientation.extend(self.perm.iter().map(|&old| {
+            let (s, c) = theta[old as usize].sin_cos();
             [c as f32, s as f32]
         }));
         for v in [&mut self.h_next, &mut self.ar, &mut self.asend, &mut self.agg] {
@@ -413,7 +475,6 @@ impl Inference {
             let v1 = v0 + agg.len() / w;
             let (e0, e1) = (this.offsets[v0] as usize, this.offsets[v1] as usize);
             let mut receiver = v0;
-            let mut feats = [0f32; EDGE_BLOCK * EDGE_FEATURES];
             let mut receivers = [0usize; EDGE_BLOCK];
             let mut start = e0;
             while start < e1 {
@@ -424,13 +485,11 @@ impl Inference {
                         receiver += 1;
                     }
                     receivers[row] = receiver;
-                    let e = this.order[pos] as usize;
-                    feats[row * EDGE_FEATURES..(row + 1) * EDGE_FEATURES]
-                        .copy_from_slice(&this.features[e * EDGE_FEATURES..(e + 1) * EDGE_FEATURES]);
                 }
-                layer.attributes.apply(m, &feats[..m * EDGE_FEATURES], pre, false, false);
+                let feats = &this.features[start * EDGE_FEATURES..end * EDGE_FEATURES];
+                layer.attributes.apply(m, feats, pre, false, false);
                 for (row, pos) in (start..end).enumerate() {
-                    let (r, s) = (receivers[row], this.senders[this.order[pos] as usize] as usize);
+                    let (r, s) = (receivers[row], this.senders[pos] as usize);
                     let out = &mut pre[row * w..(row + 1) * w];
                     let (ar, asend) = (&this.ar[r * w..(r + 1) * w], &this.asend[s * w..(s + 1) * w]);
                     for c in 0..w {
@@ -452,10 +511,10 @@ impl Inference {
                         for c in 0..w {
                             v += x[c].max(0.0) * this.force_out.w[c];
                         }
-                        let e = this.order[pos] as usize;
-                        // SAFETY: directed edge e has one receiver, in this block only, so
-                        // no other task writes phi[e]; phi holds 2P elements and e < 2P.
-                        unsafe { *phi.0.add(e) = v };
+                        // SAFETY: CSR position pos lies in this block's range
+                        // offsets[v0]..offsets[v1], which no other task touches; phi holds
+                        // 2P elements and pos < 2P.
+                        unsafe { *phi.0.add(pos) = v };
                     }
                 }
                 start = end;
@@ -487,7 +546,7 @@ impl Inference {
     }
 
     /// Pair forces, interactions, propulsion and totals (f32 arithmetic as in burn, stored
-    /// as f64).
+    /// as f64, per particle in input order).
     fn outputs(&mut self) {
         let (n, p, w) = (self.n, self.p, self.width);
         let h = &self.h;
@@ -496,36 +555,35 @@ impl Inference {
             self.propulsion.apply(rows, &h[b * ROW_BLOCK * w..(b * ROW_BLOCK + rows) * w], out, true, false);
         });
         let half = (0.5 * self.scaling.pair_scale) as f32;
-        let (phi, unit) = (&self.phi, &self.unit);
+        let (phi, unit, position) = (&self.phi, &self.unit, &self.position);
         self.pair_force.resize(p, [0.0; 2]);
         self.pair_force.par_iter_mut().enumerate().for_each(|(k, f)| {
-            let mag = (phi[k] + phi[p + k]) * half;
+            let mag = (phi[position[k] as usize] + phi[position[p + k] as usize]) * half;
             *f = [(unit[k][0] * mag) as f64, (unit[k][1] * mag) as f64];
         });
         let fs = self.scaling.force_scale as f32;
         let (offsets, order) = (&self.offsets, &self.order);
         let (prop, orientation, pair_force) = (&self.prop, &self.orientation, &self.pair_force);
+        self.node_out.resize(n, [[0.0; 2]; 2]);
+        self.node_out.par_iter_mut().enumerate().for_each(|(v, out)| {
+            let mut s = [0f32; 2];
+            for &e in &order[offsets[v] as usize..offsets[v + 1] as usize] {
+                let e = e as usize;
+                let (k, sign) = if e < p { (e, 1.0f32) } else { (e - p, -1.0) };
+                s[0] += sign * pair_force[k][0] as f32;
+                s[1] += sign * pair_force[k][1] as f32;
+            }
+            let a = prop[v] * fs;
+            *out = [s, [orientation[v][0] * a, orientation[v][1] * a]];
+        });
         self.interaction.resize(n, [0.0; 2]);
         self.propulsion_force.resize(n, [0.0; 2]);
         self.force.resize(n, [0.0; 2]);
-        self.interaction
-            .par_iter_mut()
-            .zip(self.propulsion_force.par_iter_mut())
-            .zip(self.force.par_iter_mut())
-            .enumerate()
-            .for_each(|(v, ((inter, pr), total))| {
-                let mut s = [0f32; 2];
-                for &e in &order[offsets[v] as usize..offsets[v + 1] as usize] {
-                    let e = e as usize;
-                    let (k, sign) = if e < p { (e, 1.0f32) } else { (e - p, -1.0) };
-                    s[0] += sign * pair_force[k][0] as f32;
-                    s[1] += sign * pair_force[k][1] as f32;
-                }
-                let a = prop[v] * fs;
-                let q = [orientation[v][0] * a, orientation[v][1] * a];
-                *inter = [s[0] as f64, s[1] as f64];
-                *pr = [q[0] as f64, q[1] as f64];
-                *total = [(s[0] + q[0]) as f64, (s[1] + q[1]) as f64];
-            });
+        for (v, &[s, q]) in self.node_out.iter().enumerate() {
+            let old = self.perm[v] as usize;
+            self.interaction[old] = [s[0] as f64, s[1] as f64];
+            self.propulsion_force[old] = [q[0] as f64, q[1] as f64];
+            self.force[old] = [(s[0] + q[0]) as f64, (s[1] + q[1]) as f64];
+        }
     }
 }

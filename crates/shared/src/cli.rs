@@ -48,10 +48,14 @@ pub fn load_scene(path: Option<&Path>) -> crate::Result<Scene> {
     Ok(scene)
 }
 
-/// A duration for people: `42 s`, `3 min 40 s`, `5 h 40 min` (rounded to the unit shown).
+/// A duration for people: `0.4 s`, `42 s`, `3 min 40 s`, `5 h 40 min` (rounded to the
+/// unit shown).
 pub fn duration(seconds: f64) -> String {
     if !seconds.is_finite() {
         return format!("{seconds} s");
+    }
+    if seconds < 9.95 {
+        return format!("{:.1} s", seconds.max(0.0));
     }
     let s = seconds.max(0.0).round() as u64;
     match s {
@@ -119,7 +123,8 @@ mod tests {
 
     #[test]
     fn durations_read_in_the_largest_units() {
-        assert_eq!(duration(0.4), "0 s");
+        assert_eq!(duration(0.44), "0.4 s");
+        assert_eq!(duration(9.4), "9.4 s");
         assert_eq!(duration(59.4), "59 s");
         assert_eq!(duration(220.0), "3 min 40 s");
         assert_eq!(duration(20_400.0), "5 h 40 min");
