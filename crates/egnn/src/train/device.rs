@@ -50,8 +50,11 @@ pub fn device() -> Device {
 /// 7 MB at N = 1 000), and by default glibc serves blocks that size with `mmap` or trims
 /// them off the heap top once freed, so each training step would fault its activations
 /// in again. `M_MMAP_THRESHOLD` = 32 MiB (glibc's maximum) serves them from the heap and
-/// `M_TRIM_THRESHOLD` = 1 GiB keeps the freed heap mapped; the price is that the process
-/// keeps up to that much freed memory for reuse rather than handing it back.
+/// `M_TRIM_THRESHOLD` = 1 GiB keeps the freed heap mapped; `M_MMAP_MAX` = 0 does the same
+/// for blocks above 32 MiB (a tile's `[E, 64]` activations are about 100 MB), which were
+/// mapped and unmapped on every use: training a 10⁵-particle snapshot in tiles spent about
+/// a fifth of its time in page faults before. The price is that the process keeps up to
+/// 1 GiB of freed memory for reuse rather than handing it back.
 pub fn keep_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
@@ -62,11 +65,13 @@ pub fn keep_freed_memory() {
             }
             const M_TRIM_THRESHOLD: i32 = -1;
             const M_MMAP_THRESHOLD: i32 = -3;
+            const M_MMAP_MAX: i32 = -4;
             // SAFETY: mallopt only changes glibc allocator parameters; both values are in
             // the documented ranges. A zero return (rejected value) leaves the defaults.
             unsafe {
                 mallopt(M_MMAP_THRESHOLD, 32 << 20);
                 mallopt(M_TRIM_THRESHOLD, 1 << 30);
+                mallopt(M_MMAP_MAX, 0);
             }
         });
     }

@@ -26,8 +26,9 @@
 //! and divided by the untiled batch's element counts ([`interior_data_loss`]); the tiles'
 //! losses sum to the untiled loss, and their gradients, summed over the tiles before one
 //! clipping and optimizer step ([`step_gradients`]), equal the untiled gradients up to
-//! summation order. Validation tiles such batches too (forward only), so the memory of
-//! training and validation follows the limit. A batch within the limit is one graph.
+//! summation order. Validation needs no gradient: a validation batch over the limit is
+//! evaluated whole by the burn-free pass ([`native_loss`], memory O(N·W + E)). A batch
+//! within the limit is one graph.
 //!
 //! Checkpoint directory layout (`dir` is usually `<run>/egnn`):
 //!
@@ -135,24 +136,87 @@ pub struct TrainOptions {
     pub resume: bool,
 }
 
-/// Pre-built batches of a list of snapshot indices, in chunks of `config.batch_size`; a
-/// chunk over the edge limit becomes its tiles ([`tile::plan`]).
-fn batches(
-    snapshots: &[Snapshot],
-    order: &[usize],
-    config: &TrainingConfig,
-    scaling: &Scaling,
-    device: &Device,
-) -> crate::Result<Vec<GraphBatch>> {
-    let mut out = Vec::new();
-    for chunk in order.chunks(config.batch_size) {
-        let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
-        match tile::plan(&refs, config.tiling.as_ref(), config.model.layers)? {
-            None => out.push(GraphBatch::new(&refs, scaling, device)),
-            Some(layout) => out.extend(layout.graph_batches(&refs, scaling, device)),
+/// The validation set: pre-built batches of the chunks (of `config.batch_size`
+/// snapshots) within the edge limit, and the chunks over it, which the burn-free pass
+/// evaluates whole ([`native_loss`]): validation needs no gradient, so no tiles.
+struct Validation {
+    batches: Vec<GraphBatch>,
+    large: Vec<Vec<usize>>,
+}
+
+impl Validation {
+    fn new(
+        snapshots: &[Snapshot],
+        order: &[usize],
+        config: &TrainingConfig,
+        scaling: &Scaling,
+        device: &Device,
+    ) -> crate::Result<Self> {
+        let (mut batches, mut large) = (Vec::new(), Vec::new());
+        for chunk in order.chunks(config.batch_size) {
+            let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
+            match tile::plan(&refs, config.tiling.as_ref(), config.model.layers)? {
+                None => batches.push(GraphBatch::new(&refs, scaling, device)),
+                Some(_) => large.push(chunk.to_vec()),
+            }
+        }
+        Ok(Self { batches, large })
+    }
+
+    /// [`evaluate_loss`] over every chunk, each weighted by its node count.
+    fn loss(&self, model: &Egnn, snapshots: &[Snapshot], scaling: &Scaling, config: &TrainingConfig) -> f64 {
+        let nodes = |b: &GraphBatch| b.num_nodes() as f64;
+        let (mut total, mut weight) = (0.0, 0.0);
+        if !self.batches.is_empty() {
+            let w: f64 = self.batches.iter().map(nodes).sum();
+            total += evaluate_loss(model, &self.batches, config) * w;
+            weight += w;
+        }
+        if !self.large.is_empty() {
+            let mut inference = crate::infer::Inference::new(model, scaling);
+            for chunk in &self.large {
+                let refs: Vec<&Snapshot> = chunk.iter().map(|&i| &snapshots[i]).collect();
+                let w: f64 = refs.iter().map(|s| s.num_particles() as f64).sum();
+                total += native_loss(&mut inference, &refs, config) * w;
+                weight += w;
+            }
+        }
+        if weight > 0.0 { total / weight } else { f64::NAN }
+    }
+}
+
+/// The MSE form of [`egnn_loss`] on `snapshots` taken as one batch, from the burn-free
+/// pass ([`crate::infer`]): equal to burn's up to f32 rounding, in memory O(N·W + E).
+pub fn native_loss(inference: &mut crate::infer::Inference, snapshots: &[&Snapshot], config: &TrainingConfig) -> f64 {
+    let (s_pair, s_force) = (inference.scaling().pair_scale, inference.scaling().force_scale);
+    let all_pairs = snapshots.iter().all(|s| s.pair_force.is_some());
+    let all_forces = snapshots.iter().all(|s| s.force.is_some());
+    let (mut pair, mut pairs, mut force, mut forces) = (0.0, 0usize, 0.0, 0usize);
+    for s in snapshots {
+        inference.run(s);
+        let squares = |pred: &[[f64; 2]], target: &[[f64; 2]], scale: f64| -> f64 {
+            pred.iter()
+                .zip(target)
+                .map(|(p, t)| ((p[0] - t[0]) / scale).powi(2) + ((p[1] - t[1]) / scale).powi(2))
+                .sum()
+        };
+        if let (true, Some(t)) = (all_pairs, &s.pair_force) {
+            pair += squares(&inference.pair_force, t, s_pair);
+            pairs += 2 * t.len();
+        }
+        if let (true, Some(t)) = (all_forces, &s.force) {
+            force += squares(&inference.force, t, s_force);
+            forces += 2 * t.len();
         }
     }
-    Ok(out)
+    let mut loss = 0.0;
+    if all_pairs && config.pair_weight > 0.0 && pairs > 0 {
+        loss += config.pair_weight * pair / pairs as f64;
+    }
+    if all_forces && config.force_weight > 0.0 && forces > 0 {
+        loss += config.force_weight * force / forces as f64;
+    }
+    loss
 }
 
 /// The loss of one optimizer step on the snapshots `refs` ([`egnn_loss`]) and its
@@ -222,7 +286,7 @@ pub fn train(
     let ad = base.clone().autodiff();
     let scaling = Scaling::fit(split.train.iter().map(|&i| &snapshots[i]));
     let steps_per_epoch = split.train.len().div_ceil(config.batch_size);
-    let validation_batches = batches(
+    let validation = Validation::new(
         snapshots,
         if split.validation.is_empty() { &split.train } else { &split.validation },
         config,
@@ -280,7 +344,7 @@ pub fn train(
             state.steps += 1;
         }
         let valid = model.valid();
-        let validation_loss = evaluate_loss(&valid, &validation_batches, config);
+        let validation_loss = validation.loss(&valid, snapshots, &scaling, config);
         if !validation_loss.is_finite() {
             return Err(Error::Diverged { epoch, step: state.steps, loss: validation_loss });
         }
