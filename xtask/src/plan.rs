@@ -73,6 +73,8 @@ pub mod names {
     pub const PERSISTENCE_TRAINING: &str = "persistence in training";
     /// Persistence diagrams of the predicted networks.
     pub const TOPOLOGY_ANALYSIS: &str = "topology analysis";
+    /// Mean shortest path, closeness and betweenness of the analysis stage.
+    pub const SHORTEST_PATHS: &str = "shortest-path descriptors";
 }
 
 fn method_name(m: Method) -> &'static str {
@@ -223,6 +225,19 @@ pub fn component_plan(scene: &Scene) -> anyhow::Result<ComponentPlan> {
         name: names::TOPOLOGY_ANALYSIS,
         runs: scene.topology.analyse,
         why: format!("topology.analyse = {}", scene.topology.analyse),
+    });
+    let sources = scene.topology.path_sources;
+    c.push(Component {
+        name: names::SHORTEST_PATHS,
+        runs: true,
+        why: if n <= sources {
+            format!("exact (every node a source; N = {n} <= topology.path_sources = {sources})")
+        } else {
+            format!(
+                "sampled: {sources} of {n} sources (Brandes-Pich betweenness, sampled closeness and mean path), \
+                 topology.path_sources = {sources}"
+            )
+        },
     });
     Ok(ComponentPlan { scene: scene.name.clone(), components: c })
 }

@@ -68,3 +68,40 @@ fn learning_and_topology_switches_and_a_zero_pair_law() {
     let c = component_plan(&scene).unwrap().get(names::NEIGHBOURS).unwrap().clone();
     assert!(c.why.starts_with("graph.method = k-d tree -> k-d tree (set by graph.method)"), "{}", c.why);
 }
+
+#[test]
+fn shortest_paths_are_exact_up_to_path_sources_and_sampled_above() {
+    let plan = component_plan(&paper()).unwrap();
+    let c = plan.get(names::SHORTEST_PATHS).unwrap();
+    assert!(c.runs);
+    assert_eq!(c.why, "exact (every node a source; N = 100 <= topology.path_sources = 2000)");
+    let mut scene = paper();
+    scene.particles.count = 100_000;
+    let c = component_plan(&scene).unwrap().get(names::SHORTEST_PATHS).unwrap().clone();
+    assert!(c.runs && c.why.starts_with("sampled: 2000 of 100000 sources"), "{}", c.why);
+    assert!(c.why.ends_with("topology.path_sources = 2000"), "{}", c.why);
+    // The boundary is inclusive, as in the analysis stage.
+    scene.topology.path_sources = 100_000;
+    let c = component_plan(&scene).unwrap().get(names::SHORTEST_PATHS).unwrap().clone();
+    assert!(c.why.starts_with("exact"), "{}", c.why);
+}
+
+#[test]
+fn the_large_scene_transfers_the_paper_model_and_says_so() {
+    let large = Scene::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../data/scenes/large.toml")).unwrap();
+    assert_eq!(large.learning.transfer_from.as_deref(), Some("paper"));
+    let plan = component_plan(&large).unwrap();
+    let training = plan.get(names::TRAINING).unwrap();
+    assert!(!training.runs && training.why.starts_with("learning.transfer_from = \"paper\""), "{}", training.why);
+    for name in [names::STRESS_INPUTS, names::PERSISTENCE_TRAINING] {
+        let c = plan.get(name).unwrap();
+        assert!(!c.runs && c.why.contains("learning.transfer_from"), "{name}: {}", c.why);
+    }
+    // Trained on instead, its snapshots (about 2.8 million directed edges) go in tiles.
+    let mut own = large.clone();
+    own.learning.transfer_from = None;
+    let training = component_plan(&own).unwrap().get(names::TRAINING).unwrap().clone();
+    assert!(training.runs && training.why.contains("spatial tiles"), "{}", training.why);
+    let paper = component_plan(&paper()).unwrap().get(names::TRAINING).unwrap().clone();
+    assert!(paper.runs && paper.why.contains("whole snapshots"), "{}", paper.why);
+}

@@ -30,11 +30,10 @@ pub fn run(args: Args) -> anyhow::Result<String> {
     let (scene, out) = args.common.resolve()?;
     let _lock = shared::lock::RunLock::acquire(&out)?;
     let cfg = AnalysisConfig {
-        seed: scene.seed,
         louvain_seeds: args.louvain_seeds,
         edge_metrics: !args.no_ricci,
         solver: args.solver,
-        ..AnalysisConfig::default()
+        ..stage::config(&scene)
     };
     let bar = progress("analysis", 0);
     let summary = stage::run_with(&scene, &out, &cfg, &|n| bar.set_length(n as u64), &|| bar.inc(1))?;

@@ -1,5 +1,11 @@
 //! One step's analysis: every descriptor of model.md §7, the per-node centralities and
 //! the per-edge curvature, each with the convention written on its field.
+//!
+//! Exact for every graph of at most [`AnalysisConfig::path_sources`] nodes (the
+//! library's default has no limit). Above it, the three shortest-path outputs (mean
+//! shortest path, closeness, betweenness) are estimated from that many BFS sources
+//! drawn with the seed ([`crate::paths`], after Brandes & Pich 2007 and Eppstein & Wang
+//! 2004); every other output is exact at any size.
 
 use rayon::prelude::*;
 
@@ -9,7 +15,7 @@ use crate::community::{louvain, modularity};
 use crate::degree;
 use crate::error::{Error, Result};
 use crate::graph::Graph;
-use crate::paths::{components, path_metrics};
+use crate::paths::{components, path_metrics_for};
 use crate::ricci::ollivier_ricci;
 use crate::spectral::{self, Solver};
 
@@ -33,6 +39,13 @@ pub struct AnalysisConfig {
     pub node_metrics: bool,
     /// Compute per-edge curvature. Default true.
     pub edge_metrics: bool,
+    /// Most BFS sources of the shortest-path outputs: a graph of at most this many nodes
+    /// uses every node (exact); a larger one this many, drawn uniformly without
+    /// replacement with `seed` ([`crate::paths::sample_sources`]), and the mean shortest
+    /// path, closeness and betweenness are estimates. At least 2. Default
+    /// [`usize::MAX`] (always exact); the stage takes the scene's
+    /// `topology.path_sources`.
+    pub path_sources: usize,
 }
 
 impl Default for AnalysisConfig {
@@ -46,15 +59,24 @@ impl Default for AnalysisConfig {
             solver: Solver::Auto,
             node_metrics: true,
             edge_metrics: true,
+            path_sources: usize::MAX,
         }
     }
 }
 
 impl AnalysisConfig {
-    /// Checks the ranges: at least one Louvain seed, γ > 0, threshold ≥ 0, α ∈ [0, 1).
+    /// Checks the ranges: at least one Louvain seed, γ > 0, threshold ≥ 0, α ∈ [0, 1),
+    /// at least two path sources.
     pub fn validate(&self) -> Result<()> {
         if self.louvain_seeds == 0 {
             return Err(Error::Config { key: "louvain_seeds", value: "0".into(), limit: "must be >= 1" });
+        }
+        if self.path_sources < 2 {
+            return Err(Error::Config {
+                key: "path_sources",
+                value: self.path_sources.to_string(),
+                limit: "must be >= 2",
+            });
         }
         if !(self.resolution > 0.0 && self.resolution.is_finite()) {
             return Err(Error::Config {
@@ -141,6 +163,8 @@ pub struct Descriptors {
     pub triangles: u64,
     /// Mean hop distance over ordered pairs in the largest component (ties: the
     /// component with the smallest node id); 0 for a one-node component; NaN for N = 0.
+    /// Estimated when N > [`AnalysisConfig::path_sources`] (mean over the sampled
+    /// sources in that component).
     pub avg_shortest_path: f64,
     /// Whether the graph is connected (false for N = 0, true for N = 1).
     pub connected: bool,
@@ -165,9 +189,13 @@ pub struct NodeMetrics {
     pub degree: Vec<usize>,
     /// NetworkX `clustering(G)`, unweighted.
     pub clustering: Vec<f64>,
-    /// NetworkX `closeness_centrality(G)` (hops, wf_improved = True).
+    /// NetworkX `closeness_centrality(G)` (hops, wf_improved = True); when N >
+    /// [`AnalysisConfig::path_sources`], estimated from the mean distance to the
+    /// sampled sources (exact for the sources themselves).
     pub closeness: Vec<f64>,
-    /// NetworkX `betweenness_centrality(G)` (normalised, endpoints excluded).
+    /// NetworkX `betweenness_centrality(G)` (normalised, endpoints excluded); when N >
+    /// [`AnalysisConfig::path_sources`], NetworkX's `betweenness_centrality(G, k)`
+    /// estimator (Brandes & Pich 2007) on the sampled sources.
     pub betweenness: Vec<f64>,
     /// NetworkX `eigenvector_centrality(G)` (unweighted, L2-normalised).
     pub eigenvector: Vec<f64>,
@@ -269,7 +297,7 @@ pub fn analyse(g: &Graph, dist: Option<&[f64]>, nodes: Option<NodeData<'_>>, cfg
     let comps = components(g, false);
     let connected = comps.count() == 1;
     let clust = clustering(g);
-    let paths = path_metrics(g, &comps);
+    let paths = path_metrics_for(g, &comps, cfg.path_sources, cfg.seed);
 
     let spectral_gap = if n < 2 {
         f64::NAN

@@ -137,9 +137,7 @@ pub enum Error {
         nodes: usize,
     },
     /// The sparse eigen-solver did not reach its tolerance.
-    #[error(
-        "{what}: the Krylov–Schur eigen-solver did not converge on a graph of {nodes} nodes within {restarts} restarts"
-    )]
+    #[error("{what}: the Lanczos eigen-solver did not converge on a graph of {nodes} nodes within {restarts} restarts")]
     EigenNotConverged {
         /// The quantity being computed.
         what: &'static str,
@@ -147,6 +145,15 @@ pub enum Error {
         nodes: usize,
         /// Restart limit.
         restarts: usize,
+    },
+    /// The sparse Cholesky factorisation of a shifted Laplacian failed (it is positive
+    /// definite in exact arithmetic).
+    #[error("{what}: sparse Cholesky factorisation of the shifted {nodes}×{nodes} Laplacian failed")]
+    Factorization {
+        /// The quantity being computed.
+        what: &'static str,
+        /// Matrix size.
+        nodes: usize,
     },
     /// The dense eigen-decomposition failed.
     #[error("{what}: dense eigen-decomposition of a {nodes}×{nodes} matrix failed")]

@@ -37,12 +37,18 @@
 //! | interaction strength | Σ over undirected edges of ‖f_ij‖ |
 //! | edge distance | mean and population variance of the edge lengths |
 //! | triangles | distinct triangles |
-//! | shortest path | mean hop distance on the largest component (ties: smallest node id) |
+//! | shortest path | mean hop distance on the largest component (ties: smallest node id); estimated above [`AnalysisConfig::path_sources`] nodes (below) |
 //! | rich club | φ(k) = 2E_k / (N_k(N_k − 1)) over the N_k nodes of degree > k (Zhou & Mondragón 2004), k = round(mean degree) half to even, unnormalised |
-//! | closeness | (n_r − 1)/Σ_v d(u, v) · (n_r − 1)/(N − 1), hops (Wasserman & Faust 1994) |
-//! | betweenness | Brandes 2001, normalised by 1/((N − 1)(N − 2)), endpoints excluded |
+//! | closeness | (n_r − 1)/Σ_v d(u, v) · (n_r − 1)/(N − 1), hops (Wasserman & Faust 1994); estimated from sampled sources (Eppstein & Wang 2004) above [`AnalysisConfig::path_sources`] nodes |
+//! | betweenness | Brandes 2001, normalised by 1/((N − 1)(N − 2)), endpoints excluded; above [`AnalysisConfig::path_sources`] nodes the pivot estimator (Brandes & Pich 2007) of NetworkX's `betweenness_centrality(G, k)` |
 //! | eigenvector, Katz | power iterations, unweighted, L2 (Bonacich 1987; Katz 1953 with α = 0.9/λ_max, β = 1) |
 //! | Ollivier–Ricci | κ_xy = 1 − W₁(μ_x, μ_y) per edge (Ollivier 2009; Lin, Lu & Yau 2011), α = 0.5, μ ∝ ‖f‖ over the neighbours, hop ground metric, exact W₁ |
+//!
+//! The three shortest-path outputs cost one breadth-first search per source, O(N·E):
+//! hours per step at N = 10⁵. Graphs of at most [`AnalysisConfig::path_sources`] nodes
+//! (no limit by default; the pipeline takes `topology.path_sources`, 2000) use every
+//! node as a source and are exact; larger ones a seeded uniform sample of that many
+//! sources ([`paths`]). Every other output is exact at any size.
 //!
 //! Undefined values are NaN (null in the tables); bad input (ids out of range,
 //! self-loops, repeated edges, NaN or negative weights, wrong lengths) is an [`Error`]
@@ -52,10 +58,12 @@
 //!
 //! * [`graph`]: compressed rows; [`degree`], [`clustering`] (triangles too).
 //! * [`paths`]: one BFS per source gives betweenness, closeness and the mean path (one
-//!   deterministic pass where rustworkx-core makes three, with thread-order float sums).
+//!   deterministic pass where rustworkx-core makes three, with thread-order float sums),
+//!   from every node or from sampled sources.
 //! * [`centrality`]: the eigenvector and Katz iterations on rows sliced by degree.
 //! * [`spectral`]: dense (faer) up to n = 200, above it Lanczos with full
-//!   reorthogonalisation and thick restarts on matrix-free operators.
+//!   reorthogonalisation and thick restarts: matrix-free for λ_max, shift-and-invert on
+//!   a sparse Cholesky factor for λ₂.
 //! * [`community`]: Louvain after NetworkX's code (no maintained Rust crate follows its
 //!   rules); [`ricci`] with [`transport`], an exact primal–dual transport solver for the
 //!   hop costs 1, 2 and 3 (no maintained exact f64 crate exists; Sinkhorn is biased).

@@ -5,6 +5,11 @@
 //! particles are nodes), the edges of the `edges` table, weights ‖f_ij‖ from the `pairs`
 //! table (an edge without a pair row is an error), lengths √r2, and for the alignment
 //! descriptor θ from `particles` and Σ_j f_ij from `pairs` (f on i, −f on j).
+//!
+//! The scene sets the seed (Louvain, and the shortest-path sources) and
+//! `topology.path_sources`: a step with more particles than that has its mean shortest
+//! path, closeness and betweenness estimated from that many sampled BFS sources
+//! ([`crate::paths`]); the columns are the same either way.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -236,9 +241,15 @@ pub fn run_with(
     Ok(summarize(&out.descriptors))
 }
 
-/// The stage contract: default settings with the scene's seed; returns a one-line summary.
+/// The stage's settings for `scene`: the defaults with the scene's seed and its
+/// `topology.path_sources` source limit.
+pub fn config(scene: &shared::Scene) -> AnalysisConfig {
+    AnalysisConfig { seed: scene.seed, path_sources: scene.topology.path_sources, ..AnalysisConfig::default() }
+}
+
+/// The stage contract: [`config`] of the scene; returns a one-line summary.
 pub fn run(scene: &shared::Scene, dir: &Path) -> Result<String> {
-    let cfg = AnalysisConfig { seed: scene.seed, ..AnalysisConfig::default() };
+    let cfg = config(scene);
     let s = run_with(scene, dir, &cfg, &|_| {}, &|| {})?;
     Ok(s.one_line())
 }

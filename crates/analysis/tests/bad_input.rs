@@ -48,6 +48,7 @@ fn bad_settings_are_named() {
         AnalysisConfig { louvain_seeds: 0, ..Default::default() },
         AnalysisConfig { resolution: f64::NAN, ..Default::default() },
         AnalysisConfig { ricci_alpha: 1.0, ..Default::default() },
+        AnalysisConfig { path_sources: 1, ..Default::default() },
     ] {
         assert!(matches!(analyse(&g, None, None, &cfg), Err(Error::Config { .. })));
     }

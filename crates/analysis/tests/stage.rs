@@ -97,3 +97,21 @@ fn an_edge_without_a_force_is_an_error_and_nothing_is_written() {
         assert!(!table_path(dir.path(), t).exists());
     }
 }
+
+#[test]
+fn the_scene_sets_the_path_sources_and_a_smaller_limit_samples() {
+    let mut scene = shared::Scene::embedded_default();
+    assert_eq!(stage::config(&scene).path_sources, 2000);
+    scene.topology.path_sources = 3;
+    let cfg = stage::config(&scene);
+    assert_eq!((cfg.path_sources, cfg.seed), (3, scene.seed));
+    // Four particles, three sources: the same columns, estimated values.
+    let dir = tempfile::tempdir().unwrap();
+    write_inputs(dir.path(), false);
+    stage::run(&scene, dir.path()).unwrap();
+    let n: NodeMetricsTable = read_table(&table_path(dir.path(), "node_metrics")).unwrap();
+    assert_eq!(n.id.len(), 8);
+    assert!(n.betweenness.iter().chain(&n.closeness).all(|v| v.is_finite() && *v >= 0.0));
+    let d: DescriptorsTable = read_table(&table_path(dir.path(), "descriptors")).unwrap();
+    assert!(d.avg_shortest_path.iter().all(|v| v.is_finite() && *v >= 1.0));
+}
