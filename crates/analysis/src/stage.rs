@@ -247,9 +247,29 @@ pub fn config(scene: &shared::Scene) -> AnalysisConfig {
     AnalysisConfig { seed: scene.seed, path_sources: scene.topology.path_sources, ..AnalysisConfig::default() }
 }
 
-/// The stage contract: [`config`] of the scene; returns a one-line summary.
+/// The stage contract: [`config`] of the scene; returns a one-line summary. When the
+/// first step finishes, the stage's time is estimated from it (steps run in parallel, one
+/// per thread) and printed on stderr if it exceeds a minute.
 pub fn run(scene: &shared::Scene, dir: &Path) -> Result<String> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
     let cfg = config(scene);
-    let s = run_with(scene, dir, &cfg, &|_| {}, &|| {})?;
+    let started = std::time::Instant::now();
+    let steps = AtomicUsize::new(0);
+    let first = AtomicBool::new(true);
+    let tick = || {
+        if first.swap(false, Ordering::Relaxed) {
+            let n = steps.load(Ordering::Relaxed).max(1);
+            let rounds = n.div_ceil(rayon::current_num_threads().clamp(1, n));
+            let step = started.elapsed().as_secs_f64();
+            if step * rounds as f64 > 60.0 {
+                eprintln!(
+                    "analysis: about {} ({:.1} s until the first of {n} steps, {rounds} round(s) of parallel steps)",
+                    shared::cli::duration(step * rounds as f64),
+                    step
+                );
+            }
+        }
+    };
+    let s = run_with(scene, dir, &cfg, &|n| steps.store(n, Ordering::Relaxed), &tick)?;
     Ok(s.one_line())
 }
