@@ -221,6 +221,12 @@ pub struct JointOutput {
 }
 
 impl Joint {
+    /// Whether the EGNN alone predicts (no refinement, edge gates or communities), so the
+    /// burn-free pass of `egnn::infer` gives its forces.
+    pub fn egnn_only(&self) -> bool {
+        self.refinement.is_none() && self.gate.is_none() && self.communities.is_none()
+    }
+
     /// The forward pass; `features` are the Fourier features `[N, 2m]` of the batch's
     /// particles (ignored without a refinement). A gated model uses its deterministic
     /// gates z = clamp(σ(log α)(ζ − γ) + γ, 0, 1).

@@ -44,7 +44,7 @@ pub fn predict(trained: &Trained, snapshots: &[&Snapshot]) -> Vec<SnapshotPredic
     let device = device();
     let mut out = Vec::with_capacity(snapshots.len());
     let m = &trained.model;
-    let egnn_only = m.refinement.is_none() && m.gate.is_none() && m.communities.is_none();
+    let egnn_only = m.egnn_only();
     let mut native: Option<egnn::infer::Inference> = None;
     for chunk in snapshots.chunks(trained.config.batch_size.max(1)) {
         if egnn_only && egnn::predict::directed_edges(chunk) > egnn::predict::BURN_FREE_ABOVE_EDGES {

@@ -66,8 +66,7 @@ impl Model {
 
     /// Whether the EGNN alone predicts (no refinement, gates or communities).
     pub fn egnn_only(&self) -> bool {
-        let m = &self.trained.model;
-        m.refinement.is_none() && m.gate.is_none() && m.communities.is_none()
+        self.trained.model.egnn_only()
     }
 }
 
@@ -114,8 +113,7 @@ impl Predictor {
     /// Chooses the pass for `trained`.
     pub fn new(trained: Trained) -> Self {
         let m = &trained.model;
-        let native = (m.refinement.is_none() && m.gate.is_none() && m.communities.is_none())
-            .then(|| Inference::new(&m.egnn, &trained.scaling));
+        let native = m.egnn_only().then(|| Inference::new(&m.egnn, &trained.scaling));
         Self { trained, native }
     }
 
