@@ -1,14 +1,17 @@
 //! One EGNN training step (forward, backward, global clipping, AdamW) at N = 100, 1 000
 //! and 10 000 particles, mean degree ≈ 28 (number density 28/(π r_c²), r_c = 3), width 64,
-//! 3 layers, one snapshot per step. Also the forward pass alone, to split the time.
+//! 3 layers, one snapshot per step. Also the forward pass alone, to split the time, and the
+//! same step with the burn-free backward pass (`native_step`, what tiles over
+//! `learning.max_edges_per_batch` use).
 
 use std::hint::black_box;
 
 use burn::module::Module as _;
 use burn::optim::GradientsParams;
 use criterion::{Criterion, criterion_group, criterion_main};
+use egnn::backprop::Backprop;
 use egnn::optim::clip_global_norm;
-use egnn::train::{TrainingConfig, device, egnn_loss};
+use egnn::train::{TrainingConfig, device, egnn_loss, loss_spec};
 use egnn::{EgnnConfig, GraphBatch, Scaling};
 
 fn bench(c: &mut Criterion) {
@@ -31,6 +34,16 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let loss = egnn_loss(&model, &batch, &config, false);
                 let mut grads = GradientsParams::from_grads(loss.backward(), &model);
+                black_box(clip_global_norm(&model, &mut grads, 1.0));
+                model = optim.step(1e-3, model.clone(), grads);
+            })
+        });
+        let spec = loss_spec(&[&snap], &config, false);
+        group.bench_function(format!("native_step/{n}"), |b| {
+            b.iter(|| {
+                let mut backprop = Backprop::new(&model, &scaling);
+                black_box(backprop.accumulate(&snap, None, &spec));
+                let mut grads = backprop.gradients(&model);
                 black_box(clip_global_norm(&model, &mut grads, 1.0));
                 model = optim.step(1e-3, model.clone(), grads);
             })

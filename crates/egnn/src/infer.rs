@@ -45,11 +45,11 @@ const ROW_BLOCK: usize = 256;
 
 /// y = x W + b, W `[inputs, outputs]` row-major (burn's layout); b zeros without a bias.
 #[derive(Debug, Clone)]
-struct Dense {
-    w: Vec<f32>,
-    b: Vec<f32>,
-    inputs: usize,
-    outputs: usize,
+pub(crate) struct Dense {
+    pub(crate) w: Vec<f32>,
+    pub(crate) b: Vec<f32>,
+    pub(crate) inputs: usize,
+    pub(crate) outputs: usize,
 }
 
 impl Dense {
@@ -62,7 +62,7 @@ impl Dense {
     }
 
     /// c `[m, outputs]` = a `[m, inputs]` W, plus b when `bias`, plus c when `accumulate`.
-    fn apply(&self, m: usize, a: &[f32], c: &mut [f32], bias: bool, accumulate: bool) {
+    pub(crate) fn apply(&self, m: usize, a: &[f32], c: &mut [f32], bias: bool, accumulate: bool) {
         let (k, n) = (self.inputs, self.outputs);
         debug_assert!(a.len() >= m * k && c.len() >= m * n);
         for row in c[..m * n].chunks_exact_mut(n) {
@@ -100,19 +100,29 @@ impl Dense {
 }
 
 #[derive(Debug, Clone)]
-struct Layer {
-    receiver: Dense,
-    sender: Dense,
-    attributes: Dense,
-    message: Dense,
-    node_self: Dense,
-    node_aggregate: Dense,
-    node_out: Dense,
+pub(crate) struct Layer {
+    pub(crate) receiver: Dense,
+    pub(crate) sender: Dense,
+    pub(crate) attributes: Dense,
+    pub(crate) message: Dense,
+    pub(crate) node_self: Dense,
+    pub(crate) node_aggregate: Dense,
+    pub(crate) node_out: Dense,
+}
+
+/// The per-layer node arrays a recording forward pass keeps for [`crate::backprop`]
+/// (`[N, W]` each, new node order): the layer's input h, its aggregate (1/k̄) Σ_j m_ij and
+/// the node update's hidden ReLU(agg W₄' + h W₃' + b₃).
+#[derive(Debug, Default)]
+pub(crate) struct Tape {
+    pub(crate) h: Vec<Vec<f32>>,
+    pub(crate) agg: Vec<Vec<f32>>,
+    pub(crate) u: Vec<Vec<f32>>,
 }
 
 /// Per-thread scratch rows.
 #[derive(Debug, Default)]
-struct Scratch {
+pub(crate) struct Scratch {
     a: Vec<f32>,
     b: Vec<f32>,
     c: Vec<f32>,
@@ -130,7 +140,7 @@ impl Scratch {
 
 /// A raw pointer that rayon tasks may share to write disjoint elements.
 #[derive(Debug, Clone, Copy)]
-struct Shared(*mut f32);
+pub(crate) struct Shared(pub(crate) *mut f32);
 // SAFETY: used only to write elements that exactly one task owns (see each use).
 unsafe impl Send for Shared {}
 // SAFETY: as above.
@@ -139,45 +149,49 @@ unsafe impl Sync for Shared {}
 /// The EGNN's weights as plain arrays with reusable buffers for its forward pass.
 #[derive(Debug)]
 pub struct Inference {
-    width: usize,
-    embedding: Vec<f32>,
-    layers: Vec<Layer>,
-    force_hidden: Dense,
-    force_out: Dense,
-    propulsion: Dense,
-    scaling: Scaling,
+    pub(crate) width: usize,
+    pub(crate) embedding: Vec<f32>,
+    pub(crate) layers: Vec<Layer>,
+    pub(crate) force_hidden: Dense,
+    pub(crate) force_out: Dense,
+    pub(crate) propulsion: Dense,
+    pub(crate) scaling: Scaling,
     // Per-snapshot buffers.
-    n: usize,
-    p: usize,
+    pub(crate) n: usize,
+    pub(crate) p: usize,
     /// Edge features in CSR order (position `pos` is directed edge `order[pos]`).
-    features: Vec<f32>,
-    unit: Vec<[f32; 2]>,
+    pub(crate) features: Vec<f32>,
+    pub(crate) unit: Vec<[f32; 2]>,
     /// Sender (new id) of each CSR position.
-    senders: Vec<u32>,
+    pub(crate) senders: Vec<u32>,
     /// Receiver CSR over the new ids: `offsets[v]..offsets[v + 1]`.
-    offsets: Vec<u32>,
+    pub(crate) offsets: Vec<u32>,
     /// Directed edge id at each CSR position.
-    order: Vec<u32>,
+    pub(crate) order: Vec<u32>,
     /// CSR position of each directed edge.
-    position: Vec<u32>,
+    pub(crate) position: Vec<u32>,
     /// The same CSR over the input ids, and its fill cursor.
-    offsets_in: Vec<u32>,
-    order_in: Vec<u32>,
-    cursor: Vec<u32>,
+    pub(crate) offsets_in: Vec<u32>,
+    pub(crate) order_in: Vec<u32>,
+    pub(crate) cursor: Vec<u32>,
     /// New id → input id (breadth-first order), and its inverse.
-    perm: Vec<u32>,
-    rank: Vec<u32>,
+    pub(crate) perm: Vec<u32>,
+    pub(crate) rank: Vec<u32>,
     /// Per-node outputs in the new order before they are put back in input order.
-    node_out: Vec<[[f32; 2]; 2]>,
-    orientation: Vec<[f32; 2]>,
-    h: Vec<f32>,
-    h_next: Vec<f32>,
-    ar: Vec<f32>,
-    asend: Vec<f32>,
-    agg: Vec<f32>,
-    phi: Vec<f32>,
-    prop: Vec<f32>,
-    scratch: Vec<Mutex<Scratch>>,
+    pub(crate) node_out: Vec<[[f32; 2]; 2]>,
+    pub(crate) orientation: Vec<[f32; 2]>,
+    pub(crate) h: Vec<f32>,
+    pub(crate) h_next: Vec<f32>,
+    pub(crate) ar: Vec<f32>,
+    pub(crate) asend: Vec<f32>,
+    pub(crate) agg: Vec<f32>,
+    pub(crate) phi: Vec<f32>,
+    pub(crate) prop: Vec<f32>,
+    pub(crate) scratch: Vec<Mutex<Scratch>>,
+    /// The node update's hidden layer of the current layer, `[N, W]`.
+    pub(crate) u: Vec<f32>,
+    /// Kept by a recording pass ([`Self::record`]), else `None`.
+    pub(crate) tape: Option<Tape>,
     /// f̂_ij per pair of the last snapshot (force on i from j).
     pub pair_force: Vec<[f64; 2]>,
     /// Σ_j f̂_ij per particle.
@@ -237,6 +251,8 @@ impl Inference {
             phi: Vec::new(),
             prop: Vec::new(),
             scratch: Vec::new(),
+            u: Vec::new(),
+            tape: None,
             pair_force: Vec::new(),
             interaction: Vec::new(),
             propulsion_force: Vec::new(),
@@ -307,10 +323,23 @@ impl Inference {
         self.prepare(theta, p, &pair);
         let last = self.layers.len().saturating_sub(1);
         let inv_degree = (1.0 / self.scaling.mean_degree) as f32;
-        for l in 0..self.layers.len() {
+        let layers = self.layers.len();
+        if let Some(tape) = &mut self.tape {
+            for v in [&mut tape.h, &mut tape.agg, &mut tape.u] {
+                v.resize_with(layers, Vec::new);
+            }
+        }
+        for l in 0..layers {
+            if let Some(tape) = &mut self.tape {
+                tape.h[l].clone_from(&self.h);
+            }
             self.node_inputs(l);
             self.edges(l, l == last, inv_degree);
             self.node_update(l);
+            if let Some(tape) = &mut self.tape {
+                tape.agg[l].clone_from(&self.agg);
+                tape.u[l].clone_from(&self.u);
+            }
         }
         self.outputs();
     }
@@ -419,7 +448,7 @@ impl Inference {
             let (s, c) = theta[old as usize].sin_cos();
             [c as f32, s as f32]
         }));
-        for v in [&mut self.h_next, &mut self.ar, &mut self.asend, &mut self.agg] {
+        for v in [&mut self.h_next, &mut self.ar, &mut self.asend, &mut self.agg, &mut self.u] {
             grow(v, n * w);
         }
         self.h.clear();
@@ -438,13 +467,13 @@ impl Inference {
         }
     }
 
-    fn scratch(&self) -> std::sync::MutexGuard<'_, Scratch> {
+    pub(crate) fn scratch(&self) -> std::sync::MutexGuard<'_, Scratch> {
         let t = rayon::current_thread_index().unwrap_or(0) % self.scratch.len();
         self.scratch[t].lock().expect("scratch lock")
     }
 
     /// A_r = h W_r + b₁ and A_s = h W_s.
-    fn node_inputs(&mut self, l: usize) {
+    pub(crate) fn node_inputs(&mut self, l: usize) {
         let w = self.width;
         let layer = &self.layers[l];
         let h = &self.h;
@@ -529,19 +558,21 @@ impl Inference {
     fn node_update(&mut self, l: usize) {
         let w = self.width;
         let mut next = std::mem::take(&mut self.h_next);
+        let mut hidden = std::mem::take(&mut self.u);
         let this = &*self;
         let layer = &this.layers[l];
-        next.par_chunks_mut(ROW_BLOCK * w).enumerate().for_each(|(b, out)| {
-            let rows = out.len() / w;
-            let range = b * ROW_BLOCK * w..(b * ROW_BLOCK + rows) * w;
-            let mut guard = this.scratch();
-            let u = &mut guard.a;
-            layer.node_aggregate.apply(rows, &this.agg[range.clone()], u, false, false);
-            layer.node_self.apply(rows, &this.h[range.clone()], u, true, true);
-            u[..rows * w].iter_mut().for_each(|x| *x = x.max(0.0));
-            layer.node_out.apply(rows, u, out, true, false);
-            out.iter_mut().zip(&this.h[range]).for_each(|(o, h)| *o += h);
-        });
+        next.par_chunks_mut(ROW_BLOCK * w).zip(hidden.par_chunks_mut(ROW_BLOCK * w)).enumerate().for_each(
+            |(b, (out, u))| {
+                let rows = out.len() / w;
+                let range = b * ROW_BLOCK * w..(b * ROW_BLOCK + rows) * w;
+                layer.node_aggregate.apply(rows, &this.agg[range.clone()], u, false, false);
+                layer.node_self.apply(rows, &this.h[range.clone()], u, true, true);
+                u.iter_mut().for_each(|x| *x = x.max(0.0));
+                layer.node_out.apply(rows, u, out, true, false);
+                out.iter_mut().zip(&this.h[range]).for_each(|(o, h)| *o += h);
+            },
+        );
+        self.u = hidden;
         self.h_next = std::mem::replace(&mut self.h, next);
     }
 

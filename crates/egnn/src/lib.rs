@@ -50,7 +50,8 @@
 //!   [`train::Checkpoint`]; [`adamw`], [`optim`]: optimizer, schedule; [`tile`]: spatial tiles.
 //! * [`predict`]: predictions and their tables; [`metrics::RegressionMetrics`] (burn-free).
 //! * [`infer`]: the trained network's forward pass without burn (f32 GEMMs, rayon), for
-//!   prediction and rollouts at any particle count.
+//!   prediction and rollouts at any particle count; [`backprop`]: its reverse pass, the
+//!   loss gradients of a tile without burn's autodiff.
 //! * [`synthetic`]: random labelled snapshots with the pair law of model.md §3.
 //! * [`stage::run`] (NAME `egnn`): trains with the checkpoint in `<run>/egnn/`, predicts
 //!   every snapshot and writes the three tables atomically with provenance. With
@@ -81,6 +82,7 @@
 #![warn(missing_docs)]
 
 pub mod adamw;
+pub mod backprop;
 pub mod cli;
 pub mod data;
 pub mod error;

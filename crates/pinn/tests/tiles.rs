@@ -1,6 +1,6 @@
 //! Joint training in spatial tiles: the tiles' L_data sum to the untiled L_data and their
 //! accumulated gradients equal the untiled gradients for every parameter of the EGNN and
-//! the refinement, a tiled run follows the untiled one (tiled validation included), and a
+//! the refinement (the EGNN alone through egnn's burn-free backward pass), a tiled run follows the untiled one (tiled validation included), and a
 //! batch that needs tiles is refused while a term that needs whole snapshots is on.
 
 use burn::module::{Module, ModuleVisitor, Param, ParamId};
@@ -91,21 +91,25 @@ fn tiled_data_objective_and_gradients_equal_the_untiled_ones() {
     let trained =
         train(&data, &split(), Domain::of(&scene()), &config(1), &TrainOptions::default(), &mut |_| {}).unwrap();
     let ad = device().autodiff();
-    let model = trained.model.clone().fork(&ad).train();
+    let joint = trained.model.clone().fork(&ad).train();
+    // The EGNN alone, whose tiles take egnn's burn-free backward pass.
+    let alone = Joint { refinement: None, ..joint.clone() };
+    assert!(alone.egnn_only() && !joint.egnn_only());
     let refs: Vec<&Snapshot> = vec![&data[0], &data[1]];
     let total = directed_edges(&refs);
     let cfg = config(1);
-    for huber in [false, true] {
+    for (model, huber) in [(&joint, false), (&joint, true), (&alone, false), (&alone, true)] {
+        let name = if model.egnn_only() { "EGNN alone" } else { "EGNN + refinement" };
         let mut t = Timings::default();
         let (v0, g0) =
-            data_gradients(&model, &refs, None, &trained.scaling, trained.fourier.as_ref(), &cfg, huber, &ad, &mut t);
-        let g0 = gradients(&model, &g0);
-        assert!(g0.len() > 20, "EGNN and refinement parameters");
+            data_gradients(model, &refs, None, &trained.scaling, trained.fourier.as_ref(), &cfg, huber, &ad, &mut t);
+        let g0 = gradients(model, &g0);
+        assert!(g0.len() > if model.egnn_only() { 15 } else { 20 }, "{name}: every parameter");
         for (fraction, per_side) in [(0.6, 2), (0.36, 3)] {
             let layout = tile::plan(&refs, Some(&tiling((total as f64 * fraction) as usize)), 2).unwrap().unwrap();
             assert_eq!(layout.per_side, per_side);
             let (v, g) = data_gradients(
-                &model,
+                model,
                 &refs,
                 Some(&layout),
                 &trained.scaling,
@@ -115,10 +119,10 @@ fn tiled_data_objective_and_gradients_equal_the_untiled_ones() {
                 &ad,
                 &mut t,
             );
-            let g = gradients(&model, &g);
+            let g = gradients(model, &g);
             let (dv, dg) = (relative(v0, v), worst_relative(&g0, &g));
             println!(
-                "huber {huber}, {per_side}x{per_side} tiles: L_data {v0} vs {v} (rel {dv:.2e}), worst gradient rel {dg:.2e}"
+                "{name}, huber {huber}, {per_side}x{per_side} tiles: L_data {v0} vs {v} (rel {dv:.2e}), worst gradient rel {dg:.2e}"
             );
             assert!(dv < 1e-5, "L_data {v0} untiled vs {v} tiled");
             assert!(dg < 1e-4, "gradients differ by {dg:.2e} (relative)");

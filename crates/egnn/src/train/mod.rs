@@ -26,9 +26,12 @@
 //! and divided by the untiled batch's element counts ([`interior_data_loss`]); the tiles'
 //! losses sum to the untiled loss, and their gradients, summed over the tiles before one
 //! clipping and optimizer step ([`step_gradients`]), equal the untiled gradients up to
-//! summation order. Validation needs no gradient: a validation batch over the limit is
-//! evaluated whole by the burn-free pass ([`native_loss`], memory O(N·W + E)). A batch
-//! within the limit is one graph.
+//! summation order. Tiles take the burn-free backward pass ([`crate::backprop`]), which
+//! recomputes each block of messages instead of keeping every `[E, W]` activation, so a
+//! 10⁵-particle snapshot trains at no more than the per-edge cost of the study's batches
+//! (docs/performance.md); a batch within the limit keeps burn's autodiff. Validation needs
+//! no gradient: a validation batch over the limit is evaluated whole by the burn-free
+//! pass ([`native_loss`], memory O(N·W + E)). A batch within the limit is one graph.
 //!
 //! Checkpoint directory layout (`dir` is usually `<run>/egnn`):
 //!
@@ -52,7 +55,7 @@ mod loss;
 use std::path::PathBuf;
 
 use burn::lr_scheduler::LrScheduler;
-use burn::optim::{GradientsAccumulator, GradientsParams};
+use burn::optim::GradientsParams;
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 use shared::rng::{GOLDEN_GAMMA, SplitMix64};
@@ -240,15 +243,29 @@ pub fn step_gradients(
             Ok((value, GradientsParams::from_grads(loss.backward(), model)))
         }
         Some(layout) => {
-            let mut sum = GradientsAccumulator::new();
+            let spec = loss_spec(refs, config, huber);
+            let mut backprop = crate::backprop::Backprop::new(model, scaling);
             let mut value = 0.0;
-            for batch in layout.graph_batches(refs, scaling, device) {
-                let loss = egnn_loss(model, &batch, config, huber);
-                value += loss.clone().into_scalar::<f32>() as f64;
-                sum.accumulate(model, GradientsParams::from_grads(loss.backward(), model));
+            for tiles in layout.batch_tiles(refs) {
+                for t in &tiles {
+                    value += backprop.accumulate(&t.snapshot, Some((&t.interior_nodes, &t.interior_pairs)), &spec);
+                }
             }
-            Ok((value, sum.grads()))
+            Ok((value, backprop.gradients(model)))
         }
+    }
+}
+
+/// The terms of [`egnn_loss`] on the batch `refs` for [`crate::backprop`]: a term counts
+/// when its weight is positive and every snapshot has its labels, as in [`GraphBatch::new`].
+pub fn loss_spec(refs: &[&Snapshot], config: &TrainingConfig, huber: bool) -> crate::backprop::LossSpec {
+    let all_pairs = refs.iter().all(|s| s.pair_force.is_some());
+    let all_forces = refs.iter().all(|s| s.force.is_some());
+    crate::backprop::LossSpec {
+        pair_weight: if all_pairs { config.pair_weight } else { 0.0 },
+        force_weight: if all_forces { config.force_weight } else { 0.0 },
+        huber_delta: huber.then_some(config.huber_delta),
+        whole: tile::batch_sizes(refs),
     }
 }
 

@@ -146,7 +146,9 @@ fn data_term(out: &JointOutput, g: &GraphBatch, config: &PinnConfig, delta: Opti
 /// ([`PinnBatch::tile`]), its interior's share of L_data backpropagated and the gradients
 /// summed, which equals the untiled value and gradients up to summation order. The terms
 /// that need whole snapshots ([`PinnConfig::whole_snapshot_term`]) are not part of it, and
-/// gates are deterministic. Adds the batch, forward and backward times to `t`.
+/// gates are deterministic. The tiles of a model that is the EGNN alone take egnn's
+/// burn-free backward pass ([`egnn::backprop`]). Adds the batch, forward and backward
+/// times to `t`.
 pub fn data_gradients(
     model: &Joint,
     refs: &[&Snapshot],
@@ -177,6 +179,25 @@ pub fn data_gradients(
         return step(&batch, t);
     };
     let whole = egnn::tile::batch_sizes(refs);
+    if model.egnn_only() {
+        // The EGNN alone: its burn-free backward pass (egnn::backprop) on each tile.
+        let spec = egnn::backprop::LossSpec {
+            pair_weight: if refs.iter().all(|s| s.pair_force.is_some()) { config.pair_weight } else { 0.0 },
+            force_weight: if refs.iter().all(|s| s.force.is_some()) { config.force_weight } else { 0.0 },
+            huber_delta: delta,
+            whole,
+        };
+        let t0 = Instant::now();
+        let mut backprop = egnn::backprop::Backprop::new(&model.egnn, scaling);
+        let mut value = 0.0;
+        for tiles in layout.batch_tiles(refs) {
+            for tile in &tiles {
+                value += backprop.accumulate(&tile.snapshot, Some((&tile.interior_nodes, &tile.interior_pairs)), &spec);
+            }
+        }
+        t.backward += t0.elapsed().as_secs_f64();
+        return (value, backprop.gradients(&model.egnn));
+    }
     let (mut value, mut sum) = (0.0, GradientsAccumulator::new());
     let mut tiles = layout.batch_tiles(refs);
     loop {
