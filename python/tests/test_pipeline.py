@@ -1,5 +1,6 @@
-"""run() on data/scenes/tiny.toml, then load(): DataFrames with their provenance, and the
-persistence table equal to activeforce.persistence on the same force networks."""
+"""run() on data/scenes/tiny.toml, then load(): DataFrames with their provenance, the
+persistence table equal to activeforce.persistence on the same force networks, and
+EgnnModel on the run's checkpoint equal to the stage's predictions."""
 
 import json
 
@@ -126,3 +127,37 @@ def test_descriptors_table_equals_the_function(root, tiny):
     for name in names:
         a, b = float(got[name]), float(row[name]) if row[name] is not None else float("nan")
         assert (np.isnan(a) and np.isnan(b)) or np.isclose(a, b, rtol=1e-12, atol=1e-12), name
+
+
+def test_egnn_model_reproduces_the_stage_predictions(root, tiny):
+    """EgnnModel on the run's own checkpoint gives the pinn stage's `egnn` predictions (burn's
+    forward pass there, the burn-free one here) for every pair of a step."""
+    out, _ = tiny
+    model = af.EgnnModel(out / "pinn" / "egnn")
+    assert model.label == "egnn@tiny"
+    tables = af.load(out)
+    side = tomllib.loads((root / "data/scenes/tiny.toml").read_text())["box"]["side"]
+    pred = tables["pair_predictions"]
+    pred = pred[pred.run == "egnn"]
+    for step in sorted(pred.step.unique())[-2:]:
+        part = tables["particles"]
+        part = part[part.step == step].sort_values("id")
+        e = tables["edges"]
+        e = e[e.step == step]
+        i, j = e.i.to_numpy(), e.j.to_numpy()
+        xy = part[["x", "y"]].to_numpy()
+        d = xy[i] - xy[j]
+        d -= side * np.round(d / side)
+        got = model.forward(part.theta.to_numpy(), i, j, d[:, 0], d[:, 1])
+        assert got["pair_force"].shape == (len(i), 2) and got["force"].shape == (len(part), 2)
+        want = pred[pred.step == step].set_index(["i", "j"]).loc[list(zip(i, j)), ["fx", "fy"]].to_numpy()
+        scale = np.abs(want).max()
+        assert np.abs(got["pair_force"] - want).max() <= 1e-4 * scale, step
+        assert np.allclose(got["force"], got["interaction"] + got["propulsion"])
+    arrays = {k: v for k, v in model.weights().items() if isinstance(v, np.ndarray)}
+    width = arrays["embedding"].shape[0]
+    assert arrays["layers.0.receiver.weight"].shape == (width, width)
+    assert arrays["layers.0.attributes.weight"].shape == (5, width)
+    assert arrays["feature_mean"].shape == arrays["feature_std"].shape == (5,)
+    assert all(np.isfinite(v).all() for v in arrays.values())
+    assert all(v.dtype == np.float32 for k, v in arrays.items() if not k.startswith("feature_"))

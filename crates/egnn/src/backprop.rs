@@ -514,25 +514,9 @@ impl Backprop {
                 while start < e1 {
                     let end = (start + EDGE_BLOCK).min(e1);
                     let m = end - start;
-                    for (row, pos) in (start..end).enumerate() {
-                        while f.offsets[receiver + 1] as usize <= pos {
-                            receiver += 1;
-                        }
-                        receivers[row] = receiver;
-                    }
-                    // The forward pass of these messages, as in crate::infer.
+                    // The forward pass of these messages, the same code as crate::infer's.
+                    f.messages(layer, (start, end), &mut receiver, &mut receivers, &mut m1, &mut msg);
                     let feats = &f.features[start * EDGE_FEATURES..end * EDGE_FEATURES];
-                    layer.attributes.apply(m, feats, &mut m1, false, false);
-                    for (row, pos) in (start..end).enumerate() {
-                        let (r, s) = (receivers[row], f.senders[pos] as usize);
-                        let out = &mut m1[row * w..(row + 1) * w];
-                        let (ar, asend) = (&f.ar[r * w..(r + 1) * w], &f.asend[s * w..(s + 1) * w]);
-                        for c in 0..w {
-                            out[c] = (out[c] + ar[c] + asend[c]).max(0.0);
-                        }
-                    }
-                    layer.message.apply(m, &m1, &mut msg, true, false);
-                    msg[..m * w].iter_mut().for_each(|x| *x = x.max(0.0));
                     for row in 0..m {
                         let r = receivers[row];
                         let src = &dagg[r * w..(r + 1) * w];

@@ -487,6 +487,40 @@ impl Inference {
         );
     }
 
+    /// The messages of CSR positions `start..end` under `layer`: their receivers in
+    /// `receivers` (found from node `receiver` on, which advances), m₁ = ReLU(a_ij W_a +
+    /// A_r[i] + A_s[j]) in `pre` and m = ReLU(m₁ W₂ + b₂) in `msg`, rows in CSR order.
+    /// A_r and A_s are those of [`Self::node_inputs`].
+    pub(crate) fn messages(
+        &self,
+        layer: &Layer,
+        (start, end): (usize, usize),
+        receiver: &mut usize,
+        receivers: &mut [usize],
+        pre: &mut [f32],
+        msg: &mut [f32],
+    ) {
+        let (w, m) = (self.width, end - start);
+        for (row, pos) in (start..end).enumerate() {
+            while self.offsets[*receiver + 1] as usize <= pos {
+                *receiver += 1;
+            }
+            receivers[row] = *receiver;
+        }
+        let feats = &self.features[start * EDGE_FEATURES..end * EDGE_FEATURES];
+        layer.attributes.apply(m, feats, pre, false, false);
+        for (row, pos) in (start..end).enumerate() {
+            let (r, s) = (receivers[row], self.senders[pos] as usize);
+            let out = &mut pre[row * w..(row + 1) * w];
+            let (ar, asend) = (&self.ar[r * w..(r + 1) * w], &self.asend[s * w..(s + 1) * w]);
+            for c in 0..w {
+                out[c] = (out[c] + ar[c] + asend[c]).max(0.0);
+            }
+        }
+        layer.message.apply(m, pre, msg, true, false);
+        msg[..m * w].iter_mut().for_each(|x| *x = x.max(0.0));
+    }
+
     /// Messages and aggregates of layer `l`; on the last layer also φ per directed edge.
     fn edges(&mut self, l: usize, last: bool, inv_degree: f32) {
         let w = self.width;
@@ -509,24 +543,7 @@ impl Inference {
             while start < e1 {
                 let end = (start + EDGE_BLOCK).min(e1);
                 let m = end - start;
-                for (row, pos) in (start..end).enumerate() {
-                    while this.offsets[receiver + 1] as usize <= pos {
-                        receiver += 1;
-                    }
-                    receivers[row] = receiver;
-                }
-                let feats = &this.features[start * EDGE_FEATURES..end * EDGE_FEATURES];
-                layer.attributes.apply(m, feats, pre, false, false);
-                for (row, pos) in (start..end).enumerate() {
-                    let (r, s) = (receivers[row], this.senders[pos] as usize);
-                    let out = &mut pre[row * w..(row + 1) * w];
-                    let (ar, asend) = (&this.ar[r * w..(r + 1) * w], &this.asend[s * w..(s + 1) * w]);
-                    for c in 0..w {
-                        out[c] = (out[c] + ar[c] + asend[c]).max(0.0);
-                    }
-                }
-                layer.message.apply(m, pre, msg, true, false);
-                msg[..m * w].iter_mut().for_each(|x| *x = x.max(0.0));
+                this.messages(layer, (start, end), &mut receiver, &mut receivers, pre, msg);
                 for row in 0..m {
                     let r = receivers[row] - v0;
                     let dst = &mut agg[r * w..(r + 1) * w];
