@@ -33,6 +33,7 @@ use rayon::prelude::*;
 use crate::data::{EDGE_FEATURES, Scaling, Snapshot};
 use crate::infer::{Dense, Inference, Shared, Tape};
 use crate::model::Egnn;
+use crate::tile::Layout;
 
 /// Receivers per parallel block of the edge pass.
 const NODE_BLOCK: usize = 64;
@@ -161,6 +162,43 @@ pub struct LossSpec {
     pub huber_delta: Option<f64>,
     /// (N, P) of the whole batch.
     pub whole: (usize, usize),
+}
+
+impl LossSpec {
+    /// The loss of the batch `refs` with these term weights and Huber δ: a term counts when
+    /// its weight is positive and every snapshot has its labels (as in
+    /// [`crate::GraphBatch::new`]), and `whole` is the batch's (N, P).
+    pub fn of(refs: &[&Snapshot], pair_weight: f64, force_weight: f64, huber_delta: Option<f64>) -> Self {
+        let all_pairs = refs.iter().all(|s| s.pair_force.is_some());
+        let all_forces = refs.iter().all(|s| s.force.is_some());
+        Self {
+            pair_weight: if all_pairs { pair_weight } else { 0.0 },
+            force_weight: if all_forces { force_weight } else { 0.0 },
+            huber_delta,
+            whole: crate::tile::batch_sizes(refs),
+        }
+    }
+}
+
+/// The loss of the batch `refs` under `spec` and its gradients with respect to `model`'s
+/// parameters, taken tile by tile in `layout` ([`crate::tile`]): each tile's interior share
+/// through [`Backprop::accumulate`], summed, so both equal the untiled ones up to
+/// summation order.
+pub fn tiled_gradients(
+    model: &Egnn,
+    scaling: &Scaling,
+    layout: &Layout,
+    refs: &[&Snapshot],
+    spec: &LossSpec,
+) -> (f64, GradientsParams) {
+    let mut backprop = Backprop::new(model, scaling);
+    let mut value = 0.0;
+    for tiles in layout.batch_tiles(refs) {
+        for t in &tiles {
+            value += backprop.accumulate(&t.snapshot, Some((&t.interior_nodes, &t.interior_pairs)), spec);
+        }
+    }
+    (value, backprop.gradients(model))
 }
 
 /// ℓ(r) and ℓ'(r): r² (MSE) or q² + 2δ(|r| − q), q = min(|r|, δ).
@@ -382,12 +420,15 @@ impl Backprop {
         let (n, w) = (self.fwd.n, self.fwd.width);
         let e = 2 * self.fwd.p;
         let mut tape = self.fwd.tape.take().expect("a recording pass");
-        for v in [&mut self.dh_in, &mut self.dagg, &mut self.dar, &mut self.das] {
+        // Â_r and Â_s are sums, so they start at zero; ĥ, âgg and ẑ₁ are written whole
+        // (every node row, every CSR position) before they are read.
+        for v in [&mut self.dar, &mut self.das] {
             v.clear();
             v.resize(n * w, 0.0);
         }
-        self.dz1.clear();
-        self.dz1.resize(e * w, 0.0);
+        for (v, len) in [(&mut self.dh_in, n * w), (&mut self.dagg, n * w), (&mut self.dz1, e * w)] {
+            v.resize(len, 0.0);
+        }
         // Node update: ĥ' → ĥ (residual and h W₃'), âgg.
         {
             let layer = &self.fwd.layers[l];

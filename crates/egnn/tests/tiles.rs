@@ -1,7 +1,8 @@
 //! Training in spatial tiles: the tiles' losses sum to the untiled loss, their accumulated
-//! gradients equal the untiled gradients for every parameter, tiled validation equals
-//! untiled validation, a tiled training run follows the untiled one, and a layout whose
-//! tiles would wrap around the box is refused with a message naming the scene key.
+//! gradients equal the untiled gradients for every parameter, tiled validation and the
+//! burn-free validation of a whole chunk equal untiled validation, a tiled training run
+//! follows the untiled one, and a layout whose tiles would wrap around the box is refused
+//! with a message naming the scene key.
 
 use burn::module::{Module, ModuleVisitor, Param, ParamId};
 use burn::optim::GradientsParams;
@@ -121,6 +122,14 @@ fn tiled_validation_equals_untiled_validation() {
     let (a, b) = (evaluate_loss(&model, &whole, &config), evaluate_loss(&model, &tiled, &config));
     println!("validation loss untiled {a}, tiled {b}");
     assert!(relative(a, b) < 1e-5, "validation loss {a} untiled vs {b} tiled");
+    // The trainer evaluates a chunk over the limit whole with the burn-free pass.
+    let mut inference = egnn::infer::Inference::new(&model, &scaling);
+    for (c, batch) in chunks.iter().zip(&whole) {
+        let burn = egnn_loss(&model, batch, &config, false).into_scalar::<f32>() as f64;
+        let native = egnn::train::native_loss(&mut inference, c, &config);
+        println!("chunk of {} snapshots: burn {burn}, native {native}", c.len());
+        assert!(relative(burn, native) < 1e-5, "validation loss {burn} burn vs {native} native");
+    }
 }
 
 #[test]

@@ -191,10 +191,9 @@ impl Validation {
 /// The MSE form of [`egnn_loss`] on `snapshots` taken as one batch, from the burn-free
 /// pass ([`crate::infer`]): equal to burn's up to f32 rounding, in memory O(N·W + E).
 pub fn native_loss(inference: &mut crate::infer::Inference, snapshots: &[&Snapshot], config: &TrainingConfig) -> f64 {
+    let spec = crate::backprop::LossSpec::of(snapshots, config.pair_weight, config.force_weight, None);
     let (s_pair, s_force) = (inference.scaling().pair_scale, inference.scaling().force_scale);
-    let all_pairs = snapshots.iter().all(|s| s.pair_force.is_some());
-    let all_forces = snapshots.iter().all(|s| s.force.is_some());
-    let (mut pair, mut pairs, mut force, mut forces) = (0.0, 0usize, 0.0, 0usize);
+    let (mut pair, mut force) = (0.0, 0.0);
     for s in snapshots {
         inference.run(s);
         let squares = |pred: &[[f64; 2]], target: &[[f64; 2]], scale: f64| -> f64 {
@@ -203,21 +202,20 @@ pub fn native_loss(inference: &mut crate::infer::Inference, snapshots: &[&Snapsh
                 .map(|(p, t)| ((p[0] - t[0]) / scale).powi(2) + ((p[1] - t[1]) / scale).powi(2))
                 .sum()
         };
-        if let (true, Some(t)) = (all_pairs, &s.pair_force) {
+        if let (true, Some(t)) = (spec.pair_weight > 0.0, &s.pair_force) {
             pair += squares(&inference.pair_force, t, s_pair);
-            pairs += 2 * t.len();
         }
-        if let (true, Some(t)) = (all_forces, &s.force) {
+        if let (true, Some(t)) = (spec.force_weight > 0.0, &s.force) {
             force += squares(&inference.force, t, s_force);
-            forces += 2 * t.len();
         }
     }
+    let (n, p) = spec.whole;
     let mut loss = 0.0;
-    if all_pairs && config.pair_weight > 0.0 && pairs > 0 {
-        loss += config.pair_weight * pair / pairs as f64;
+    if spec.pair_weight > 0.0 && p > 0 {
+        loss += spec.pair_weight * pair / (2 * p) as f64;
     }
-    if all_forces && config.force_weight > 0.0 && forces > 0 {
-        loss += config.force_weight * force / forces as f64;
+    if spec.force_weight > 0.0 && n > 0 {
+        loss += spec.force_weight * force / (2 * n) as f64;
     }
     loss
 }
@@ -243,30 +241,15 @@ pub fn step_gradients(
             Ok((value, GradientsParams::from_grads(loss.backward(), model)))
         }
         Some(layout) => {
-            let spec = loss_spec(refs, config, huber);
-            let mut backprop = crate::backprop::Backprop::new(model, scaling);
-            let mut value = 0.0;
-            for tiles in layout.batch_tiles(refs) {
-                for t in &tiles {
-                    value += backprop.accumulate(&t.snapshot, Some((&t.interior_nodes, &t.interior_pairs)), &spec);
-                }
-            }
-            Ok((value, backprop.gradients(model)))
+            Ok(crate::backprop::tiled_gradients(model, scaling, &layout, refs, &loss_spec(refs, config, huber)))
         }
     }
 }
 
-/// The terms of [`egnn_loss`] on the batch `refs` for [`crate::backprop`]: a term counts
-/// when its weight is positive and every snapshot has its labels, as in [`GraphBatch::new`].
+/// The terms of [`egnn_loss`] on the batch `refs` for [`crate::backprop`]
+/// ([`crate::backprop::LossSpec::of`] with `config`'s weights).
 pub fn loss_spec(refs: &[&Snapshot], config: &TrainingConfig, huber: bool) -> crate::backprop::LossSpec {
-    let all_pairs = refs.iter().all(|s| s.pair_force.is_some());
-    let all_forces = refs.iter().all(|s| s.force.is_some());
-    crate::backprop::LossSpec {
-        pair_weight: if all_pairs { config.pair_weight } else { 0.0 },
-        force_weight: if all_forces { config.force_weight } else { 0.0 },
-        huber_delta: huber.then_some(config.huber_delta),
-        whole: tile::batch_sizes(refs),
-    }
+    crate::backprop::LossSpec::of(refs, config.pair_weight, config.force_weight, huber.then_some(config.huber_delta))
 }
 
 /// A deterministic permutation of `items` drawn from (seed, epoch): Fisher–Yates with

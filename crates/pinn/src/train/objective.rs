@@ -181,22 +181,11 @@ pub fn data_gradients(
     let whole = egnn::tile::batch_sizes(refs);
     if model.egnn_only() {
         // The EGNN alone: its burn-free backward pass (egnn::backprop) on each tile.
-        let spec = egnn::backprop::LossSpec {
-            pair_weight: if refs.iter().all(|s| s.pair_force.is_some()) { config.pair_weight } else { 0.0 },
-            force_weight: if refs.iter().all(|s| s.force.is_some()) { config.force_weight } else { 0.0 },
-            huber_delta: delta,
-            whole,
-        };
+        let spec = egnn::backprop::LossSpec::of(refs, config.pair_weight, config.force_weight, delta);
         let t0 = Instant::now();
-        let mut backprop = egnn::backprop::Backprop::new(&model.egnn, scaling);
-        let mut value = 0.0;
-        for tiles in layout.batch_tiles(refs) {
-            for tile in &tiles {
-                value += backprop.accumulate(&tile.snapshot, Some((&tile.interior_nodes, &tile.interior_pairs)), &spec);
-            }
-        }
+        let out = egnn::backprop::tiled_gradients(&model.egnn, scaling, layout, refs, &spec);
         t.backward += t0.elapsed().as_secs_f64();
-        return (value, backprop.gradients(&model.egnn));
+        return out;
     }
     let (mut value, mut sum) = (0.0, GradientsAccumulator::new());
     let mut tiles = layout.batch_tiles(refs);
